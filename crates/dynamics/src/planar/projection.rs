@@ -1,0 +1,210 @@
+//! The projection formulation (Blajer's augmented joint coordinate method; seed 000 eqs. 1–9,
+//! seed 001 eqs. 5–10).
+//!
+//! Absolute coordinates `p = [x_C1, y_C1, θ1, …]` (n = 3N) with the diagonal mass matrix
+//! `M = diag(m_i, m_i, J_Ci)`; independent coordinates `q` = the segment angles (prescribed
+//! root) or `[x_H, y_H, θ1 … θN]` (free root); open-constraint coordinates `z` = the relative
+//! x/y translations opened at every joint with a reaction. With `p = g(q, z) + h(t)`:
+//! - `D = ∂g/∂q` (n×k), the orthogonal complement of the constraint Jacobian (seed 000 eq. 5);
+//! - `E = ∂g/∂z` (n×2J), a constant 0/1 matrix (seed 000 eq. 6).
+//!
+//! Projecting `M p̈ = f + B τ + (reactions)` with `Dᵀ` removes the reactions and gives the
+//! torques; `Eᵀ` gives each reaction in resolved form, a sum over the segments below the joint,
+//! with no matrix inversion (seed 000 eq. 9):
+//! `h = Dᵀ (M p̈ − f)`, `Dᵀ B τ = h`, `λ = Eᵀ (M p̈ − f)` (force on the distal segment).
+//!
+//! `DᵀB` is the signed incidence of the joints on the segment angles, so `τ` follows by one sweep
+//! from the leaves to the root. On raw (non-rigid) marker data `D` is built from each frame's own
+//! landmark positions, so that the method runs on each segment's own two landmarks (seed 001's
+//! data processing): the lever arms are those of the frame.
+
+use super::{cross, DynamicsError, JointLoads, PointLoad, SegmentKinematics};
+use myodyn_model::{PlanarModel, RootMode};
+
+/// Workspace of the projection formulation for one model (reuse across frames).
+#[derive(Debug, Clone)]
+pub struct ProjectionData {
+    n: usize,
+    k: usize,
+    /// `D`, n×k, row-major.
+    pub d: Vec<f64>,
+    /// `E`, n×(2·joints), row-major; joint order = [`PlanarModel::jointed_segments`].
+    pub e: Vec<f64>,
+    /// `M p̈ − f` (length n).
+    pub w: Vec<f64>,
+    /// `h = Dᵀ (M p̈ − f)` (length k).
+    pub h: Vec<f64>,
+    joints: Vec<usize>,
+    col_of_angle: usize,
+}
+
+impl ProjectionData {
+    /// Allocate the workspace for `model`.
+    pub fn new(model: &PlanarModel) -> Self {
+        let n = 3 * model.n_segments();
+        let col_of_angle = if model.root == RootMode::Free { 2 } else { 0 };
+        let k = model.n_segments() + col_of_angle;
+        let joints: Vec<usize> = model.jointed_segments().collect();
+        let nz = 2 * joints.len();
+        let mut e = vec![0.0; n * nz];
+        for (jj, &c) in joints.iter().enumerate() {
+            for s in 0..model.n_segments() {
+                if model.in_subtree(s, c) {
+                    e[(3 * s) * nz + 2 * jj] = 1.0;
+                    e[(3 * s + 1) * nz + 2 * jj + 1] = 1.0;
+                }
+            }
+        }
+        Self { n, k, d: vec![0.0; n * k], e, w: vec![0.0; n], h: vec![0.0; k], joints, col_of_angle }
+    }
+
+    /// Number of independent coordinates k.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+    /// Number of absolute coordinates n = 3N.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Column of `D` that belongs to the angle of segment `s`.
+    pub fn angle_column(&self, s: usize) -> usize {
+        self.col_of_angle + s
+    }
+}
+
+/// `(prox, dist, p) => D`: fill `data.d` for the frame's geometry.
+///
+/// Column `θ_c`, rows of segment `s` below or at `c`: `∂r_Cs/∂θ_c = k × ρ` with `ρ` from `c`'s
+/// proximal joint to the point where the path to `s` leaves `c` (the next joint, or `s`'s COM
+/// when `c = s`), and `∂θ_s/∂θ_c = δ_sc`. Free root: `∂r_Cs/∂(x_H, y_H) = I`.
+pub fn fill_d(model: &PlanarModel, data: &mut ProjectionData, sk: &SegmentKinematics) {
+    let k = data.k;
+    data.d.iter_mut().for_each(|v| *v = 0.0);
+    for s in 0..model.n_segments() {
+        let row = 3 * s;
+        if model.root == RootMode::Free {
+            data.d[row * k] = 1.0;
+            data.d[(row + 1) * k + 1] = 1.0;
+        }
+        let mut lever = [sk.p[s][0], sk.p[s][1]];
+        let mut cur = Some(s);
+        while let Some(c) = cur {
+            let o = sk.prox[c];
+            let col = data.col_of_angle + c;
+            data.d[row * k + col] = -(lever[1] - o[1]);
+            data.d[(row + 1) * k + col] = lever[0] - o[0];
+            if c == s {
+                data.d[(row + 2) * k + col] = 1.0;
+            }
+            lever = o;
+            cur = model.segments[c].parent;
+        }
+    }
+}
+
+/// `γ = Ḋ q̇` for a rigid motion, so that `p̈ = D q̈ + γ` (seed 000 eq. 4): for segment `s`,
+/// `γ_s = −Σ_c ω_c² ρ_c` over the path, with `ρ_c` as in [`fill_d`]; 0 in the angle rows.
+pub fn gamma(model: &PlanarModel, sk: &SegmentKinematics, out: &mut [f64]) {
+    for s in 0..model.n_segments() {
+        let mut g = [0.0, 0.0];
+        let mut lever = [sk.p[s][0], sk.p[s][1]];
+        let mut cur = Some(s);
+        while let Some(c) = cur {
+            let o = sk.prox[c];
+            let w2 = sk.pd[c][2] * sk.pd[c][2];
+            g[0] -= w2 * (lever[0] - o[0]);
+            g[1] -= w2 * (lever[1] - o[1]);
+            lever = o;
+            cur = model.segments[c].parent;
+        }
+        out[3 * s] = g[0];
+        out[3 * s + 1] = g[1];
+        out[3 * s + 2] = 0.0;
+    }
+}
+
+/// `(p, p̈, loads) => M p̈ − f` per segment: `[m a_x − F_x, m (a_y + g) − F_y, J α − N_C]`, with
+/// `N_C` the moment of the point loads about the segment's COM plus their free moments.
+pub fn fill_w(model: &PlanarModel, sk: &SegmentKinematics, loads: &[PointLoad], w: &mut [f64]) -> Result<(), DynamicsError> {
+    for (i, s) in model.segments.iter().enumerate() {
+        let a = sk.pdd[i];
+        w[3 * i] = s.mass * a[0];
+        w[3 * i + 1] = s.mass * (a[1] + model.gravity);
+        w[3 * i + 2] = s.inertia * a[2];
+    }
+    for l in loads {
+        if l.segment >= model.n_segments() {
+            return Err(DynamicsError::LoadSegment(l.segment));
+        }
+        let c = [sk.p[l.segment][0], sk.p[l.segment][1]];
+        let rel = [l.point[0] - c[0], l.point[1] - c[1]];
+        w[3 * l.segment] -= l.force[0];
+        w[3 * l.segment + 1] -= l.force[1];
+        w[3 * l.segment + 2] -= cross(rel, l.force) + l.moment;
+    }
+    Ok(())
+}
+
+/// Inverse dynamics of one frame: `(p, ṗ, p̈, loads) => (τ, λ)`.
+///
+/// Stages: `fill_w` (M p̈ − f) → `fill_d` (D) → `h = Dᵀ w` → `τ` by the leaf-to-root sweep of
+/// `Dᵀ B τ = h` → `λ = Eᵀ w`. With a free root, the equations no torque enters (`x_H`, `y_H`
+/// rows and the root segments' angle rows) are returned as `out.residual`.
+pub fn inverse_dynamics(
+    model: &PlanarModel,
+    data: &mut ProjectionData,
+    sk: &SegmentKinematics,
+    loads: &[PointLoad],
+    out: &mut JointLoads,
+) -> Result<(), DynamicsError> {
+    let nseg = model.n_segments();
+    if sk.p.len() != nseg || sk.pdd.len() != nseg || sk.prox.len() != nseg {
+        return Err(DynamicsError::Size { what: "segment kinematics", model: model.name.clone(), expected: nseg, got: sk.p.len() });
+    }
+    if out.torque.len() != nseg {
+        return Err(DynamicsError::Size { what: "output joint loads", model: model.name.clone(), expected: nseg, got: out.torque.len() });
+    }
+    fill_w(model, sk, loads, &mut data.w)?;
+    fill_d(model, data, sk);
+    let (n, k) = (data.n, data.k);
+    for j in 0..k {
+        let mut s = 0.0;
+        for i in 0..n {
+            s += data.d[i * k + j] * data.w[i];
+        }
+        data.h[j] = s;
+    }
+    // Dᵀ B τ = h, row θ_s: τ_s − Σ_children τ_c = h_θs  (τ_s only if s has a joint).
+    out.residual = [0.0; 3];
+    for s in (0..nseg).rev() {
+        let mut t = data.h[data.col_of_angle + s];
+        for &c in &model.children[s] {
+            t += out.torque[c];
+        }
+        let jointed = model.root == RootMode::Prescribed || model.segments[s].parent.is_some();
+        if jointed {
+            out.torque[s] = t;
+        } else {
+            out.torque[s] = 0.0;
+            out.residual[2] -= t;
+        }
+    }
+    if model.root == RootMode::Free {
+        out.residual[0] = -data.h[0];
+        out.residual[1] = -data.h[1];
+    }
+    // λ = Eᵀ w: the force on the distal segment at each opened joint.
+    let nz = 2 * data.joints.len();
+    for i in 0..nseg {
+        out.reaction[i] = [0.0, 0.0];
+    }
+    for (jj, &c) in data.joints.iter().enumerate() {
+        let (mut fx, mut fy) = (0.0, 0.0);
+        for i in 0..n {
+            fx += data.e[i * nz + 2 * jj] * data.w[i];
+            fy += data.e[i * nz + 2 * jj + 1] * data.w[i];
+        }
+        out.reaction[c] = [fx, fy];
+    }
+    Ok(())
+}
