@@ -3,11 +3,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
-mod demo;
-mod output;
-mod planar;
-mod run;
-mod study;
+use myodyn::{demo, run};
 
 /// myodyn turns motion capture and force plates into the loads inside the body.
 ///
@@ -56,14 +52,21 @@ fn real_main(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Run { study, out } => {
             let (r, files) = run::run_study(&study, &out)?;
-            println!("{} frames, model {}, {} formulation", r.time.len(), r.model.name, r.formulation.name());
+            let mut s = format!("{} frames, model {}, {} formulation\n", r.time.len(), r.model.name, r.formulation.name());
             for f in files {
-                println!("  wrote {}", f.display());
+                s.push_str(&format!("  wrote {}\n", f.display()));
             }
+            emit(&s);
         }
         Cmd::Demo { out } => {
-            print!("{}", demo::run(&out)?);
+            emit(&demo::run(&out)?);
         }
     }
     Ok(())
+}
+
+/// Print to stdout; a closed pipe (e.g. `| head`) is not an error worth a panic.
+fn emit(s: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().write_all(s.as_bytes());
 }

@@ -123,8 +123,13 @@ pub fn study_spec(study: &Study) -> Result<PlanarSpec> {
 /// Run a study end to end.
 pub fn run_study(study_path: &Path, out: &Path) -> Result<(PlanarResult, Vec<PathBuf>)> {
     let study = Study::load(study_path)?;
-    let spec = study_spec(&study)?;
-    let (trial, marker_info) = load_trial(&study, &spec)?;
+    run_loaded(&study, study_path, out)
+}
+
+/// Run an already parsed study (`study_path` is only reported).
+pub fn run_loaded(study: &Study, study_path: &Path, out: &Path) -> Result<(PlanarResult, Vec<PathBuf>)> {
+    let spec = study_spec(study)?;
+    let (trial, marker_info) = load_trial(study, &spec)?;
     let (ground, force_info) = match &study.forces {
         Some(fs) => {
             let (g, i) = load_ground(fs, &spec, &trial.time, &study.markers.plane, study.markers.order)?;

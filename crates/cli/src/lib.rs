@@ -1,0 +1,8 @@
+//! The `myodyn` command-line tool as a library: the study file, the planar pipeline, outputs and
+//! the demo. The binary (`src/main.rs`) only parses arguments.
+
+pub mod demo;
+pub mod output;
+pub mod planar;
+pub mod run;
+pub mod study;
