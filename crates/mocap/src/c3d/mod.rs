@@ -1,0 +1,809 @@
+//! C3D files (<https://www.c3d.org/>): header, parameters, 3D points, analog channels,
+//! events and force platforms.
+//!
+//! Written from the C3D User Guide (c3d.org, 2008 edition and its errata). What is read:
+//!
+//! * **processor types** Intel (84), DEC (85; VAX F_floating floats converted exactly) and
+//!   MIPS/SGI (86; big-endian), from byte 4 of the parameter section;
+//! * **integer and float storage** (a negative `POINT:SCALE` means float);
+//! * **points**: coordinates (× `POINT:SCALE` for integer files) in `POINT:UNITS`; the fourth
+//!   word (converted to a 16-bit integer for float files) is negative for an invalid sample
+//!   (→ NaN coordinates, residual −1), otherwise its low byte × |`POINT:SCALE`| is the
+//!   residual and its high byte the camera mask;
+//! * **analog**: `value = (raw − OFFSET[c]) × SCALE[c] × GEN_SCALE`, raw read as signed or
+//!   unsigned 16-bit integers according to `ANALOG:FORMAT` (`"UNSIGNED"`, else signed), or as
+//!   floats; offsets of unsigned files are read as unsigned;
+//! * **labels** `POINT:LABELS`, `LABELS2`, `LABELS3`, ... (more than 255 points) and the same
+//!   for `ANALOG`; repeated labels are kept as they are;
+//! * **events** of the `EVENT` group (`TIMES` as minutes, seconds) and of the header.
+//!
+//! Lenient where real files break the spec, with a message in [`C3d::warnings`]:
+//! missing `POINT:UNITS` → `"mm"`; missing `ANALOG:RATE` → `POINT:RATE` × analog samples per
+//! frame of the header; missing `POINT:RATE` → the header's frame rate; missing
+//! `POINT:SCALE` → the header's scale; `ANALOG:SCALE`/`OFFSET` shorter than the channel count
+//! → 1 and 0 for the rest; missing `GEN_SCALE` → 1; fewer labels than points → `"P<n>"` /
+//! `"A<n>"`. Anything that would make the numbers wrong (truncated data, unknown processor,
+//! zero scale on integer points) is an error naming the byte offset.
+
+mod bytes;
+mod params;
+pub mod platform;
+
+pub use bytes::{dec_f_to_f64, Processor};
+pub use params::{Group, ParamData, Parameter, Parameters};
+pub use platform::{ForcePlatform, PlatformData, PlatformType};
+
+use crate::error::{MocapError, Result};
+use crate::markers::{length_unit_exp10, MarkerSet};
+use crate::sto::Storage;
+use bytes::Bytes;
+use std::path::{Path, PathBuf};
+
+/// The 512-byte C3D header (block 1), decoded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Header {
+    /// 1-based block number where the parameter section starts.
+    pub parameter_block: u8,
+    /// Number of 3D points per frame.
+    pub n_points: u16,
+    /// Analog measurements per 3D frame (channels × samples per frame).
+    pub n_analog_per_frame: u16,
+    /// First frame number (1-based).
+    pub first_frame: u16,
+    /// Last frame number.
+    pub last_frame: u16,
+    /// Maximum interpolation gap (frames).
+    pub max_gap: u16,
+    /// Point scale factor (negative: float storage).
+    pub scale: f64,
+    /// 1-based block where the 3D/analog data start.
+    pub data_start_block: u16,
+    /// Analog samples per 3D frame.
+    pub analog_samples_per_frame: u16,
+    /// 3D frame rate in Hz.
+    pub frame_rate: f64,
+    /// Header events (time in s, label, displayed flag).
+    pub events: Vec<(f64, String, bool)>,
+}
+
+/// How point and analog values are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StorageFormat {
+    /// 16-bit integers (points scaled by `POINT:SCALE`).
+    Integer,
+    /// 32-bit floats.
+    Float,
+}
+
+/// Where an event came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventSource {
+    /// The `EVENT` parameter group.
+    EventGroup,
+    /// The header's event table.
+    Header,
+}
+
+/// A time event (foot strike, take-off, ...).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Label, e.g. `"Foot Strike"`.
+    pub label: String,
+    /// Context, e.g. `"Left"` (empty if not given).
+    pub context: String,
+    /// Time in seconds from the start of the recording as the file states it.
+    pub time_s: f64,
+    /// Description (empty if not given).
+    pub description: String,
+    /// Where it was read from.
+    pub source: EventSource,
+}
+
+/// Analog channels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analog {
+    /// Sampling rate in Hz.
+    pub rate_hz: f64,
+    /// Samples per 3D frame.
+    pub samples_per_frame: usize,
+    /// Channel labels (`ANALOG:LABELS`, `LABELS2`, ...).
+    pub labels: Vec<String>,
+    /// Channel descriptions.
+    pub descriptions: Vec<String>,
+    /// Units as written in `ANALOG:UNITS` (may be empty or wrong; see the platform module).
+    pub units: Vec<String>,
+    /// Per-channel scale (`ANALOG:SCALE`).
+    pub scale: Vec<f64>,
+    /// Per-channel offset (`ANALOG:OFFSET`).
+    pub offset: Vec<f64>,
+    /// `ANALOG:GEN_SCALE`.
+    pub gen_scale: f64,
+    /// True if the raw integers are unsigned (`ANALOG:FORMAT` = `UNSIGNED`).
+    pub unsigned: bool,
+    /// `samples[channel][sample]`, scaled values in the channel's units.
+    pub samples: Vec<Vec<f64>>,
+}
+
+/// A C3D file read into memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct C3d {
+    /// The file.
+    pub source: PathBuf,
+    /// Processor type of the file.
+    pub processor: Processor,
+    /// The header block.
+    pub header: Header,
+    /// All parameters.
+    pub parameters: Parameters,
+    /// Integer or float data.
+    pub storage: StorageFormat,
+    /// 3D frame rate in Hz (`POINT:RATE`, else the header's).
+    pub point_rate_hz: f64,
+    /// Number of the first frame (1-based, from the header).
+    pub first_frame: usize,
+    /// Number of frames.
+    pub n_frames: usize,
+    /// `POINT:SCALE` (or the header's).
+    pub point_scale: f64,
+    /// `POINT:UNITS` (or `"mm"` when missing).
+    pub point_units: String,
+    /// Point labels.
+    pub point_labels: Vec<String>,
+    /// Point descriptions (may be shorter than the labels).
+    pub point_descriptions: Vec<String>,
+    /// `points[point][frame]` = `[x, y, z]` in `point_units`, NaN for an invalid sample.
+    pub points: Vec<Vec<[f64; 3]>>,
+    /// `residuals[point][frame]`, in `point_units`; −1 for an invalid sample.
+    pub residuals: Vec<Vec<f64>>,
+    /// `camera_masks[point][frame]`: bit k set if camera k+1 saw the point.
+    pub camera_masks: Vec<Vec<u8>>,
+    /// Analog channels.
+    pub analog: Analog,
+    /// Events of the EVENT group, then of the header (header events that duplicate an EVENT
+    /// group event, same label and time within 1e-4 s, are not repeated).
+    pub events: Vec<Event>,
+    /// Everything the reader had to assume or skip.
+    pub warnings: Vec<String>,
+}
+
+/// Reads a C3D file.
+pub fn read(path: &Path) -> Result<C3d> {
+    let data = std::fs::read(path)
+        .map_err(|e| MocapError::file(path, format!("cannot read the file: {e}")))?;
+    parse(path, &data)
+}
+
+fn trimmed_ascii(b: &[u8]) -> String {
+    b.iter()
+        .map(|&c| {
+            if (32..127).contains(&c) {
+                c as char
+            } else {
+                ' '
+            }
+        })
+        .collect::<String>()
+        .trim()
+        .to_string()
+}
+
+/// Parses C3D bytes (`path` is used in messages only).
+pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
+    let b = Bytes { data, path };
+    let mut warnings = Vec::new();
+    if data.len() < 512 {
+        return Err(b.err(
+            0,
+            format!(
+                "expected at least a 512-byte header, the file has {} bytes",
+                data.len()
+            ),
+        ));
+    }
+    let pblock = data[0];
+    if data[1] != 0x50 {
+        return Err(b.err(
+            1,
+            format!(
+                "expected the C3D key 0x50 in byte 2 of the header, found 0x{:02x}: not a C3D file",
+                data[1]
+            ),
+        ));
+    }
+    if pblock == 0 {
+        return Err(b.err(
+            0,
+            "the parameter block number is 0 (expected 1-based, usually 2)",
+        ));
+    }
+    let pstart = (pblock as usize - 1) * 512;
+    let phead = b.slice(pstart, 4, "the parameter section header")?;
+    let processor = Processor::from_byte(phead[3]).ok_or_else(|| {
+        b.err(
+            pstart + 3,
+            format!(
+                "unknown processor type {} (expected 84 Intel, 85 DEC or 86 MIPS)",
+                phead[3]
+            ),
+        )
+    })?;
+    let n_pblocks = phead[2] as usize;
+    let p = processor;
+    let w = |word: usize| -> u16 { p.u16([data[2 * (word - 1)], data[2 * (word - 1) + 1]]) };
+    let fl = |word: usize| -> f64 {
+        let o = 2 * (word - 1);
+        p.f32([data[o], data[o + 1], data[o + 2], data[o + 3]])
+    };
+    let n_events = (w(151) as usize).min(18);
+    let mut hevents = Vec::new();
+    for i in 0..n_events {
+        let t = fl(153 + 2 * i);
+        let label = trimmed_ascii(&data[396 + 4 * i..400 + 4 * i]);
+        let shown = data[376 + i] != 0;
+        if t.is_finite() {
+            hevents.push((t, label, shown));
+        }
+    }
+    let header = Header {
+        parameter_block: pblock,
+        n_points: w(2),
+        n_analog_per_frame: w(3),
+        first_frame: w(4),
+        last_frame: w(5),
+        max_gap: w(6),
+        scale: fl(7),
+        data_start_block: w(9),
+        analog_samples_per_frame: w(10),
+        frame_rate: fl(11),
+        events: hevents,
+    };
+    let parameters = params::parse_parameters(&b, processor, pstart, n_pblocks, &mut warnings)?;
+    let prm = |g: &str, n: &str| parameters.get(g, n);
+
+    // --- points: counts, rate, scale, units
+    let n_points = match prm("POINT", "USED").and_then(|q| q.as_u16s().first().copied()) {
+        Some(u) => {
+            if u as u16 != header.n_points {
+                warnings.push(format!(
+                    "POINT:USED = {u} differs from the header's {} points; POINT:USED is used",
+                    header.n_points
+                ));
+            }
+            u as usize
+        }
+        None => {
+            warnings.push(format!(
+                "POINT:USED missing; the header's {} points are used",
+                header.n_points
+            ));
+            header.n_points as usize
+        }
+    };
+    if n_points > 1_000_000 {
+        return Err(MocapError::byte(
+            path,
+            parameters.offset_of("POINT", "USED"),
+            format!(
+                "{n_points} points: more than any C3D writer produces (at most 1,000,000 accepted)"
+            ),
+        ));
+    }
+    let point_rate_hz = match prm("POINT", "RATE").and_then(|q| q.first_f64()) {
+        Some(r) if r.is_finite() && r > 0.0 => r,
+        _ => {
+            warnings.push(format!(
+                "POINT:RATE missing or not positive; the header's frame rate {} Hz is used",
+                header.frame_rate
+            ));
+            header.frame_rate
+        }
+    };
+    if !(point_rate_hz.is_finite() && point_rate_hz > 0.0) {
+        return Err(b.err(
+            20,
+            format!("no usable frame rate: POINT:RATE and the header give {point_rate_hz} Hz"),
+        ));
+    }
+    let point_scale = match prm("POINT", "SCALE").and_then(|q| q.first_f64()) {
+        Some(s) if s.is_finite() => s,
+        _ => {
+            warnings.push(format!(
+                "POINT:SCALE missing; the header's scale {} is used",
+                header.scale
+            ));
+            header.scale
+        }
+    };
+    if !point_scale.is_finite() {
+        return Err(b.err(12, "POINT:SCALE is not a finite number"));
+    }
+    let storage = if point_scale < 0.0 {
+        StorageFormat::Float
+    } else {
+        StorageFormat::Integer
+    };
+    if storage == StorageFormat::Integer && point_scale == 0.0 && n_points > 0 {
+        return Err(b.err(
+            12,
+            "POINT:SCALE is 0 for integer data: the coordinates cannot be scaled",
+        ));
+    }
+    let point_units = match prm("POINT", "UNITS").map(|q| q.as_strings()) {
+        Some(v) if v.first().is_some_and(|s| !s.is_empty()) => v[0].clone(),
+        _ => {
+            warnings.push("POINT:UNITS missing; assumed \"mm\"".into());
+            "mm".into()
+        }
+    };
+    let mut point_labels = parameters.strings_continued("POINT", "LABELS");
+    if point_labels.len() < n_points {
+        warnings.push(format!(
+            "{} point labels for {n_points} points; the others are named P<n>",
+            point_labels.len()
+        ));
+        for i in point_labels.len()..n_points {
+            point_labels.push(format!("P{}", i + 1));
+        }
+    }
+    point_labels.truncate(n_points);
+    let mut point_descriptions = parameters.strings_continued("POINT", "DESCRIPTIONS");
+    point_descriptions.truncate(n_points);
+
+    // --- analog layout
+    let hdr_total = header.n_analog_per_frame as usize;
+    let n_channels = match prm("ANALOG", "USED").and_then(|q| q.as_u16s().first().copied()) {
+        Some(u) => u as usize,
+        None => {
+            if hdr_total > 0 {
+                let spf = header.analog_samples_per_frame.max(1) as usize;
+                warnings.push(format!(
+                    "ANALOG:USED missing; {} channels derived from the header",
+                    hdr_total / spf
+                ));
+                hdr_total / spf
+            } else {
+                0
+            }
+        }
+    };
+    if n_channels > 1_000_000 {
+        return Err(MocapError::byte(
+            path,
+            parameters.offset_of("ANALOG", "USED"),
+            format!("{n_channels} analog channels: at most 1,000,000 accepted"),
+        ));
+    }
+    let samples_per_frame = if n_channels == 0 {
+        0
+    } else if hdr_total % n_channels == 0 && hdr_total > 0 {
+        hdr_total / n_channels
+    } else {
+        return Err(b.err(4, format!(
+            "the header's {hdr_total} analog values per frame are not a multiple of ANALOG:USED = {n_channels}"
+        )));
+    };
+    let analog_rate_hz = match prm("ANALOG", "RATE").and_then(|q| q.first_f64()) {
+        Some(r) if r.is_finite() && r > 0.0 => r,
+        _ => {
+            let r = point_rate_hz * samples_per_frame as f64;
+            if n_channels > 0 {
+                warnings.push(format!("ANALOG:RATE missing; {r} Hz assumed (POINT:RATE x {samples_per_frame} samples per frame)"));
+            }
+            r
+        }
+    };
+    if n_channels > 0
+        && (analog_rate_hz / point_rate_hz - samples_per_frame as f64).abs()
+            > 1e-3 * samples_per_frame as f64
+    {
+        warnings.push(format!(
+            "ANALOG:RATE {analog_rate_hz} Hz / POINT:RATE {point_rate_hz} Hz differs from the {samples_per_frame} analog samples per frame stored; the stored layout is used"
+        ));
+    }
+    let unsigned = prm("ANALOG", "FORMAT")
+        .and_then(|q| q.as_strings().first().cloned())
+        .is_some_and(|s| s.trim().eq_ignore_ascii_case("UNSIGNED"));
+    let mut scale = prm("ANALOG", "SCALE")
+        .map(|q| q.as_f64s())
+        .unwrap_or_default();
+    if n_channels > 0 && scale.len() < n_channels {
+        warnings.push(format!(
+            "ANALOG:SCALE has {} values for {n_channels} channels; 1 is used for the rest",
+            scale.len()
+        ));
+    }
+    scale.resize(n_channels.max(scale.len()), 1.0);
+    scale.truncate(n_channels);
+    let mut offset: Vec<f64> = match prm("ANALOG", "OFFSET") {
+        Some(q) => match (&q.data, unsigned) {
+            (ParamData::Int(v), true) => v.iter().map(|&x| x as u16 as f64).collect(),
+            _ => q.as_f64s(),
+        },
+        None => Vec::new(),
+    };
+    if n_channels > 0 && offset.len() < n_channels {
+        warnings.push(format!(
+            "ANALOG:OFFSET has {} values for {n_channels} channels; 0 is used for the rest",
+            offset.len()
+        ));
+    }
+    offset.resize(n_channels.max(offset.len()), 0.0);
+    offset.truncate(n_channels);
+    let gen_scale = match prm("ANALOG", "GEN_SCALE").and_then(|q| q.first_f64()) {
+        Some(g) if g.is_finite() => g,
+        _ => {
+            if n_channels > 0 {
+                warnings.push("ANALOG:GEN_SCALE missing; 1 is used".into());
+            }
+            1.0
+        }
+    };
+    let mut alabels = parameters.strings_continued("ANALOG", "LABELS");
+    if alabels.len() < n_channels {
+        warnings.push(format!(
+            "{} analog labels for {n_channels} channels; the others are named A<n>",
+            alabels.len()
+        ));
+        for i in alabels.len()..n_channels {
+            alabels.push(format!("A{}", i + 1));
+        }
+    }
+    alabels.truncate(n_channels);
+    let mut adesc = parameters.strings_continued("ANALOG", "DESCRIPTIONS");
+    adesc.truncate(n_channels);
+    let mut aunits = parameters.strings_continued("ANALOG", "UNITS");
+    aunits.truncate(n_channels);
+
+    // --- frames and data
+    let (first, last) = (header.first_frame as usize, header.last_frame as usize);
+    let mut n_frames = if last >= first { last - first + 1 } else { 0 };
+    if last < first {
+        warnings.push(format!(
+            "the header's last frame {last} is before its first frame {first}; no frames"
+        ));
+    }
+    if let Some(fr) = prm("POINT", "FRAMES").and_then(|q| q.as_u16s().first().copied()) {
+        if fr as usize > n_frames && n_frames == 65535 {
+            n_frames = fr as usize;
+        }
+    }
+    let data_block = header.data_start_block as usize;
+    if data_block == 0 {
+        return Err(b.err(
+            16,
+            "the data start block is 0 (expected a 1-based block number)",
+        ));
+    }
+    if let Some(ds) = prm("POINT", "DATA_START").and_then(|q| q.as_u16s().first().copied()) {
+        if ds as usize != data_block {
+            warnings.push(format!("POINT:DATA_START = {ds} differs from the header's data block {data_block}; the header is used"));
+        }
+    }
+    let dstart = (data_block - 1) * 512;
+    let elem = if storage == StorageFormat::Float {
+        4
+    } else {
+        2
+    };
+    let per_frame_values = 4 * n_points + n_channels * samples_per_frame;
+    let frame_bytes = per_frame_values * elem;
+    let needed = dstart.checked_add(frame_bytes.saturating_mul(n_frames));
+    match needed {
+        Some(end) if end <= data.len() => {}
+        _ => {
+            let complete = data
+                .len()
+                .saturating_sub(dstart)
+                .checked_div(frame_bytes)
+                .unwrap_or(n_frames);
+            return Err(MocapError::byte(path, (dstart + complete * frame_bytes) as u64, format!(
+                "the file ends inside frame {} of {n_frames} ({frame_bytes} bytes per frame from byte {dstart}): truncated data",
+                complete + 1
+            )));
+        }
+    }
+    let abs_scale = point_scale.abs();
+    let mut points: Vec<Vec<[f64; 3]>> = (0..n_points)
+        .map(|_| Vec::with_capacity(n_frames))
+        .collect();
+    let mut residuals: Vec<Vec<f64>> = (0..n_points)
+        .map(|_| Vec::with_capacity(n_frames))
+        .collect();
+    let mut camera_masks: Vec<Vec<u8>> = (0..n_points)
+        .map(|_| Vec::with_capacity(n_frames))
+        .collect();
+    let n_asamples = n_frames * samples_per_frame;
+    let mut samples: Vec<Vec<f64>> = (0..n_channels)
+        .map(|_| Vec::with_capacity(n_asamples))
+        .collect();
+    let factor: Vec<f64> = scale.iter().map(|s| s * gen_scale).collect();
+    let mut pos = dstart;
+    for _f in 0..n_frames {
+        let frame = &data[pos..pos + frame_bytes];
+        match storage {
+            StorageFormat::Integer => {
+                for pt in 0..n_points {
+                    let o = 8 * pt;
+                    let x = p.i16([frame[o], frame[o + 1]]) as f64;
+                    let y = p.i16([frame[o + 2], frame[o + 3]]) as f64;
+                    let z = p.i16([frame[o + 4], frame[o + 5]]) as f64;
+                    let word = p.i16([frame[o + 6], frame[o + 7]]);
+                    push_point(
+                        pt,
+                        [x * point_scale, y * point_scale, z * point_scale],
+                        word as i32,
+                        abs_scale,
+                        &mut points,
+                        &mut residuals,
+                        &mut camera_masks,
+                    );
+                }
+                let a0 = 8 * n_points;
+                for s in 0..samples_per_frame {
+                    for (c, ch) in samples.iter_mut().enumerate() {
+                        let o = a0 + 2 * (s * n_channels + c);
+                        let raw = if unsigned {
+                            p.u16([frame[o], frame[o + 1]]) as f64
+                        } else {
+                            p.i16([frame[o], frame[o + 1]]) as f64
+                        };
+                        ch.push((raw - offset[c]) * factor[c]);
+                    }
+                }
+            }
+            StorageFormat::Float => {
+                for pt in 0..n_points {
+                    let o = 16 * pt;
+                    let g = |k: usize| {
+                        p.f32([
+                            frame[o + k],
+                            frame[o + k + 1],
+                            frame[o + k + 2],
+                            frame[o + k + 3],
+                        ])
+                    };
+                    let (x, y, z, r) = (g(0), g(4), g(8), g(12));
+                    // the fourth value is an integer word stored as a float
+                    let word = if r.is_finite() {
+                        (r as i64).clamp(i16::MIN as i64, i16::MAX as i64) as i32
+                    } else {
+                        -1
+                    };
+                    push_point(
+                        pt,
+                        [x, y, z],
+                        word,
+                        abs_scale,
+                        &mut points,
+                        &mut residuals,
+                        &mut camera_masks,
+                    );
+                }
+                let a0 = 16 * n_points;
+                for s in 0..samples_per_frame {
+                    for (c, ch) in samples.iter_mut().enumerate() {
+                        let o = a0 + 4 * (s * n_channels + c);
+                        let raw = p.f32([frame[o], frame[o + 1], frame[o + 2], frame[o + 3]]);
+                        ch.push((raw - offset[c]) * factor[c]);
+                    }
+                }
+            }
+        }
+        pos += frame_bytes;
+    }
+
+    // --- events
+    let mut events = Vec::new();
+    if parameters.has_group("EVENT") {
+        let labels = parameters
+            .get("EVENT", "LABELS")
+            .map(|q| q.as_strings())
+            .unwrap_or_default();
+        let contexts = parameters
+            .get("EVENT", "CONTEXTS")
+            .map(|q| q.as_strings())
+            .unwrap_or_default();
+        let descs = parameters
+            .get("EVENT", "DESCRIPTIONS")
+            .map(|q| q.as_strings())
+            .unwrap_or_default();
+        let times = parameters
+            .get("EVENT", "TIMES")
+            .map(|q| q.as_f64s())
+            .unwrap_or_default();
+        let used = parameters
+            .get("EVENT", "USED")
+            .and_then(|q| q.as_u16s().first().copied())
+            .map(|u| u as usize);
+        let n = used.unwrap_or(labels.len()).min(times.len() / 2);
+        if used.is_some_and(|u| u > n) {
+            warnings.push(format!(
+                "EVENT:USED = {} but EVENT:TIMES holds {} events",
+                used.unwrap_or(0),
+                times.len() / 2
+            ));
+        }
+        for i in 0..n {
+            let t = 60.0 * times[2 * i] + times[2 * i + 1];
+            events.push(Event {
+                label: labels.get(i).cloned().unwrap_or_default(),
+                context: contexts.get(i).cloned().unwrap_or_default(),
+                time_s: t,
+                description: descs.get(i).cloned().unwrap_or_default(),
+                source: EventSource::EventGroup,
+            });
+        }
+    }
+    for (t, l, _) in &header.events {
+        if !events.iter().any(|e| {
+            e.source == EventSource::EventGroup
+                && (e.time_s - t).abs() < 1e-4
+                && (e.label.is_empty() || e.label.starts_with(l.as_str()))
+        }) {
+            events.push(Event {
+                label: l.clone(),
+                context: String::new(),
+                time_s: *t,
+                description: String::new(),
+                source: EventSource::Header,
+            });
+        }
+    }
+
+    Ok(C3d {
+        source: path.to_path_buf(),
+        processor,
+        header,
+        parameters,
+        storage,
+        point_rate_hz,
+        first_frame: first,
+        n_frames,
+        point_scale,
+        point_units,
+        point_labels,
+        point_descriptions,
+        points,
+        residuals,
+        camera_masks,
+        analog: Analog {
+            rate_hz: analog_rate_hz,
+            samples_per_frame,
+            labels: alabels,
+            descriptions: adesc,
+            units: aunits,
+            scale,
+            offset,
+            gen_scale,
+            unsigned,
+            samples,
+        },
+        events,
+        warnings,
+    })
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn push_point(
+    pt: usize,
+    xyz: [f64; 3],
+    word: i32,
+    abs_scale: f64,
+    points: &mut [Vec<[f64; 3]>],
+    residuals: &mut [Vec<f64>],
+    masks: &mut [Vec<u8>],
+) {
+    if word < 0 {
+        points[pt].push([f64::NAN; 3]);
+        residuals[pt].push(-1.0);
+        masks[pt].push(0);
+    } else {
+        points[pt].push(xyz);
+        residuals[pt].push((word & 0xff) as f64 * abs_scale);
+        masks[pt].push(((word >> 8) & 0xff) as u8);
+    }
+}
+
+impl Event {
+    /// The label, or the context when the label is empty (Motion Analysis files store
+    /// "Take-Off" and "Landing" as contexts with empty labels).
+    pub fn name(&self) -> &str {
+        if self.label.is_empty() {
+            &self.context
+        } else {
+            &self.label
+        }
+    }
+}
+
+impl C3d {
+    /// Power of ten from `point_units` to metres (an unknown unit is an error).
+    pub fn length_exp10(&self) -> Result<i32> {
+        length_unit_exp10(&self.point_units).ok_or_else(|| {
+            MocapError::byte(
+                &self.source,
+                self.parameters.offset_of("POINT", "UNITS"),
+                format!(
+                    "POINT:UNITS is '{}': expected mm, cm or m",
+                    self.point_units
+                ),
+            )
+        })
+    }
+
+    /// Metres per unit of `point_units` (1e-3 for mm).
+    pub fn length_scale(&self) -> Result<f64> {
+        Ok(10f64.powi(self.length_exp10()?))
+    }
+
+    /// Time of frame `i` (0-based) in seconds: `(first_frame - 1 + i) / point_rate_hz`,
+    /// so a file starting at frame 1 starts at t = 0.
+    pub fn frame_time(&self, i: usize) -> f64 {
+        (self.first_frame as f64 - 1.0 + i as f64) / self.point_rate_hz
+    }
+
+    /// The points as a [`MarkerSet`] in metres (invalid samples NaN), with frame numbers
+    /// `first_frame..` and times from [`C3d::frame_time`].
+    pub fn to_marker_set(&self) -> Result<MarkerSet> {
+        let k = self.length_scale()?;
+        Ok(MarkerSet {
+            source: self.source.clone(),
+            rate_hz: self.point_rate_hz,
+            frame_numbers: (0..self.n_frames)
+                .map(|i| (self.first_frame + i) as i64)
+                .collect(),
+            time: (0..self.n_frames).map(|i| self.frame_time(i)).collect(),
+            labels: self.point_labels.clone(),
+            positions: self
+                .points
+                .iter()
+                .map(|p| p.iter().map(|v| [v[0] * k, v[1] * k, v[2] * k]).collect())
+                .collect(),
+            file_units: self.point_units.clone(),
+        })
+    }
+
+    /// The analog channels as a table at the analog rate: time starts at the first frame's
+    /// time, labels are the channel labels (repeated labels get a `_2`, `_3` suffix so that
+    /// every column can be found by name), values in the channels' own units.
+    pub fn analog_storage(&self) -> Storage {
+        let a = &self.analog;
+        let t0 = self.frame_time(0);
+        let n = a.samples.first().map_or(0, |s| s.len());
+        let mut labels: Vec<String> = Vec::with_capacity(a.labels.len());
+        for l in &a.labels {
+            let mut name = if l.is_empty() {
+                "A".to_string()
+            } else {
+                l.replace([' ', '\t', ','], "_")
+            };
+            let base = name.clone();
+            let mut k = 2;
+            while labels.contains(&name) {
+                name = format!("{base}_{k}");
+                k += 1;
+            }
+            labels.push(name);
+        }
+        Storage {
+            source: self.source.clone(),
+            name: "analog".into(),
+            in_degrees: None,
+            header: vec![("DataRate".into(), crate::textio::fmt_f64(a.rate_hz))],
+            labels,
+            time: (0..n).map(|i| t0 + i as f64 / a.rate_hz).collect(),
+            columns: a.samples.clone(),
+        }
+    }
+
+    /// Index of the first analog channel with this label.
+    pub fn analog_index(&self, label: &str) -> Option<usize> {
+        self.analog.labels.iter().position(|l| l == label)
+    }
+
+    /// Force platforms of the `FORCE_PLATFORM` group (see [`platform`]).
+    pub fn force_platforms(&self) -> Result<Vec<ForcePlatform>> {
+        platform::platforms(self)
+    }
+}
