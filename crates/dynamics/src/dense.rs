@@ -113,8 +113,62 @@ pub fn lstsq_in_place(a: &mut [f64], m: usize, n: usize, b: &mut [f64]) -> Resul
     Ok(())
 }
 
+/// Cholesky factorisation `A = L Lᵀ` of a symmetric positive definite `n×n` matrix (row-major,
+/// lower triangle read), in place: on return the lower triangle of `a` holds `L`.
+pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), Singular> {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0) {
+            return Err(Singular { step: j, pivot: d });
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Overwrite the `n×m` row-major block `x` (stride `m`) with `L⁻¹ x`, `L` from
+/// [`cholesky_in_place`] (stride `n`).
+pub fn forward_substitute(l: &[f64], n: usize, x: &mut [f64], m: usize) {
+    for i in 0..n {
+        for j in 0..m {
+            let mut s = x[i * m + j];
+            for k in 0..i {
+                s -= l[i * n + k] * x[k * m + j];
+            }
+            x[i * m + j] = s / l[i * n + i];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn cholesky_whitens() {
+        use super::*;
+        let a0 = vec![4.0, 2.0, 0.4, 2.0, 3.0, 0.5, 0.4, 0.5, 2.0];
+        let mut l = a0.clone();
+        cholesky_in_place(&mut l, 3).unwrap();
+        // L⁻¹ A L⁻ᵀ = I: check L⁻¹ A then compare with Lᵀ
+        let mut x = a0.clone();
+        forward_substitute(&l, 3, &mut x, 3);
+        for i in 0..3 {
+            for j in 0..3 {
+                let lt = if j >= i { l[j * 3 + i] } else { 0.0 };
+                assert!((x[i * 3 + j] - lt).abs() < 1e-13);
+            }
+        }
+    }
     use super::*;
     #[test]
     fn lu_solves_a_pivoting_case() {

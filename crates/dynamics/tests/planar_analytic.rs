@@ -18,6 +18,7 @@ fn seg(name: &str, joint: &str, prox: &str, dist: &str, parent: Option<&str>, m:
         com_perp: 0.0,
         inertia: InertiaSpec::KgM2(j),
         length: Some(l),
+        attach: None,
     }
 }
 

@@ -25,6 +25,7 @@ pub fn leg3_spec() -> PlanarSpec {
         com_perp: 0.0,
         inertia: InertiaSpec::Gyration(f.gyration_com),
         length: None,
+        attach: None,
     };
     PlanarSpec {
         name: "leg3".into(),

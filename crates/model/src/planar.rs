@@ -91,6 +91,12 @@ pub struct SegmentSpec {
     pub inertia: InertiaSpec,
     /// Segment length (m); `None`: taken from the data.
     pub length: Option<f64>,
+    /// Where the proximal joint sits on the parent when it is not one of the parent's two
+    /// landmarks (e.g. the shoulder on the trunk): local fractional coordinates `[ξ, η]` on the
+    /// parent (see [`local_to_ground`]). `None`: the proximal landmark must be a parent landmark,
+    /// or the caller fills this from the data (the trial mean) before resolving.
+    #[serde(default)]
+    pub attach: Option<[f64; 2]>,
 }
 
 /// Editable description of a planar model.
@@ -129,6 +135,9 @@ pub struct Segment {
     pub inertia: f64,
     /// Segment length (prox–dist distance) used for the model, m.
     pub length: f64,
+    /// Local fractional coordinates of the proximal joint on the parent when it is not one of
+    /// the parent's landmarks (an *attached point*); `None` otherwise.
+    pub attach: Option<[f64; 2]>,
 }
 
 impl Segment {
@@ -201,6 +210,19 @@ impl PlanarModel {
     /// Total mass, kg.
     pub fn total_mass(&self) -> f64 {
         self.segments.iter().map(|s| s.mass).sum()
+    }
+    /// Attached points: `(point index, parent segment, [ξ, η])` for every segment whose proximal
+    /// joint sits on its parent away from the parent's landmarks. Several segments may share one.
+    pub fn attachments(&self) -> Vec<(usize, usize, [f64; 2])> {
+        let mut v: Vec<(usize, usize, [f64; 2])> = Vec::new();
+        for s in &self.segments {
+            if let (Some(p), Some(xi)) = (s.parent, s.attach) {
+                if !v.iter().any(|a| a.0 == s.prox) {
+                    v.push((s.prox, p, xi));
+                }
+            }
+        }
+        v
     }
     /// Index of the segment named `name`.
     pub fn segment_index(&self, name: &str) -> Option<usize> {
@@ -292,10 +314,15 @@ impl PlanarSpec {
                 Some(p) => {
                     let ps = &segments[p];
                     if prox != ps.prox && prox != ps.dist {
-                        return Err(structure(format!(
-                            "segment '{}': its proximal landmark '{}' must be a landmark of its parent '{}' ('{}' or '{}')",
-                            s.name, s.proximal, ps.name, points[ps.prox], points[ps.dist]
-                        )));
+                        let Some(xi) = s.attach else {
+                            return Err(structure(format!(
+                                "segment '{}': its proximal landmark '{}' is not a landmark of its parent '{}' ('{}' or '{}'): give `attach = [ξ, η]` (its place on the parent as fractions of the parent's length)",
+                                s.name, s.proximal, ps.name, points[ps.prox], points[ps.dist]
+                            )));
+                        };
+                        if !(xi[0].is_finite() && xi[1].is_finite()) {
+                            return Err(bad("attach", xi[0], "finite local coordinates on the parent"));
+                        }
                     }
                 }
             }
@@ -335,7 +362,20 @@ impl PlanarSpec {
                 com: [s.com, s.com_perp],
                 inertia,
                 length,
+                attach: match parent {
+                    Some(p) if prox != segments[p].prox && prox != segments[p].dist => s.attach,
+                    _ => None,
+                },
             });
+        }
+        // a basic point is defined once: as a distal landmark, or as an attached point
+        for s in segments.iter().filter(|s| s.attach.is_some()) {
+            if let Some(o) = segments.iter().find(|o| o.dist == s.prox) {
+                return Err(structure(format!(
+                    "landmark '{}' is the distal landmark of '{}' and cannot also be attached to the parent of '{}'",
+                    points[s.prox], o.name, s.name
+                )));
+            }
         }
         let mut children = vec![Vec::new(); segments.len()];
         for (i, s) in segments.iter().enumerate() {

@@ -35,6 +35,21 @@ pub struct PointLoad {
     pub moment: f64,
 }
 
+/// A contact of a segment with the ground whose reaction is an unknown of inverse dynamics
+/// (support phase, seed 000 Fig. 4): the ground holds the segment with a force and a moment
+/// about `point` (a ground point, e.g. the ankle for a flat foot, the toe joint on the toes),
+/// three unknowns `[R_x, R_y, M]`, returned in [`JointLoads::contact`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Segment in contact.
+    pub segment: usize,
+    /// Reference point of the reaction (ground coordinates, m).
+    pub point: [f64; 2],
+}
+
+/// Most contacts one inverse-dynamics call accepts.
+pub const MAX_CONTACTS: usize = 2;
+
 /// Kinematics of the model's basic points at one instant (ground, SI): the input of the
 /// natural formulation. `r[k]`, `v[k]`, `a[k]` belong to landmark `model.points[k]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,12 +141,15 @@ pub struct JointLoads {
     /// total external force minus rate of linear momentum (x, y; N) and the corresponding
     /// moment about the root point (N·m). Zero for consistent data; 0 for a prescribed root.
     pub residual: [f64; 3],
+    /// Ground reactions of the contacts, in the order given: `[R_x, R_y, M]` (N, N, N·m about the
+    /// contact's point), the force and moment the ground exerts ON the segment.
+    pub contact: Vec<[f64; 3]>,
 }
 
 impl JointLoads {
     /// Zeroed loads for `n` segments.
     pub fn zeros(n: usize) -> Self {
-        Self { torque: vec![0.0; n], reaction: vec![[0.0; 2]; n], residual: [0.0; 3] }
+        Self { torque: vec![0.0; n], reaction: vec![[0.0; 2]; n], residual: [0.0; 3], contact: Vec::with_capacity(MAX_CONTACTS) }
     }
 }
 
@@ -164,6 +182,19 @@ pub enum DynamicsError {
     /// Non-finite input.
     #[error("non-finite input: {0}")]
     NonFinite(&'static str),
+    /// More unknowns than equations (e.g. contacts on a model with a prescribed root).
+    #[error("{formulation} formulation: {unknowns} unknowns for {equations} equations; the loads are not determined")]
+    Underdetermined {
+        /// Formulation name.
+        formulation: &'static str,
+        /// Unknowns.
+        unknowns: usize,
+        /// Equations.
+        equations: usize,
+    },
+    /// Too many contacts.
+    #[error("{0} contacts given; at most {MAX_CONTACTS} are supported")]
+    TooManyContacts(usize),
 }
 
 #[inline]

@@ -15,8 +15,8 @@
 //! the multipliers: segment `c`'s own equations, rows of its proximal point, give the force on `c`
 //! there, `M_c q̈_c − f_c − (Bτ)_c + C_cᵀ λ_c`.
 
-use super::{cross, dot, sub, DynamicsError, JointLoads, PointKinematics, PointLoad};
-use crate::dense::{lstsq_in_place, lu_solve_in_place};
+use super::{cross, dot, sub, Contact, DynamicsError, JointLoads, PointKinematics, PointLoad, MAX_CONTACTS};
+use crate::dense::{cholesky_in_place, forward_substitute, lstsq_in_place, lu_solve_in_place};
 use myodyn_model::planar::ground_to_local;
 use myodyn_model::{PlanarModel, RootMode};
 
@@ -42,8 +42,11 @@ pub fn segment_mass_matrix(mass: f64, com: [f64; 2], inertia: f64, length: f64) 
 pub struct NaturalData {
     /// Per-segment constant mass matrices.
     pub mass: Vec<[[f64; 4]; 4]>,
+    /// Cholesky factor of the assembled (constant) mass matrix, for the kinetic-energy metric of
+    /// overdetermined frames (free root).
+    chol: Vec<f64>,
     rows: usize,
-    cols: usize,
+    base_cols: usize,
     a: Vec<f64>,
     b: Vec<f64>,
     a0: Vec<f64>,
@@ -51,36 +54,65 @@ pub struct NaturalData {
     /// Per-segment `M_s q̈_s − f_s` (4 entries: a_x, a_y, b_x, b_y).
     seg_w: Vec<[f64; 4]>,
     joints: Vec<usize>,
-    col_lambda: usize,
+    attachments: Vec<(usize, usize, [f64; 2])>,
+    col_dist: usize,
+    col_att: usize,
     col_tau: usize,
 }
 
 impl NaturalData {
     /// Allocate the workspace for `model`.
     pub fn new(model: &PlanarModel) -> Self {
-        let mass = model.segments.iter().map(|s| segment_mass_matrix(s.mass, s.com, s.inertia, s.length)).collect();
-        let rows = 2 * model.points.len();
+        let mass: Vec<[[f64; 4]; 4]> = model.segments.iter().map(|s| segment_mass_matrix(s.mass, s.com, s.inertia, s.length)).collect();
+        let np = model.points.len();
+        let rows = 2 * np;
         let joints: Vec<usize> = model.jointed_segments().collect();
-        let col_lambda = if model.root == RootMode::Prescribed { 2 } else { 0 };
-        let col_tau = col_lambda + model.n_segments();
-        let cols = col_tau + joints.len();
+        let attachments = model.attachments();
+        let col_dist = if model.root == RootMode::Prescribed { 2 } else { 0 };
+        let col_att = col_dist + model.n_segments();
+        let col_tau = col_att + 2 * attachments.len();
+        let base_cols = col_tau + joints.len();
+        let max_cols = base_cols + 3 * MAX_CONTACTS;
+        // assembled mass matrix (constant) and its Cholesky factor
+        let mut m = vec![0.0; rows * rows];
+        for (i, s) in model.segments.iter().enumerate() {
+            let idx = [2 * s.prox, 2 * s.prox + 1, 2 * s.dist, 2 * s.dist + 1];
+            for r in 0..4 {
+                for c in 0..4 {
+                    m[idx[r] * rows + idx[c]] += mass[i][r][c];
+                }
+            }
+        }
+        // attached points carry no mass of their own when no segment starts there; give them a
+        // tiny regularising weight so the metric stays defined (they enter only through their
+        // attachment constraint)
+        for k in 0..np {
+            if m[2 * k * rows + 2 * k] == 0.0 {
+                m[2 * k * rows + 2 * k] = 1e-9;
+                m[(2 * k + 1) * rows + 2 * k + 1] = 1e-9;
+            }
+        }
+        let chol = if cholesky_in_place(&mut m, rows).is_ok() { m } else { Vec::new() };
         Self {
             mass,
+            chol,
             rows,
-            cols,
-            a: vec![0.0; rows * cols],
-            b: vec![0.0; rows],
-            a0: if rows == cols { Vec::new() } else { vec![0.0; rows * cols] },
-            b0: if rows == cols { Vec::new() } else { vec![0.0; rows] },
+            base_cols,
+            a: vec![0.0; rows * max_cols],
+            b: vec![0.0; rows.max(max_cols)],
+            a0: vec![0.0; rows * max_cols],
+            b0: vec![0.0; rows],
             seg_w: vec![[0.0; 4]; model.n_segments()],
             joints,
-            col_lambda,
+            attachments,
+            col_dist,
+            col_att,
             col_tau,
         }
     }
-    /// Rows (2P) and columns (unknowns) of the per-frame system.
+    /// Rows (2P) and columns (unknowns, without contacts) of the per-frame system.
     pub fn shape(&self) -> (usize, usize) {
-        (self.rows, self.cols)
+        (self.rows, self.base_cols)
     }
 }
 
@@ -105,6 +137,14 @@ fn point_force(x: [f64; 2], f: [f64; 2]) -> [f64; 4] {
     ]
 }
 
+/// Generalized force of a pure moment `m` on a segment with `d = b − a`: `∓ m R d / |d|²`.
+#[inline]
+fn couple_force(d: [f64; 2], m: f64) -> [f64; 4] {
+    let l2 = dot(d, d);
+    let r = [-d[1] * m / l2, d[0] * m / l2];
+    [-r[0], -r[1], r[0], r[1]]
+}
+
 /// `(q, q̈, loads) => (M q̈ − f)` per segment, in `data.seg_w`.
 fn fill_segment_w(model: &PlanarModel, data: &mut NaturalData, pk: &PointKinematics, loads: &[PointLoad]) -> Result<(), DynamicsError> {
     for (i, s) in model.segments.iter().enumerate() {
@@ -121,29 +161,41 @@ fn fill_segment_w(model: &PlanarModel, data: &mut NaturalData, pk: &PointKinemat
         };
         let (a, b) = (pk.r[s.prox], pk.r[s.dist]);
         let q = point_force(ground_to_local(a, b, l.point), l.force);
-        let d = sub(b, a);
-        let l2 = dot(d, d);
-        let rd = [-d[1] * l.moment / l2, d[0] * l.moment / l2];
+        let c = couple_force(sub(b, a), l.moment);
         let w = &mut data.seg_w[l.segment];
-        w[0] -= q[0] - rd[0];
-        w[1] -= q[1] - rd[1];
-        w[2] -= q[2] + rd[0];
-        w[3] -= q[3] + rd[1];
+        for r in 0..4 {
+            w[r] -= q[r] + c[r];
+        }
     }
     Ok(())
 }
 
-/// Inverse dynamics of one frame: `(q, q̈, loads) => (R_root, λ, τ) => reactions`.
-///
-/// Prescribed root: a square system (2P equations; 2 + N + N unknowns for a chain) solved by
-/// LU. Free root: three more equations than unknowns (no joint acts on the whole body), solved
-/// in the least-squares sense; the residual force and moment about the root point are returned
-/// in `out.residual` (zero for consistent data).
+/// Inverse dynamics of one frame without contacts; see [`inverse_dynamics_with_contacts`].
 pub fn inverse_dynamics(
     model: &PlanarModel,
     data: &mut NaturalData,
     pk: &PointKinematics,
     loads: &[PointLoad],
+    out: &mut JointLoads,
+) -> Result<(), DynamicsError> {
+    inverse_dynamics_with_contacts(model, data, pk, loads, &[], out)
+}
+
+/// Inverse dynamics of one frame: `(q, q̈, loads, contacts) => (R_root, λ, τ, λ*) => reactions`.
+///
+/// Unknowns: the root reaction (prescribed root), one multiplier per distance constraint, two per
+/// attached point, the joint torques, and three per contact (`[R_x, R_y, M]`). A square system
+/// (prescribed root; free root with one contact) is solved by LU. A free root without contacts has
+/// three more equations than unknowns (no joint acts on the whole body, seed 000 §5): it is solved
+/// in the least-squares sense in the kinetic-energy metric (weights `M⁻¹`), the metric of seed 000
+/// eq. 10, so that the torques equal the projection formulation's; the residual force and moment
+/// about the root point are returned in `out.residual` (zero for consistent data).
+pub fn inverse_dynamics_with_contacts(
+    model: &PlanarModel,
+    data: &mut NaturalData,
+    pk: &PointKinematics,
+    loads: &[PointLoad],
+    contacts: &[Contact],
     out: &mut JointLoads,
 ) -> Result<(), DynamicsError> {
     let np = model.points.len();
@@ -153,65 +205,104 @@ pub fn inverse_dynamics(
     if out.torque.len() != model.n_segments() {
         return Err(DynamicsError::Size { what: "output joint loads", model: model.name.clone(), expected: model.n_segments(), got: out.torque.len() });
     }
+    if contacts.len() > MAX_CONTACTS {
+        return Err(DynamicsError::TooManyContacts(contacts.len()));
+    }
+    for c in contacts {
+        if c.segment >= model.n_segments() {
+            return Err(DynamicsError::LoadSegment(c.segment));
+        }
+    }
     fill_segment_w(model, data, pk, loads)?;
-    let (rows, cols) = (data.rows, data.cols);
-    data.a.iter_mut().for_each(|v| *v = 0.0);
-    data.b.iter_mut().for_each(|v| *v = 0.0);
+    let rows = data.rows;
+    let cols = data.base_cols + 3 * contacts.len();
+    if cols > rows {
+        return Err(DynamicsError::Underdetermined { formulation: "natural", unknowns: cols, equations: rows });
+    }
+    let a = &mut data.a[..rows * cols];
+    a.iter_mut().for_each(|v| *v = 0.0);
+    let b = &mut data.b[..rows];
+    b.iter_mut().for_each(|v| *v = 0.0);
     for (i, s) in model.segments.iter().enumerate() {
         let w = data.seg_w[i];
-        data.b[2 * s.prox] += w[0];
-        data.b[2 * s.prox + 1] += w[1];
-        data.b[2 * s.dist] += w[2];
-        data.b[2 * s.dist + 1] += w[3];
+        b[2 * s.prox] += w[0];
+        b[2 * s.prox + 1] += w[1];
+        b[2 * s.dist] += w[2];
+        b[2 * s.dist + 1] += w[3];
     }
-    // Unknown columns. Equation: M q̈ − f = R_root + B τ − Cᵀ λ.
+    // scatter a segment's 4-vector into column `col`
+    let put = |a: &mut [f64], seg: usize, col: usize, v: [f64; 4]| {
+        let s = &model.segments[seg];
+        a[(2 * s.prox) * cols + col] += v[0];
+        a[(2 * s.prox + 1) * cols + col] += v[1];
+        a[(2 * s.dist) * cols + col] += v[2];
+        a[(2 * s.dist + 1) * cols + col] += v[3];
+    };
+    // Unknown columns. Equation: M q̈ − f = R_root + B τ − Cᵀ λ + G λ*.
     if model.root == RootMode::Prescribed {
-        data.a[(2 * model.root_point) * cols] = 1.0;
-        data.a[(2 * model.root_point + 1) * cols + 1] = 1.0;
+        a[(2 * model.root_point) * cols] = 1.0;
+        a[(2 * model.root_point + 1) * cols + 1] = 1.0;
     }
     for (i, s) in model.segments.iter().enumerate() {
         let d = sub(pk.r[s.dist], pk.r[s.prox]);
-        let col = data.col_lambda + i;
-        // −Cᵀ: C = [−2dᵀ, 2dᵀ]
-        data.a[(2 * s.prox) * cols + col] = 2.0 * d[0];
-        data.a[(2 * s.prox + 1) * cols + col] = 2.0 * d[1];
-        data.a[(2 * s.dist) * cols + col] = -2.0 * d[0];
-        data.a[(2 * s.dist + 1) * cols + col] = -2.0 * d[1];
+        // −Cᵀ with C = [−2dᵀ, 2dᵀ]
+        put(a, i, data.col_dist + i, [2.0 * d[0], 2.0 * d[1], -2.0 * d[0], -2.0 * d[1]]);
+    }
+    for (k, &(p, seg, xi)) in data.attachments.iter().enumerate() {
+        // Φ = r_p − N(ξ, η) q_seg = 0; −Cᵀ e = [Nᵀ e on the segment; −e on p]
+        for (c, e) in [[1.0, 0.0], [0.0, 1.0]].iter().enumerate() {
+            let col = data.col_att + 2 * k + c;
+            put(a, seg, col, point_force(xi, *e));
+            a[(2 * p) * cols + col] -= e[0];
+            a[(2 * p + 1) * cols + col] -= e[1];
+        }
     }
     for (jj, &c) in data.joints.iter().enumerate() {
         let col = data.col_tau + jj;
-        let add_couple = |seg: usize, sign: f64, a: &mut Vec<f64>| {
-            let s = &model.segments[seg];
-            let d = sub(pk.r[s.dist], pk.r[s.prox]);
-            let l2 = dot(d, d);
-            let rd = [-d[1] / l2 * sign, d[0] / l2 * sign];
-            a[(2 * s.prox) * cols + col] -= rd[0];
-            a[(2 * s.prox + 1) * cols + col] -= rd[1];
-            a[(2 * s.dist) * cols + col] += rd[0];
-            a[(2 * s.dist + 1) * cols + col] += rd[1];
-        };
-        add_couple(c, 1.0, &mut data.a);
-        if let Some(p) = model.segments[c].parent {
-            add_couple(p, -1.0, &mut data.a);
+        let s = &model.segments[c];
+        put(a, c, col, couple_force(sub(pk.r[s.dist], pk.r[s.prox]), 1.0));
+        if let Some(p) = s.parent {
+            let ps = &model.segments[p];
+            put(a, p, col, couple_force(sub(pk.r[ps.dist], pk.r[ps.prox]), -1.0));
         }
     }
-    out.residual = [0.0; 3];
-    if rows == cols {
-        lu_solve_in_place(&mut data.a, rows, &mut data.b).map_err(|source| DynamicsError::Singular { formulation: "natural", source })?;
-    } else {
-        data.a0.copy_from_slice(&data.a);
-        data.b0.copy_from_slice(&data.b);
-        lstsq_in_place(&mut data.a, rows, cols, &mut data.b).map_err(|source| DynamicsError::Singular { formulation: "natural", source })?;
+    for (k, ct) in contacts.iter().enumerate() {
+        let s = &model.segments[ct.segment];
+        let (pa, pb) = (pk.r[s.prox], pk.r[s.dist]);
+        let xi = ground_to_local(pa, pb, ct.point);
+        let col = data.base_cols + 3 * k;
+        put(a, ct.segment, col, point_force(xi, [1.0, 0.0]));
+        put(a, ct.segment, col + 1, point_force(xi, [0.0, 1.0]));
+        put(a, ct.segment, col + 2, couple_force(sub(pb, pa), 1.0));
     }
-    // Unpack torques.
+    let overdetermined = rows > cols;
+    if overdetermined {
+        if data.chol.is_empty() {
+            return Err(DynamicsError::Singular { formulation: "natural", source: crate::dense::Singular { step: 0, pivot: 0.0 } });
+        }
+        data.a0[..rows * cols].copy_from_slice(a);
+        data.b0[..rows].copy_from_slice(b);
+        forward_substitute(&data.chol, rows, a, cols);
+        forward_substitute(&data.chol, rows, b, 1);
+        lstsq_in_place(a, rows, cols, b).map_err(|source| DynamicsError::Singular { formulation: "natural", source })?;
+    } else {
+        lu_solve_in_place(a, rows, b).map_err(|source| DynamicsError::Singular { formulation: "natural", source })?;
+    }
+    let x = &data.b[..cols];
+    // Unpack torques and contact reactions.
     for v in out.torque.iter_mut() {
         *v = 0.0;
     }
     for (jj, &c) in data.joints.iter().enumerate() {
-        out.torque[c] = data.b[data.col_tau + jj];
+        out.torque[c] = x[data.col_tau + jj];
     }
-    // Reactions from the multipliers: per-segment force at each of its points.
-    // F_s(point) = (M_s q̈_s − f_s) − (B τ)_s + C_sᵀ λ_s.
+    out.contact.clear();
+    for k in 0..contacts.len() {
+        let c = data.base_cols + 3 * k;
+        out.contact.push([x[c], x[c + 1], x[c + 2]]);
+    }
+    // Reactions from the multipliers: segment i's own equation gives the force it receives at its
+    // proximal point: F = (M_i q̈_i − f_i) − (B τ)_i + C_iᵀ λ_i − (attachment and contact forces on i).
     for i in (0..model.n_segments()).rev() {
         let s = &model.segments[i];
         if model.root == RootMode::Free && s.parent.is_none() {
@@ -219,34 +310,52 @@ pub fn inverse_dynamics(
             continue;
         }
         let d = sub(pk.r[s.dist], pk.r[s.prox]);
-        let l2 = dot(d, d);
-        let lam = data.b[data.col_lambda + i];
-        // net couple on segment i: its own joint torque minus its children's
+        let lam = x[data.col_dist + i];
         let mut couple = out.torque[i];
         for &c in &model.children[i] {
             couple -= out.torque[c];
         }
+        let cf = couple_force(d, couple);
         let w = data.seg_w[i];
-        let mut r = [w[0] - d[1] / l2 * couple - 2.0 * d[0] * lam, w[1] + d[0] / l2 * couple - 2.0 * d[1] * lam];
+        let mut f = [w[0] - cf[0] - 2.0 * d[0] * lam, w[1] - cf[1] - 2.0 * d[1] * lam];
+        for (k, &(_, seg, xi)) in data.attachments.iter().enumerate() {
+            if seg == i {
+                let pf = point_force(xi, [x[data.col_att + 2 * k], x[data.col_att + 2 * k + 1]]);
+                f[0] -= pf[0];
+                f[1] -= pf[1];
+            }
+        }
+        for (k, ct) in contacts.iter().enumerate() {
+            if ct.segment == i {
+                let xi = ground_to_local(pk.r[s.prox], pk.r[s.dist], ct.point);
+                let r = out.contact[k];
+                let pf = point_force(xi, [r[0], r[1]]);
+                let mf = couple_force(d, r[2]);
+                f[0] -= pf[0] + mf[0];
+                f[1] -= pf[1] + mf[1];
+            }
+        }
         // Children attached at this same point take their reaction from segment i: what the
         // parent gives segment i is the force at the point plus those reactions.
         for &c in &model.children[i] {
             if model.segments[c].prox == s.prox {
-                r[0] += out.reaction[c][0];
-                r[1] += out.reaction[c][1];
+                f[0] += out.reaction[c][0];
+                f[1] += out.reaction[c][1];
             }
         }
-        out.reaction[i] = r;
+        out.reaction[i] = f;
     }
-    if model.root == RootMode::Free {
-        // residual generalized force res = b − A x; Σ res = rate of momentum − external force.
+    out.residual = [0.0; 3];
+    if overdetermined {
+        // residual generalized force e = b − A x (unweighted); Σ e = rate of momentum − external
+        // force, and likewise for the moment about the root point.
         let root_r = pk.r[model.root_point];
         let mut res = [0.0f64; 3];
         for k in 0..np {
             let mut e = [data.b0[2 * k], data.b0[2 * k + 1]];
             for j in 0..cols {
-                e[0] -= data.a0[(2 * k) * cols + j] * data.b[j];
-                e[1] -= data.a0[(2 * k + 1) * cols + j] * data.b[j];
+                e[0] -= data.a0[(2 * k) * cols + j] * x[j];
+                e[1] -= data.a0[(2 * k + 1) * cols + j] * x[j];
             }
             res[0] -= e[0];
             res[1] -= e[1];

@@ -18,7 +18,8 @@
 //! landmark positions, so that the method runs on each segment's own two landmarks (seed 001's
 //! data processing): the lever arms are those of the frame.
 
-use super::{cross, DynamicsError, JointLoads, PointLoad, SegmentKinematics};
+use super::{cross, Contact, DynamicsError, JointLoads, PointLoad, SegmentKinematics, MAX_CONTACTS};
+use crate::dense::{cholesky_in_place, forward_substitute, lstsq_in_place, lu_solve_in_place};
 use myodyn_model::{PlanarModel, RootMode};
 
 /// Workspace of the projection formulation for one model (reuse across frames).
@@ -36,6 +37,9 @@ pub struct ProjectionData {
     pub h: Vec<f64>,
     joints: Vec<usize>,
     col_of_angle: usize,
+    mbar: Vec<f64>,
+    amat: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl ProjectionData {
@@ -55,7 +59,20 @@ impl ProjectionData {
                 }
             }
         }
-        Self { n, k, d: vec![0.0; n * k], e, w: vec![0.0; n], h: vec![0.0; k], joints, col_of_angle }
+        let max_cols = joints.len() + 3 * MAX_CONTACTS;
+        Self {
+            n,
+            k,
+            d: vec![0.0; n * k],
+            e,
+            w: vec![0.0; n],
+            h: vec![0.0; k],
+            joints,
+            col_of_angle,
+            mbar: vec![0.0; k * k],
+            amat: vec![0.0; k * max_cols],
+            rhs: vec![0.0; k.max(max_cols)],
+        }
     }
 
     /// Number of independent coordinates k.
@@ -145,16 +162,34 @@ pub fn fill_w(model: &PlanarModel, sk: &SegmentKinematics, loads: &[PointLoad], 
     Ok(())
 }
 
-/// Inverse dynamics of one frame: `(p, ṗ, p̈, loads) => (τ, λ)`.
-///
-/// Stages: `fill_w` (M p̈ − f) → `fill_d` (D) → `h = Dᵀ w` → `τ` by the leaf-to-root sweep of
-/// `Dᵀ B τ = h` → `λ = Eᵀ w`. With a free root, the equations no torque enters (`x_H`, `y_H`
-/// rows and the root segments' angle rows) are returned as `out.residual`.
+/// Inverse dynamics of one frame without contacts; see [`inverse_dynamics_with_contacts`].
 pub fn inverse_dynamics(
     model: &PlanarModel,
     data: &mut ProjectionData,
     sk: &SegmentKinematics,
     loads: &[PointLoad],
+    out: &mut JointLoads,
+) -> Result<(), DynamicsError> {
+    inverse_dynamics_with_contacts(model, data, sk, loads, &[], out)
+}
+
+/// Inverse dynamics of one frame: `(p, ṗ, p̈, loads, contacts) => (τ, λ*, λ)`.
+///
+/// Stages: `fill_w` (M p̈ − f) → `fill_d` (D) → `h = Dᵀ w` → controls → `λ = Eᵀ w`.
+/// - Prescribed root: `Dᵀ B τ = h` is triangular; `τ` by one sweep from the leaves to the root.
+/// - Free root (flight, seed 000 §5): `k = N + 2` equations, `N − 1` torques; the torques follow
+///   from the projection into the controlled subspace, seed 000 eq. 10,
+///   `(B̄ᵀ M̄⁻¹ B̄) u = B̄ᵀ M̄⁻¹ h` with `B̄ = DᵀB`, `M̄ = DᵀMD`, and the three equations no torque
+///   enters (`x_H`, `y_H` rows, sum of the angle rows: linear momentum and angular momentum about
+///   the root point) are returned as `out.residual`.
+/// - Free root with contacts (support, seed 000 Fig. 4): three more unknowns `[R_x, R_y, M]` per
+///   contact, columns `Dᵀ W`; with one contact the system is square.
+pub fn inverse_dynamics_with_contacts(
+    model: &PlanarModel,
+    data: &mut ProjectionData,
+    sk: &SegmentKinematics,
+    loads: &[PointLoad],
+    contacts: &[Contact],
     out: &mut JointLoads,
 ) -> Result<(), DynamicsError> {
     let nseg = model.n_segments();
@@ -163,6 +198,14 @@ pub fn inverse_dynamics(
     }
     if out.torque.len() != nseg {
         return Err(DynamicsError::Size { what: "output joint loads", model: model.name.clone(), expected: nseg, got: out.torque.len() });
+    }
+    if contacts.len() > MAX_CONTACTS {
+        return Err(DynamicsError::TooManyContacts(contacts.len()));
+    }
+    for c in contacts {
+        if c.segment >= nseg {
+            return Err(DynamicsError::LoadSegment(c.segment));
+        }
     }
     fill_w(model, sk, loads, &mut data.w)?;
     fill_d(model, data, sk);
@@ -174,24 +217,46 @@ pub fn inverse_dynamics(
         }
         data.h[j] = s;
     }
-    // Dᵀ B τ = h, row θ_s: τ_s − Σ_children τ_c = h_θs  (τ_s only if s has a joint).
-    out.residual = [0.0; 3];
-    for s in (0..nseg).rev() {
-        let mut t = data.h[data.col_of_angle + s];
-        for &c in &model.children[s] {
-            t += out.torque[c];
-        }
-        let jointed = model.root == RootMode::Prescribed || model.segments[s].parent.is_some();
-        if jointed {
-            out.torque[s] = t;
-        } else {
-            out.torque[s] = 0.0;
-            out.residual[2] -= t;
-        }
+    for v in out.torque.iter_mut() {
+        *v = 0.0;
     }
-    if model.root == RootMode::Free {
-        out.residual[0] = -data.h[0];
-        out.residual[1] = -data.h[1];
+    out.contact.clear();
+    if model.root == RootMode::Prescribed {
+        if !contacts.is_empty() {
+            return Err(DynamicsError::Underdetermined { formulation: "projection", unknowns: nseg + 3 * contacts.len(), equations: k });
+        }
+        // Dᵀ B τ = h, row θ_s: τ_s − Σ_children τ_c = h_θs.
+        for s in (0..nseg).rev() {
+            let mut t = data.h[data.col_of_angle + s];
+            for &c in &model.children[s] {
+                t += out.torque[c];
+            }
+            out.torque[s] = t;
+        }
+    } else {
+        solve_free_root(model, data, sk, contacts, out)?;
+        // contacts are external forces: include them in w before resolving the reactions
+        for (kk, ct) in contacts.iter().enumerate() {
+            let r = out.contact[kk];
+            let c = [sk.p[ct.segment][0], sk.p[ct.segment][1]];
+            let rel = [ct.point[0] - c[0], ct.point[1] - c[1]];
+            data.w[3 * ct.segment] -= r[0];
+            data.w[3 * ct.segment + 1] -= r[1];
+            data.w[3 * ct.segment + 2] -= r[2] + cross(rel, [r[0], r[1]]);
+        }
+        // residuals of the uncontrolled equations (independent of the torques)
+        let mut h = [0.0f64; 3];
+        for i in 0..n {
+            h[0] += data.d[i * k] * data.w[i];
+            h[1] += data.d[i * k + 1] * data.w[i];
+            for sgm in 0..nseg {
+                h[2] += data.d[i * k + data.col_of_angle + sgm] * data.w[i];
+            }
+        }
+        out.residual = [-h[0], -h[1], -h[2]];
+    }
+    if model.root == RootMode::Prescribed {
+        out.residual = [0.0; 3];
     }
     // λ = Eᵀ w: the force on the distal segment at each opened joint.
     let nz = 2 * data.joints.len();
@@ -205,6 +270,68 @@ pub fn inverse_dynamics(
             fy += data.e[i * nz + 2 * jj + 1] * data.w[i];
         }
         out.reaction[c] = [fx, fy];
+    }
+    Ok(())
+}
+
+/// Free root: torques (and contact reactions) by seed 000 eq. 10 in the `M̄⁻¹` metric.
+fn solve_free_root(model: &PlanarModel, data: &mut ProjectionData, sk: &SegmentKinematics, contacts: &[Contact], out: &mut JointLoads) -> Result<(), DynamicsError> {
+    let (n, k) = (data.n, data.k);
+    let nj = data.joints.len();
+    let cols = nj + 3 * contacts.len();
+    if cols > k {
+        return Err(DynamicsError::Underdetermined { formulation: "projection", unknowns: cols, equations: k });
+    }
+    // M̄ = Dᵀ M D (M diagonal)
+    for a in 0..k {
+        for b in 0..=a {
+            let mut s = 0.0;
+            for i in 0..n {
+                let seg = &model.segments[i / 3];
+                let mi = if i % 3 == 2 { seg.inertia } else { seg.mass };
+                s += data.d[i * k + a] * mi * data.d[i * k + b];
+            }
+            data.mbar[a * k + b] = s;
+            data.mbar[b * k + a] = s;
+        }
+    }
+    cholesky_in_place(&mut data.mbar, k).map_err(|source| DynamicsError::Singular { formulation: "projection", source })?;
+    // A = [DᵀB_τ | DᵀW], rows = q
+    let a = &mut data.amat[..k * cols];
+    a.iter_mut().for_each(|v| *v = 0.0);
+    for (jj, &c) in data.joints.iter().enumerate() {
+        a[(data.col_of_angle + c) * cols + jj] += 1.0;
+        if let Some(p) = model.segments[c].parent {
+            a[(data.col_of_angle + p) * cols + jj] -= 1.0;
+        }
+    }
+    for (kk, ct) in contacts.iter().enumerate() {
+        let s = ct.segment;
+        let c = [sk.p[s][0], sk.p[s][1]];
+        let rel = [ct.point[0] - c[0], ct.point[1] - c[1]];
+        // W columns in p (rows of segment s): Rx → [1, 0, −rel_y], Ry → [0, 1, rel_x], M → [0, 0, 1]
+        let wcols = [[1.0, 0.0, -rel[1]], [0.0, 1.0, rel[0]], [0.0, 0.0, 1.0]];
+        for (m, wc) in wcols.iter().enumerate() {
+            for q in 0..k {
+                let v = data.d[(3 * s) * k + q] * wc[0] + data.d[(3 * s + 1) * k + q] * wc[1] + data.d[(3 * s + 2) * k + q] * wc[2];
+                a[q * cols + nj + 3 * kk + m] = v;
+            }
+        }
+    }
+    let rhs = &mut data.rhs[..k];
+    rhs.copy_from_slice(&data.h);
+    if cols == k {
+        lu_solve_in_place(a, k, rhs).map_err(|source| DynamicsError::Singular { formulation: "projection", source })?;
+    } else {
+        forward_substitute(&data.mbar, k, a, cols);
+        forward_substitute(&data.mbar, k, rhs, 1);
+        lstsq_in_place(a, k, cols, rhs).map_err(|source| DynamicsError::Singular { formulation: "projection", source })?;
+    }
+    for (jj, &c) in data.joints.iter().enumerate() {
+        out.torque[c] = data.rhs[jj];
+    }
+    for kk in 0..contacts.len() {
+        out.contact.push([data.rhs[nj + 3 * kk], data.rhs[nj + 3 * kk + 1], data.rhs[nj + 3 * kk + 2]]);
     }
     Ok(())
 }

@@ -27,6 +27,19 @@ pub fn point_kinematics(model: &PlanarModel, st: &RigidState, out: &mut PointKin
     out.v[model.root_point] = st.root[1];
     out.a[model.root_point] = st.root[2];
     for (i, s) in model.segments.iter().enumerate() {
+        if let (Some(p), Some(xi)) = (s.parent, s.attach) {
+            // attached point: a fixed local point of the (already placed) parent; linear in the
+            // parent's landmarks, so the same map applies to velocities and accelerations
+            let ps = &model.segments[p];
+            let map = |a: [f64; 2], b: [f64; 2]| myodyn_model::planar::local_to_ground(a, b, xi);
+            let lin = |a: [f64; 2], b: [f64; 2]| {
+                let d = [b[0] - a[0], b[1] - a[1]];
+                [a[0] + xi[0] * d[0] - xi[1] * d[1], a[1] + xi[0] * d[1] + xi[1] * d[0]]
+            };
+            out.r[s.prox] = map(out.r[ps.prox], out.r[ps.dist]);
+            out.v[s.prox] = lin(out.v[ps.prox], out.v[ps.dist]);
+            out.a[s.prox] = lin(out.a[ps.prox], out.a[ps.dist]);
+        }
         let (c, sn) = (st.theta[i].cos(), st.theta[i].sin());
         let (w, al, l) = (st.omega[i], st.alpha[i], s.length);
         let o = out.r[s.prox];
