@@ -3,7 +3,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
-use myodyn::{demo, run};
+use myodyn::{cmd_c3d, demo, run};
 
 /// myodyn turns motion capture and force plates into the loads inside the body.
 ///
@@ -31,11 +31,48 @@ enum Cmd {
         #[arg(long, default_value = "myodyn_out")]
         out: PathBuf,
     },
+    /// Show what a C3D file holds: frames, rates, points, analog channels, force platforms
+    /// (type, corners, origin), events and any warnings about the file.
+    C3d {
+        /// The C3D file.
+        file: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Convert a C3D file to OpenSim's formats: markers as TRC (mm) and force-plate ground
+    /// reactions as a GRF .mot (per plate: ground_force_v*, ground_force_p* = centre of pressure,
+    /// ground_torque_* = free moment; lab axes as in the file).
+    Convert {
+        /// The C3D file.
+        file: PathBuf,
+        /// Write markers here (.trc).
+        #[arg(long)]
+        trc: Option<PathBuf>,
+        /// Write ground reactions here (.mot).
+        #[arg(long)]
+        mot: Option<PathBuf>,
+        /// Vertical force (N) below which a plate's centre of pressure is undefined and no load is written.
+        #[arg(long, default_value_t = 20.0)]
+        threshold: f64,
+    },
     /// The embedded default: a generated leg-raising trial (seed 003) analysed with both
     /// formulations; prints a comparison table.
     Demo {
         /// Output folder.
         #[arg(long, default_value = "myodyn_demo")]
+        out: PathBuf,
+    },
+    /// Forward dynamics after a study's inverse dynamics (the round trip of seed 003 §5).
+    ///
+    /// Runs the study like `run`, then its [forward] section (default: drive = "inverse", free
+    /// hip loaded by the hip reaction, natural coordinates, rtol 1e-8), writing also
+    /// forward_trajectory.csv, forward_drift.json and forward_hip.svg.
+    Forward {
+        /// The study file (TOML).
+        study: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "myodyn_out")]
         out: PathBuf,
     },
 }
@@ -58,8 +95,18 @@ fn real_main(cli: Cli) -> Result<()> {
             }
             emit(&s);
         }
+        Cmd::C3d { file, json } => emit(&cmd_c3d::c3d_info(&file, json)?),
+        Cmd::Convert { file, trc, mot, threshold } => {
+            if trc.is_none() && mot.is_none() {
+                anyhow::bail!("convert: nothing to write; give --trc OUT.trc and/or --mot OUT.mot");
+            }
+            emit(&cmd_c3d::convert(&file, trc.as_deref(), mot.as_deref(), threshold)?)
+        }
         Cmd::Demo { out } => {
             emit(&demo::run(&out)?);
+        }
+        Cmd::Forward { study, out } => {
+            emit(&myodyn::forward::forward_command(&study, &out)?);
         }
     }
     Ok(())

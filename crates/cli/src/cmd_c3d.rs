@@ -1,0 +1,218 @@
+//! `myodyn c3d FILE [--json]` and `myodyn convert FILE.c3d --trc OUT.trc --mot OUT.mot`.
+//!
+//! Axes: everything is written in the **lab axes of the C3D file** (no rotation). C3D labs
+//! are usually Z-up while OpenSim models are Y-up: rotate in the OpenSim setup (or the
+//! pipeline) if the file is Z-up; `c3d_info` prints the file's axes-related facts (plate
+//! corners) to help decide.
+
+use anyhow::{Context, Result};
+use myodyn_mocap::c3d::{self, platform::PlatformOptions, C3d, EventSource};
+use myodyn_mocap::{sto, trc, Storage};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Describes what a C3D file holds: frames, rates, points, analog channels, force platforms
+/// (type, corners in the file's units, channels), events and the reader's warnings; as a
+/// human-readable text or (with `json`) a JSON document.
+pub fn c3d_info(path: &Path, json: bool) -> Result<String> {
+    let c = c3d::read(path)?;
+    let platforms = c.force_platforms();
+    let unit_scale = c.length_scale().ok();
+    if json {
+        let pf = match &platforms {
+            Ok(p) => json!(p
+                .iter()
+                .map(|p| {
+                    let k = unit_scale.unwrap_or(1.0);
+                    json!({
+                        "index": p.index + 1,
+                        "type": p.kind.number(),
+                        "channels": p.channels.iter().map(|&i| json!({"index": i + 1, "label": c.analog.labels[i]})).collect::<Vec<_>>(),
+                        "corners": p.corners.iter().map(|v| v.map(|x| x / k)).collect::<Vec<_>>(),
+                        "origin": p.origin.map(|x| x / k),
+                        "units": c.point_units,
+                    })
+                })
+                .collect::<Vec<_>>()),
+            Err(e) => json!({"error": e.to_string()}),
+        };
+        let v = json!({
+            "file": path.display().to_string(),
+            "processor": c.processor.name(),
+            "storage": format!("{:?}", c.storage).to_lowercase(),
+            "frames": {"first": c.first_frame, "count": c.n_frames, "rate_hz": c.point_rate_hz},
+            "points": {"count": c.points.len(), "units": c.point_units, "scale": c.point_scale, "labels": c.point_labels},
+            "analog": {
+                "channels": c.analog.labels.len(),
+                "rate_hz": c.analog.rate_hz,
+                "samples_per_frame": c.analog.samples_per_frame,
+                "labels": c.analog.labels,
+                "units": c.analog.units,
+                "format": if c.analog.unsigned { "unsigned" } else { "signed" },
+            },
+            "force_platforms": pf,
+            "events": c.events.iter().map(|e| json!({
+                "name": e.name(), "label": e.label, "context": e.context, "time_s": e.time_s,
+                "source": match e.source { EventSource::EventGroup => "EVENT", EventSource::Header => "header" },
+            })).collect::<Vec<_>>(),
+            "warnings": c.warnings,
+        });
+        return Ok(serde_json::to_string_pretty(&v)? + "\n");
+    }
+    let mut s = String::new();
+    writeln!(s, "{}", path.display())?;
+    writeln!(s, "  processor      {} ({:?} storage)", c.processor.name(), c.storage)?;
+    let last = c.first_frame + c.n_frames.saturating_sub(1);
+    writeln!(s, "  frames         {} ({}..{}) at {} Hz = {:.4} s", c.n_frames, c.first_frame, last, c.point_rate_hz, c.n_frames as f64 / c.point_rate_hz)?;
+    writeln!(s, "  points         {} in {} (scale {})", c.points.len(), c.point_units, c.point_scale)?;
+    if !c.point_labels.is_empty() {
+        writeln!(s, "                 {}", c.point_labels.join(" "))?;
+    }
+    writeln!(s, "  analog         {} channels at {} Hz ({} per frame, {})", c.analog.labels.len(), c.analog.rate_hz, c.analog.samples_per_frame, if c.analog.unsigned { "unsigned" } else { "signed" })?;
+    for (i, l) in c.analog.labels.iter().enumerate() {
+        writeln!(s, "    {:>3} {:<16} {}", i + 1, l, c.analog.units.get(i).map(String::as_str).unwrap_or(""))?;
+    }
+    match &platforms {
+        Ok(p) if p.is_empty() => writeln!(s, "  force plates   none")?,
+        Ok(p) => {
+            writeln!(s, "  force plates   {}", p.len())?;
+            let k = unit_scale.unwrap_or(1.0);
+            for pf in p {
+                let ch: Vec<String> = pf.channels.iter().map(|&i| c.analog.labels[i].clone()).collect();
+                writeln!(s, "    {} type {}  channels {}", pf.index + 1, pf.kind.number(), ch.join(","))?;
+                for (j, cr) in pf.corners.iter().enumerate() {
+                    writeln!(s, "      corner {}  {:>10.2} {:>10.2} {:>10.2} {}", j + 1, cr[0] / k, cr[1] / k, cr[2] / k, c.point_units)?;
+                }
+                writeln!(s, "      origin    {:>10.2} {:>10.2} {:>10.2} {}", pf.origin[0] / k, pf.origin[1] / k, pf.origin[2] / k, c.point_units)?;
+            }
+        }
+        Err(e) => writeln!(s, "  force plates   cannot be read: {e}")?,
+    }
+    if c.events.is_empty() {
+        writeln!(s, "  events         none")?;
+    } else {
+        writeln!(s, "  events         {}", c.events.len())?;
+        for e in &c.events {
+            writeln!(s, "    {:>9.4} s  {:<16} {}", e.time_s, e.name(), if e.label.is_empty() { "" } else { &e.context })?;
+        }
+    }
+    for w in &c.warnings {
+        writeln!(s, "  warning: {w}")?;
+    }
+    Ok(s)
+}
+
+/// Ground reactions of every plate as an OpenSim GRF storage at the analog rate.
+///
+/// Columns per plate: `ground_force_vx/vy/vz` (N, force on the subject, lab axes),
+/// `ground_force_px/py/pz` (m, centre of pressure), `ground_torque_x/y/z` (N·m, free moment
+/// about the CoP), prefixed `1_`, `2_`, ... for the second, third, ... plate, as in
+/// OpenSim's examples. Where |Fz| (plate normal) is below `threshold_n` the CoP is undefined:
+/// the plate's force and torque are written as 0 and the point as the plate's centre, so no
+/// load is applied (a zero force has no moment about any point); the count is reported.
+pub fn grf_storage(c: &C3d, threshold_n: f64) -> Result<(Storage, Vec<usize>)> {
+    let pfs = c.force_platforms()?;
+    anyhow::ensure!(!pfs.is_empty(), "{}: the file has no force platform", c.source.display());
+    let opts = PlatformOptions { threshold_n, offset_window_s: None };
+    let mut labels = Vec::new();
+    let mut columns: Vec<Vec<f64>> = Vec::new();
+    let mut time = Vec::new();
+    let mut zeroed = Vec::new();
+    for pf in &pfs {
+        let d = pf.data(c, &opts)?;
+        time = d.time.clone();
+        let pre = if pf.index == 0 { String::new() } else { format!("{}_", pf.index) };
+        for n in ["ground_force_vx", "ground_force_vy", "ground_force_vz", "ground_force_px", "ground_force_py", "ground_force_pz", "ground_torque_x", "ground_torque_y", "ground_torque_z"] {
+            labels.push(format!("{pre}{n}"));
+        }
+        let mut cols: Vec<Vec<f64>> = (0..9).map(|_| Vec::with_capacity(d.time.len())).collect();
+        for i in 0..d.time.len() {
+            let defined = !d.cop[i][0].is_nan();
+            let (f, p, t) = if defined { (d.force[i], d.cop[i], d.free_moment[i]) } else { ([0.0; 3], pf.centre, [0.0; 3]) };
+            for k in 0..3 {
+                cols[k].push(f[k]);
+                cols[3 + k].push(p[k]);
+                cols[6 + k].push(t[k]);
+            }
+        }
+        zeroed.push(d.n_cop_undefined);
+        columns.extend(cols);
+    }
+    let name = format!("{}_grf", c.source.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+    Ok((
+        Storage {
+            source: c.source.clone(),
+            name,
+            in_degrees: Some(false),
+            header: vec![("version".into(), "1".into())],
+            labels,
+            time,
+            columns,
+        },
+        zeroed,
+    ))
+}
+
+/// Converts a C3D file: markers to TRC (mm) and ground reactions to an OpenSim GRF `.mot`
+/// (see [`grf_storage`]); returns a short report of what was written.
+pub fn convert(c3d_path: &Path, trc_out: Option<&Path>, mot_out: Option<&Path>, threshold_n: f64) -> Result<String> {
+    anyhow::ensure!(trc_out.is_some() || mot_out.is_some(), "nothing to do: give --trc and/or --mot");
+    anyhow::ensure!(threshold_n.is_finite() && threshold_n >= 0.0, "the CoP threshold must be a non-negative number of newtons, got {threshold_n}");
+    let c = c3d::read(c3d_path)?;
+    let mut report = String::new();
+    for w in &c.warnings {
+        writeln!(report, "warning: {w}")?;
+    }
+    if let Some(out) = trc_out {
+        let m = c.to_marker_set()?;
+        trc::write(out, &m, "mm").with_context(|| format!("writing {}", out.display()))?;
+        let missing: usize = m.missing_counts().iter().sum();
+        writeln!(report, "wrote {}: {} markers x {} frames at {} Hz (mm), {} missing samples", out.display(), m.labels.len(), m.n_frames(), m.rate_hz, missing)?;
+    }
+    if let Some(out) = mot_out {
+        let (s, zeroed) = grf_storage(&c, threshold_n)?;
+        sto::write(out, &s).with_context(|| format!("writing {}", out.display()))?;
+        writeln!(report, "wrote {}: {} plates x {} rows at {} Hz; rows with |Fz| < {threshold_n} N (no CoP, load written as 0) per plate: {:?}", out.display(), zeroed.len(), s.n_rows(), c.analog.rate_hz, zeroed)?;
+    }
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn jump() -> Option<std::path::PathBuf> {
+        let p = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/jump/vertical_jump_sample_jump2.c3d"));
+        if p.exists() {
+            Some(p)
+        } else {
+            println!("SKIPPED (data absent): {}", p.display());
+            None
+        }
+    }
+
+    #[test]
+    fn info_and_convert_the_jump() {
+        let Some(p) = jump() else { return };
+        let text = c3d_info(&p, false).unwrap();
+        assert!(text.contains("264 (1..264) at 120 Hz") && text.contains("type 4") && text.contains("Take-Off"), "{text}");
+        let j: serde_json::Value = serde_json::from_str(&c3d_info(&p, true).unwrap()).unwrap();
+        assert_eq!(j["force_platforms"].as_array().unwrap().len(), 2);
+        assert_eq!(j["frames"]["count"], 264);
+        let dir = tempfile::tempdir().unwrap();
+        let (t, m) = (dir.path().join("j.trc"), dir.path().join("j.mot"));
+        let r = convert(&p, Some(&t), Some(&m), 20.0).unwrap();
+        assert!(r.contains("51 markers x 264 frames"), "{r}");
+        let markers = trc::read(&t).unwrap();
+        let c = c3d::read(&p).unwrap();
+        assert!((markers.positions[0][0][2] - c.points[0][0][2] * 1e-3).abs() < 1e-12);
+        let g = sto::read(&m).unwrap();
+        assert_eq!(g.n_rows(), 1320);
+        assert_eq!(g.labels.len(), 18);
+        assert_eq!(g.labels[9], "1_ground_force_vx");
+        let fz = g.column("ground_force_vz").unwrap();
+        assert!(fz.iter().cloned().fold(0.0, f64::max) > 500.0);
+        assert!(fz.iter().all(|v| v.is_finite()));
+    }
+}
