@@ -1,4 +1,4 @@
-//! Every C3D file of /work/shared/data/c3d against EXPECTED.json (ezc3d 1.7.2, and the
+//! Every C3D file of ../shared/data/c3d against EXPECTED.json (ezc3d 1.7.2, and the
 //! pure-Python c3d 0.6.0 package). Every key of every entry is checked; an unknown key makes
 //! the test fail, so nothing in the JSON is silently ignored.
 

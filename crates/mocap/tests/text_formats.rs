@@ -1,4 +1,4 @@
-//! Text formats (TRC, MOT/STO, CSV) on the real data in /work/shared/data and on small
+//! Text formats (TRC, MOT/STO, CSV) on the real data in ../shared/data and on small
 //! hand-written files for the error paths.
 
 use myodyn_mocap::{csv_table, sto, trc, Location, MarkerSet, Storage};
