@@ -15,6 +15,7 @@
 #![warn(missing_docs)]
 
 pub mod c3d;
+pub mod columns;
 pub mod csv_table;
 pub mod error;
 pub mod external_loads;
