@@ -6,4 +6,5 @@
 #![warn(missing_docs)]
 
 pub mod dense;
+pub mod forward;
 pub mod planar;
