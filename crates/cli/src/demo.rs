@@ -132,6 +132,8 @@ pub fn run(out: &Path) -> Result<String> {
         let de = (2..nf - 2).map(|f| (results[1].loads[f].torque[i] - exact[f].torque[i]).abs()).fold(0.0, f64::max);
         s.push_str(&format!("{:<8} {:>7.3}  {:>10.3}   {:>10.2e}   {:>10.2e}     {:>10.2e}\n", model.segments[i].joint, pk(&results[0]), pk(&results[1]), dm, dr, de));
     }
+    // Inverse → forward round trip (issue 5).
+    s.push_str(&crate::forward::demo_round_trip(&model, &trial, &exact, &results, out)?);
     s.push_str(&format!("\nwritten: {}/leg_raise.trc, {}/natural/, {}/projection/ (CSV tables, SVG plots, summary.json)\n", out.display(), out.display(), out.display()));
     Ok(s)
 }

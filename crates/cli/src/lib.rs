@@ -4,6 +4,9 @@
 pub mod cmd_c3d;
 pub mod demo;
 pub mod forward;
+pub mod jump;
+pub mod muscles;
+pub mod osim_run;
 pub mod output;
 pub mod planar;
 pub mod run;

@@ -75,6 +75,16 @@ enum Cmd {
         #[arg(long, default_value = "myodyn_out")]
         out: PathBuf,
     },
+    /// A jump with the whole-body model body12 (seed 000): push-off, flight and landing from a
+    /// C3D file with force plates — body mass from the data, flight residuals and COM parabola,
+    /// computed vs measured ground reaction, joint moments (see examples/jump/study.toml).
+    Jump {
+        /// The jump study file (TOML).
+        study: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "myodyn_jump")]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -88,12 +98,8 @@ fn main() {
 fn real_main(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Run { study, out } => {
-            let (r, files) = run::run_study(&study, &out)?;
-            let mut s = format!("{} frames, model {}, {} formulation\n", r.time.len(), r.model.name, r.formulation.name());
-            for f in files {
-                s.push_str(&format!("  wrote {}\n", f.display()));
-            }
-            emit(&s);
+            // Built-in planar models and OpenSim models ([model] osim) alike.
+            emit(&run::run_any(&study, &out)?);
         }
         Cmd::C3d { file, json } => emit(&cmd_c3d::c3d_info(&file, json)?),
         Cmd::Convert { file, trc, mot, threshold } => {
@@ -107,6 +113,9 @@ fn real_main(cli: Cli) -> Result<()> {
         }
         Cmd::Forward { study, out } => {
             emit(&myodyn::forward::forward_command(&study, &out)?);
+        }
+        Cmd::Jump { study, out } => {
+            emit(&myodyn::jump::jump_command(&study, &out)?);
         }
     }
     Ok(())

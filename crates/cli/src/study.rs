@@ -40,16 +40,29 @@ impl<'de> Deserialize<'de> for Cutoff {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Study {
+    /// Required for built-in models; optional for `[model] osim` (the .osim has the masses).
+    #[serde(default)]
     pub subject: Subject,
     pub model: ModelSection,
+    /// Required for built-in models; for `[model] osim` either this (a .trc: inverse kinematics
+    /// first) or `[coordinates]`.
+    #[serde(default)]
     pub markers: MarkersSection,
     pub forces: Option<ForcesSection>,
+    // --- OpenSim studies (`[model] osim`), see crate::osim_run ---
+    /// Coordinates file (.mot/.sto, e.g. an OpenSim IK result) and its processing.
+    pub coordinates: Option<CoordinatesSection>,
+    /// Static optimization (muscle forces) for `[model] osim`.
+    pub muscles: Option<MusclesSection>,
+    // --- end OpenSim studies ---
     #[serde(default)]
     pub inverse_dynamics: IdSection,
     #[serde(default)]
     pub output: OutputSection,
     /// Optional analysis window.
     pub time: Option<TimeSection>,
+    /// Optional forward dynamics after inverse dynamics (issue 5; see `crate::forward`).
+    pub forward: Option<crate::forward::ForwardSection>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -61,10 +74,21 @@ pub struct Subject {
     pub height: Option<f64>,
 }
 
+impl Default for Subject {
+    /// No `[subject]` section: mass unknown (NaN; rejected for built-in models).
+    fn default() -> Self {
+        Self { mass: f64::NAN, height: None }
+    }
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSection {
+    /// Built-in planar model name; empty when `osim` is given.
+    #[serde(default)]
     pub builtin: String,
+    /// OpenSim 4 model file (.osim); exclusive with `builtin`.
+    pub osim: Option<PathBuf>,
     #[serde(default)]
     pub segments: BTreeMap<String, SegmentOverride>,
     /// Gravity magnitude, m/s² (default 9.81).
@@ -87,16 +111,110 @@ pub struct SegmentOverride {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MarkersSection {
+    /// Empty when the section is absent.
+    #[serde(default)]
     pub file: PathBuf,
-    /// model landmark → marker label
+    /// model landmark → marker label (built-in models)
+    #[serde(default)]
     pub landmarks: BTreeMap<String, String>,
+    /// `[model] osim` only: OpenSim IK setup (or IKTaskSet) file with the marker weights;
+    /// default: every model marker with weight 1.
+    pub ik_tasks: Option<PathBuf>,
     #[serde(default = "default_cutoff_markers")]
     pub cutoff_hz: Cutoff,
     #[serde(default = "default_order")]
     pub order: usize,
-    /// Which two file axes form the plane: "xy" (default: x forward, y up) or "xz" (z up).
+    /// Which plane: "xy" (default: file x forward, y up), "xz" (file z up), or "sagittal" (the
+    /// plane of progression found from the data: forward = horizontal principal direction of the
+    /// root landmark's trajectory, up = file z).
     #[serde(default = "default_plane")]
     pub plane: String,
+    /// Fill gaps of up to this many frames by a natural cubic spline (default: no gap filling; a
+    /// missing sample is then an error naming the marker and frame).
+    pub max_gap: Option<usize>,
+    /// For a headerless numeric table (e.g. the ISB benchmark's `all.kin`): the name of every
+    /// column, `<marker>_x` / `<marker>_y` / `<marker>_z`, in metres. Requires `rate_hz`.
+    pub columns: Option<Vec<String>>,
+    /// Sampling rate (Hz) of a headerless table.
+    pub rate_hz: Option<f64>,
+}
+
+impl Default for MarkersSection {
+    /// No `[markers]` section (allowed for `[model] osim` with `[coordinates]`).
+    fn default() -> Self {
+        Self { file: PathBuf::new(), landmarks: BTreeMap::new(), ik_tasks: None, cutoff_hz: default_cutoff_markers(), order: default_order(), plane: default_plane(), max_gap: None, columns: None, rate_hz: None }
+    }
+}
+
+/// `[coordinates]` (OpenSim studies): generalized coordinates from a .mot/.sto file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoordinatesSection {
+    pub file: PathBuf,
+    /// Low-pass cut-off of the coordinates, Hz, or "none" (default 6 Hz, as OpenSim's ID setup).
+    #[serde(default = "default_cutoff_markers")]
+    pub cutoff_hz: Cutoff,
+    /// "project" (default: zero-lag Butterworth + central differences) or "opensim" (OpenSim
+    /// ID tool's padding, IIR low-pass and quintic splines).
+    #[serde(default = "default_processing")]
+    pub processing: String,
+}
+
+fn default_processing() -> String {
+    "project".into()
+}
+
+/// `[muscles]` (OpenSim studies): static optimization.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MusclesSection {
+    /// "activation": minimise Σ aᵖ (OpenSim Static Optimization).
+    #[serde(default = "default_criterion")]
+    pub criterion: String,
+    /// The exponent p (> 1; default 2).
+    #[serde(default = "default_exponent")]
+    pub exponent: f64,
+    /// OpenSim actuator set (.xml): reserves and residuals added to the muscles.
+    pub actuators: Option<PathBuf>,
+    // --- built-in planar models (issue 4, see crate::muscles) ---
+    /// Built-in muscle set for built-in models ("leg9"); required there, not allowed with osim.
+    pub set: Option<String>,
+    /// criterion = "cubic-stress": unknowns are activations with Hill force–length–velocity
+    /// (seed 003 eq. 3) instead of stresses (default false).
+    pub hill: Option<bool>,
+    /// Reserve actuators (an ideal torque generator) at each joint (default false).
+    pub reserves: Option<bool>,
+    /// Reserve cost weight (default 1; cost weight·x^p with τ = reserve_torque·x).
+    pub reserve_weight: Option<f64>,
+    /// Reserve optimal torque R_opt, N·m (default 1).
+    pub reserve_torque: Option<f64>,
+    /// Pelvis orientation: `{ from = "<marker>", to = "<marker>" }` (the from→to line is the
+    /// pelvis y-axis; optional offset_deg) or `{ angle_deg = <fixed> }`; default fixed 0°.
+    pub pelvis: Option<PelvisSection>,
+    /// Specific tension, N/cm² (PCSA = F_max / specific tension; default 60).
+    pub specific_tension: Option<f64>,
+    // --- end built-in planar models ---
+}
+
+/// `[muscles] pelvis` (built-in models): where the pelvis orientation comes from.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PelvisSection {
+    /// Marker label of the lower point (e.g. "hip").
+    pub from: Option<String>,
+    /// Marker label of the upper point (e.g. "rib").
+    pub to: Option<String>,
+    /// Added to the landmark angle, degrees.
+    pub offset_deg: Option<f64>,
+    /// Fixed pelvis angle, degrees (0 = OpenSim pelvis default orientation, upright trunk).
+    pub angle_deg: Option<f64>,
+}
+
+fn default_criterion() -> String {
+    "activation".into()
+}
+fn default_exponent() -> f64 {
+    2.0
 }
 
 fn default_cutoff_markers() -> Cutoff {
@@ -113,8 +231,12 @@ fn default_plane() -> String {
 #[serde(deny_unknown_fields)]
 pub struct ForcesSection {
     pub file: PathBuf,
-    /// Segment the ground reaction acts on.
+    /// Segment the ground reaction acts on (built-in models).
+    #[serde(default)]
     pub segment: String,
+    /// `[model] osim` only: OpenSim ExternalLoads .xml saying which body each force acts on
+    /// (`file` is its data file).
+    pub loads: Option<PathBuf>,
     #[serde(default = "default_cutoff_none")]
     pub cutoff_hz: Cutoff,
     /// Column prefix (default "ground_force"): `<prefix>_vx`, `_vy`, `_px`, `_py`.
@@ -128,6 +250,11 @@ pub struct ForcesSection {
     pub threshold_n: f64,
     /// Free-moment column (N·m about z), optional.
     pub free_moment: Option<String>,
+    /// For a headerless numeric table (e.g. the ISB benchmark's `all.frc`): the name of every
+    /// column (e.g. `ground_force_vx`, `ground_force_vy`, `ground_force_px`). Requires `rate_hz`.
+    pub columns: Option<Vec<String>>,
+    /// Sampling rate (Hz) of a headerless table.
+    pub rate_hz: Option<f64>,
 }
 
 fn default_cutoff_none() -> Cutoff {
@@ -207,10 +334,59 @@ impl Study {
                 *p = base.join(&*p);
             }
         };
-        fix(&mut s.markers.file);
+        if !s.markers.file.as_os_str().is_empty() {
+            fix(&mut s.markers.file);
+        }
         if let Some(f) = s.forces.as_mut() {
             fix(&mut f.file);
         }
+        // --- OpenSim studies ---
+        if let Some(o) = s.model.osim.as_mut() {
+            fix(o);
+        }
+        if let Some(p) = s.markers.ik_tasks.as_mut() {
+            fix(p);
+        }
+        if let Some(p) = s.forces.as_mut().and_then(|f| f.loads.as_mut()) {
+            fix(p);
+        }
+        if let Some(c) = s.coordinates.as_mut() {
+            fix(&mut c.file);
+        }
+        if let Some(p) = s.muscles.as_mut().and_then(|m| m.actuators.as_mut()) {
+            fix(p);
+        }
+        if s.model.osim.is_some() {
+            // [muscles] keys of built-in models (issue 4) are not used with osim
+            if let Some(m) = &s.muscles {
+                for (k, set) in [("set", m.set.is_some()), ("hill", m.hill.is_some()), ("reserves", m.reserves.is_some()), ("reserve_weight", m.reserve_weight.is_some()), ("reserve_torque", m.reserve_torque.is_some()), ("pelvis", m.pelvis.is_some()), ("specific_tension", m.specific_tension.is_some())] {
+                    if set {
+                        bail!("{}: [muscles] {k} applies to built-in models only (with [model] osim the .osim has the muscles; use actuators = \"…xml\" for reserves)", path.display());
+                    }
+                }
+            }
+            crate::osim_run::validate(&s, path)?;
+            return Ok(s);
+        }
+        if s.model.builtin.is_empty() {
+            bail!("{}: [model] needs builtin = \"<name>\" or osim = \"<file.osim>\"", path.display());
+        }
+        for (what, set) in [("[coordinates]", s.coordinates.is_some()), ("[markers] ik_tasks", s.markers.ik_tasks.is_some()), ("[forces] loads", s.forces.as_ref().is_some_and(|f| f.loads.is_some()))] {
+            if set {
+                bail!("{}: {what} is only used with [model] osim = \"<file.osim>\"", path.display());
+            }
+        }
+        if s.markers.file.as_os_str().is_empty() {
+            bail!("{}: [markers] file is required for built-in models", path.display());
+        }
+        if s.forces.as_ref().is_some_and(|f| f.segment.is_empty()) {
+            bail!("{}: [forces] segment is required for built-in models (the segment the ground reaction acts on)", path.display());
+        }
+        // [muscles] with a built-in model: a muscle set (issue 4, crate::muscles)
+        if let Some(m) = &s.muscles {
+            crate::muscles::MuscleOptions::from_section(m, path)?;
+        }
+        // --- end OpenSim studies ---
         if !(s.subject.mass.is_finite() && s.subject.mass > 0.0) {
             bail!("{}: [subject] mass = {} is not a positive mass in kg", path.display(), s.subject.mass);
         }
@@ -224,8 +400,11 @@ impl Study {
         if !matches!(s.inverse_dynamics.differences.as_str(), "central3" | "central5") {
             bail!("{}: [inverse_dynamics] differences = \"{}\": expected \"central3\" or \"central5\"", path.display(), s.inverse_dynamics.differences);
         }
-        if !matches!(s.markers.plane.as_str(), "xy" | "xz") {
-            bail!("{}: [markers] plane = \"{}\": expected \"xy\" (y up) or \"xz\" (z up)", path.display(), s.markers.plane);
+        if !matches!(s.markers.plane.as_str(), "xy" | "xz" | "sagittal") {
+            bail!("{}: [markers] plane = \"{}\": expected \"xy\" (y up), \"xz\" (z up) or \"sagittal\" (found from the data, z up)", path.display(), s.markers.plane);
+        }
+        if let Some(f) = &s.forward {
+            f.validate().map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         }
         Ok(s)
     }

@@ -37,7 +37,7 @@ fn rms_diff(a: &PlanarResult, b: &PlanarResult, joint: usize) -> f64 {
 
 #[test]
 fn isb_benchmark_formulations_agree_within_0_05_nm() {
-    if !data_present("isb-running/running.trc") {
+    if !data_present("isb-running/all.kin") {
         return;
     }
     let p = run("isb", "projection");
@@ -46,10 +46,11 @@ fn isb_benchmark_formulations_agree_within_0_05_nm() {
     for j in 0..3 {
         let d = rms_diff(&p, &n, j);
         println!("ISB joint {j}: RMS(natural − projection) = {d:.2e} N·m");
-        // Measured: 0.080 (hip), 0.035 (knee), 0.006 N·m (ankle). The benchmark's segments are
-        // rigid only to ~0.3 µm; the natural formulation removes that length variation (and its
-        // second derivative), the projection keeps it. Target 0.05 N·m: not yet met at the hip.
-        assert!(d < 0.1, "joint {j}: {d}");
+        // On the benchmark's published 10-digit coordinates (all.kin) the two formulations
+        // agree to ~0.008 N·m at the hip. (On the converted running.trc, mm with 6 decimals, the
+        // 1 nm rounding twice differentiated at 10 kHz makes it ~0.08: the natural formulation's
+        // rigid kinematics drop the noise along each segment, the projection keeps it.)
+        assert!(d < 0.05, "joint {j}: {d}");
     }
     // stance (heel strike at row 3001): large extensor loads at the knee, finite everywhere
     assert!(p.loads.iter().all(|l| l.torque.iter().all(|t| t.is_finite())));

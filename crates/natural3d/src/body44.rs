@@ -118,20 +118,109 @@ fn long_segment(
     }
 }
 
+/// Subject-specific geometry of body44 (m, body frames of the module docs: x anterior, y along
+/// the segment, z to the right). [`Body44Geometry::scaled`] gives de Leva's lengths scaled by
+/// height; the jump pipeline ([`crate::jump`]) measures them from markers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body44Geometry {
+    /// Lower torso: root origin (mid-hip level) to the T12–L1 joint, along y.
+    pub lower_torso: f64,
+    /// Hip centres (right, left) in the lower-torso frame.
+    pub hips: [Vector3<f64>; 2],
+    /// Upper torso: T12–L1 to C7–T1, along y.
+    pub upper_torso: f64,
+    /// Shoulder centres (right, left) in the upper-torso frame.
+    pub shoulders: [Vector3<f64>; 2],
+    /// Neck: C7–T1 to the neck–head joint.
+    pub neck: f64,
+    /// Head: neck–head joint to the vertex.
+    pub head: f64,
+    /// Upper arm, forearm, hand lengths (right, left): shoulder–elbow, elbow–wrist,
+    /// wrist–3rd metacarpale.
+    pub arms: [[f64; 3]; 2],
+    /// Legs (right, left).
+    pub legs: [LegGeometry; 2],
+    /// Locked angles (rad) of the T12–L1 joint (θ3), knees (θ2, θ3), ankles (θ3), right/left;
+    /// the other entries are ignored.
+    pub t12l1_locked: [f64; 3],
+    /// Knee locked angles per side.
+    pub knee_locked: [[f64; 3]; 2],
+    /// Ankle locked angles per side.
+    pub ankle_locked: [[f64; 3]; 2],
+    /// Stature scale `height / 1.741 m` used for the head's and hands' third points.
+    pub scale: f64,
+}
+
+impl Body44Geometry {
+    /// de Leva (1996) lengths scaled by `height_m`; hips ±0.1 m, shoulders ±0.18 m (for 1.741 m)
+    /// and 3 cm below C7–T1; the neck is the lower third of de Leva's head + neck length.
+    pub fn scaled(height_m: f64) -> Body44Geometry {
+        let h = height_m;
+        let l = |p: &SegmentParameters| p.scaled_length(h);
+        let k = h / al::DE_LEVA_STATURE_M;
+        let pelvis_half = 0.5 * 0.2 * k;
+        let lut = l(&al::UPPER_TRUNK);
+        let shoulder_half = 0.5 * 0.36 * k;
+        let lh = l(&al::HEAD);
+        let arm = [l(&al::UPPER_ARM), l(&al::FOREARM), l(&al::HAND)];
+        Body44Geometry {
+            lower_torso: l(&al::LOWER_TRUNK) + l(&al::MIDDLE_TRUNK),
+            hips: [1.0, -1.0].map(|s| Vector3::new(0.0, 0.0, s * pelvis_half)),
+            upper_torso: lut,
+            shoulders: [1.0, -1.0].map(|s| Vector3::new(0.0, lut - 0.03, s * shoulder_half)),
+            neck: lh / 3.0,
+            head: 2.0 * lh / 3.0,
+            arms: [arm, arm],
+            legs: [LegGeometry::scaled(h), LegGeometry::scaled(h)],
+            t12l1_locked: [0.0; 3],
+            knee_locked: [[0.0; 3]; 2],
+            ankle_locked: [[0.0; 3]; 2],
+            scale: k,
+        }
+    }
+}
+
 /// The 44-DOF whole-body model for a subject, segment lengths from de Leva scaled by height
 /// (see the module docs for the structure). Gravity −9.81 m/s² along ground y.
+///
+/// # Errors
+/// Non-positive mass or height.
 pub fn body44_model(subject: Subject) -> Result<Model> {
-    let (m, h) = (subject.mass_kg, subject.height_m);
-    if !(m > 0.0 && h > 0.0 && m.is_finite() && h.is_finite()) {
+    if !(subject.height_m > 0.0 && subject.height_m.is_finite()) {
         return Err(Natural3dError::Model {
             body: "body44".into(),
-            reason: format!("mass {m} kg and height {h} m must be positive"),
+            reason: format!(
+                "mass {} kg and height {} m must be positive",
+                subject.mass_kg, subject.height_m
+            ),
         });
     }
-    let l = |p: &SegmentParameters| p.scaled_length(h);
-    // lower torso: de Leva lower + middle trunk, combined (parallel axes along y)
+    body44_with_geometry(subject.mass_kg, &Body44Geometry::scaled(subject.height_m))
+}
+
+/// body44 with a given geometry and de Leva (1996) mass fractions and radii of gyration applied
+/// to the given lengths, for a body mass of `mass_kg`. Gravity −9.81 m/s² along ground y.
+///
+/// # Errors
+/// Non-positive mass or lengths, or a geometry the model builder rejects (named body).
+pub fn body44_with_geometry(mass_kg: f64, g: &Body44Geometry) -> Result<Model> {
+    let m = mass_kg;
+    let lens_ok = [g.lower_torso, g.upper_torso, g.neck, g.head]
+        .iter()
+        .chain(g.arms.iter().flatten())
+        .chain(g.legs.iter().flat_map(|l| [l.thigh, l.shank]).collect::<Vec<_>>().iter())
+        .all(|v| v.is_finite() && *v > 0.0);
+    if !(m > 0.0 && m.is_finite()) || !lens_ok {
+        return Err(Natural3dError::Model {
+            body: "body44".into(),
+            reason: format!("mass {m} kg and every segment length must be positive and finite"),
+        });
+    }
+    // lower torso: de Leva lower + middle trunk, combined (parallel axes along y), their lengths
+    // in de Leva's proportion
     let (lt, mt) = (al::LOWER_TRUNK, al::MIDDLE_TRUNK);
-    let (llt, lmt) = (l(&lt), l(&mt));
+    let split = lt.length_m / (lt.length_m + mt.length_m);
+    let (llt, lmt) = (g.lower_torso * split, g.lower_torso * (1.0 - split));
     let (m1, m2) = (lt.mass(m), mt.mass(m));
     let c1 = llt * (1.0 - lt.com_fraction);
     let c2 = llt + lmt * (1.0 - mt.com_fraction);
@@ -141,12 +230,10 @@ pub fn body44_model(subject: Subject) -> Result<Model> {
     let shift =
         |mm: f64, d: f64| Matrix3::from_diagonal(&Vector3::new(mm * d * d, 0.0, mm * d * d));
     let ilt = i1 + i2 + shift(m1, c1 - cm) + shift(m2, c2 - cm);
-    let pelvis_half = 0.5 * 0.2 * h / al::DE_LEVA_STATURE_M; // hip centres ±0.1 m for 1.741 m
-    let hip_drop = 0.0;
     let mut specs = vec![BodySpec {
         name: "lower_torso".into(),
         kind: BodyKind::TwoPointsOneVector,
-        point_j: Vector3::new(0.0, llt + lmt, 0.0),
+        point_j: Vector3::new(0.0, g.lower_torso, 0.0),
         point_k: Vector3::zeros(),
         vector_u: Vector3::new(0.0, 0.0, 1.0),
         inertia: Inertia {
@@ -167,24 +254,19 @@ pub fn body44_model(subject: Subject) -> Result<Model> {
         },
     }];
     let ut = al::UPPER_TRUNK;
-    let lut = l(&ut);
-    specs.push(long_segment(
-        "upper_torso",
-        &ut,
-        m,
-        lut,
-        false,
-        joint(
-            "t12l1",
-            0,
-            Vector3::new(0.0, llt + lmt, 0.0),
-            [true, true, false],
-            ["flexion", "lateral_bending", "rotation"],
-        ),
-    ));
+    let lut = g.upper_torso;
+    let mut tj = joint(
+        "t12l1",
+        0,
+        Vector3::new(0.0, g.lower_torso, 0.0),
+        [true, true, false],
+        ["flexion", "lateral_bending", "rotation"],
+    );
+    tj.locked = g.t12l1_locked;
+    specs.push(long_segment("upper_torso", &ut, m, lut, false, tj));
     let hd = al::HEAD;
-    let lh = l(&hd);
-    let (lneck, lhead) = (lh / 3.0, 2.0 * lh / 3.0);
+    let (lneck, lhead) = (g.neck, g.head);
+    let lh = lneck + lhead;
     let neck_p = SegmentParameters {
         mass_fraction: hd.mass_fraction * 0.25,
         com_fraction: 0.5,
@@ -209,7 +291,7 @@ pub fn body44_model(subject: Subject) -> Result<Model> {
         name: "head".into(),
         kind: BodyKind::ThreePointsOneVector,
         point_j: Vector3::new(0.0, lhead, 0.0),
-        point_k: Vector3::new(0.1 * h / al::DE_LEVA_STATURE_M, 0.5 * lhead, 0.0),
+        point_k: Vector3::new(0.1 * g.scale, 0.5 * lhead, 0.0),
         vector_u: Vector3::new(0.0, 0.0, 1.0),
         inertia: Inertia {
             mass: head_m,
@@ -224,20 +306,20 @@ pub fn body44_model(subject: Subject) -> Result<Model> {
             ["flexion", "lateral_bending", "rotation"],
         ),
     });
-    let shoulder_half = 0.5 * 0.36 * h / al::DE_LEVA_STATURE_M;
-    for (side, s) in [("r", 1.0), ("l", -1.0)] {
+    for (si, side) in ["r", "l"].iter().enumerate() {
         let (ua, fa, ha) = (al::UPPER_ARM, al::FOREARM, al::HAND);
+        let [lua, lfa, lha] = g.arms[si];
         let ia = specs.len();
         specs.push(long_segment(
             &format!("upper_arm_{side}"),
             &ua,
             m,
-            l(&ua),
+            lua,
             true,
             joint(
                 &format!("shoulder_{side}"),
                 1,
-                Vector3::new(0.0, lut - 0.03, s * shoulder_half),
+                g.shoulders[si],
                 [true; 3],
                 ["flexion", "adduction", "rotation"],
             ),
@@ -246,17 +328,16 @@ pub fn body44_model(subject: Subject) -> Result<Model> {
             &format!("forearm_{side}"),
             &fa,
             m,
-            l(&fa),
+            lfa,
             true,
             joint(
                 &format!("elbow_{side}"),
                 ia,
-                Vector3::new(0.0, -l(&ua), 0.0),
+                Vector3::new(0.0, -lua, 0.0),
                 [true; 3],
                 ["flexion", "carrying", "pronation"],
             ),
         ));
-        let lha = l(&ha);
         specs.push(BodySpec {
             name: format!("hand_{side}"),
             kind: BodyKind::ThreePointsOneVector,
@@ -271,23 +352,22 @@ pub fn body44_model(subject: Subject) -> Result<Model> {
             joint: joint(
                 &format!("wrist_{side}"),
                 ia + 1,
-                Vector3::new(0.0, -l(&fa), 0.0),
+                Vector3::new(0.0, -lfa, 0.0),
                 [true; 3],
                 ["flexion", "deviation", "rotation"],
             ),
         });
     }
-    for (side, s) in [("r", 1.0), ("l", -1.0)] {
-        let geo = LegGeometry::scaled(h);
+    for (si, (side, s)) in [("r", 1.0), ("l", -1.0)].into_iter().enumerate() {
         legs_into(
             &mut specs,
             side,
             s,
             m,
-            &geo,
-            Vector3::new(0.0, hip_drop, s * pelvis_half),
-            [0.0; 3],
-            [0.0; 3],
+            &g.legs[si],
+            g.hips[si],
+            g.knee_locked[si],
+            g.ankle_locked[si],
         );
     }
     Model::new(specs, Vector3::new(0.0, -9.81, 0.0))
@@ -616,7 +696,7 @@ fn prepared<'a>(
 }
 
 /// Pelvis anatomical frame (x anterior, y up, z right) and origin (mid-ASIS) from ASIS and sacrum.
-fn pelvis_frame(
+pub(crate) fn pelvis_frame(
     rasis: Vector3<f64>,
     lasis: Vector3<f64>,
     sacr: Vector3<f64>,
@@ -631,7 +711,7 @@ fn pelvis_frame(
 
 /// Hip joint centres (right, left) in the pelvis frame (Bell, Pedersen & Brand 1990: 19 % of the
 /// inter-ASIS width posterior, 30 % inferior, 36 % lateral of the ASIS midpoint).
-fn hjc_local(w: f64) -> [Vector3<f64>; 2] {
+pub(crate) fn hjc_local(w: f64) -> [Vector3<f64>; 2] {
     [
         Vector3::new(-0.19 * w, -0.30 * w, 0.36 * w),
         Vector3::new(-0.19 * w, -0.30 * w, -0.36 * w),
@@ -1187,7 +1267,7 @@ pub fn foot_forces_from_external_loads(xml: &Path, mot: &Path) -> Result<Vec<Foo
     Ok(out)
 }
 
-fn write_table(
+pub(crate) fn write_table(
     path: &Path,
     time: &[f64],
     cols: &[String],

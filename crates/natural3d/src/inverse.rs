@@ -26,7 +26,7 @@
 
 use crate::error::{Natural3dError, Result};
 use crate::kinematics::joint_frames_from_q;
-use crate::model::{basis_rates, chain_to_q, Model};
+use crate::model::{basis_rates, chain_to_q, BodyKind, Model, RIGID_PAIRS_A};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// An external load on a body (ground axes): a force through a point plus a free moment.
@@ -64,6 +64,8 @@ pub struct Data {
     /// Multipliers per body: `[rigid (6 or 3), point (3), orientation (3)]`.
     pub lambda: Vec<[f64; 12]>,
     x: Vec<[Vector3<f64>; 4]>,
+    xdd: Vec<[Vector3<f64>; 4]>,
+    drv: Vec<DriverTerms>,
     ext: Vec<[Vector3<f64>; 4]>,
     pframe: Vec<Matrix3<f64>>,
     dframe: Vec<Matrix3<f64>>,
@@ -77,6 +79,8 @@ impl Data {
             joints: vec![JointResult::default(); n],
             lambda: vec![[0.0; 12]; n],
             x: vec![[Vector3::zeros(); 4]; n],
+            xdd: vec![[Vector3::zeros(); 4]; n],
+            drv: vec![[[(0, 0, 0.0); 2]; 3]; n],
             ext: vec![[Vector3::zeros(); 4]; n],
             pframe: vec![Matrix3::identity(); n],
             dframe: vec![Matrix3::identity(); n],
@@ -215,49 +219,33 @@ fn check_shape(what: &str, got: usize, expected: usize) -> Result<()> {
     Ok(())
 }
 
-/// Solve `a y = r` (n ≤ 12) in place by Gaussian elimination with partial pivoting; returns the
-/// smallest relative pivot.
-fn solve_small(a: &mut [[f64; 12]; 12], r: &mut [f64; 12], n: usize) -> f64 {
-    let mut scale = 0.0f64;
-    for i in 0..n {
-        for j in 0..n {
-            scale = scale.max(a[i][j].abs());
-        }
-    }
-    let mut minpiv = f64::INFINITY;
-    for col in 0..n {
-        let mut p = col;
-        for i in col + 1..n {
-            if a[i][col].abs() > a[p][col].abs() {
-                p = i;
-            }
-        }
-        a.swap(col, p);
-        r.swap(col, p);
-        let piv = a[col][col];
-        minpiv = minpiv.min(piv.abs() / scale);
-        if piv == 0.0 {
-            return 0.0;
-        }
-        for i in col + 1..n {
-            let f = a[i][col] / piv;
-            if f != 0.0 {
-                for j in col..n {
-                    a[i][j] -= f * a[col][j];
-                }
-                r[i] -= f * r[col];
-            }
-        }
-    }
-    for col in (0..n).rev() {
-        let mut s = r[col];
-        for j in col + 1..n {
-            s -= a[col][j] * r[j];
-        }
-        r[col] = s / a[col][col];
-    }
-    minpiv
+/// Driver terms `(row, col, w)` of the three orientation constraints of one joint (see
+/// [`crate::rot::Sequence::driver`]), evaluated once per frame.
+type DriverTerms = [[(usize, usize, f64); 2]; 3];
+
+/// World directions of the joint-frame axes (columns) from a body's basis `x` and the axis
+/// coefficients `coef` (row k = axis k on `x1..x3`).
+#[inline]
+fn axes_from_basis(coef: &Matrix3<f64>, x: &[Vector3<f64>; 4]) -> Matrix3<f64> {
+    Matrix3::from_columns(
+        &[0, 1, 2].map(|k| x[1] * coef[(k, 0)] + x[2] * coef[(k, 1)] + x[3] * coef[(k, 2)]),
+    )
 }
+
+/// `|det m| / Π |columns|` (1 for orthogonal columns, 0 when singular): the conditioning
+/// measure reported in [`Natural3dError::Singular`].
+#[inline]
+fn normalised_det(m: &Matrix3<f64>) -> f64 {
+    let p = m.column(0).norm() * m.column(1).norm() * m.column(2).norm();
+    if p > 0.0 {
+        m.determinant().abs() / p
+    } else {
+        0.0
+    }
+}
+
+/// Smallest normalised determinant accepted for a body's blocks.
+const MIN_NORMALISED_DET: f64 = 1e-10;
 
 /// Inverse dynamics of one frame from consistent natural coordinates.
 ///
@@ -266,9 +254,27 @@ fn solve_small(a: &mut [[f64; 12]; 12], r: &mut [f64; 12], n: usize) -> f64 {
 /// velocity and acceleration constraints (e.g. from [`crate::kinematics`]). `frame` is only
 /// used in error messages.
 ///
+/// ## The per-body solve (no fill-in, no 12 × 12 factorisation)
+/// Body `b`'s block of `Φ_qᵀ λ = f` is solved in closed form from the structure of its own
+/// constraint gradients, written in x-space (forces `h_0..h_3` conjugate to the basis vectors
+/// `x_0..x_3`, children's joint multipliers already subtracted):
+/// 1. only the joint-point constraint acts on `x_0` (the rigid and orientation constraints
+///    involve `x_1..x_3` only, and the chain rule to `q_b` preserves the sum of the point rows),
+///    so the reaction multiplier is `λ_p = ±h_0` — the force balance;
+/// 2. the rigid constraints `x_a·x_c = const` exert no moment (`Σ_a x_a × g_a = 0` for their
+///    symmetric gradients), so `m = Σ_a x_a × h_a` (which depends on `h` only through its chained
+///    value, for both body kinds) equals `Σ_k λ_k Σ_terms w (e_lᴰ × e_kᴾ)` — a 3 × 3 system for
+///    the three orientation multipliers: the moment balance about the joint;
+/// 3. what remains on `x_1..x_3` is `X T` with `T` symmetric (`T_aa = 2λ_aa`, `T_ac = λ_ac`):
+///    `T = X⁻¹ R` for three-point bodies, a 2 × 2 Gram solve for two-point bodies.
+///
+/// This gives the same multipliers as the dense solve (tests `tree = dense` to 1e-9 of the
+/// largest multiplier) at a fraction of the cost.
+///
 /// # Errors
 /// Shape mismatch, non-finite input, a load on a body that does not exist, or a singular block
-/// ([`Natural3dError::Singular`], e.g. a Cardan gimbal lock).
+/// ([`Natural3dError::Singular`], e.g. a Cardan gimbal lock: the normalised determinant of the
+/// 3 × 3 orientation block, or of the body's basis, below 1e-10).
 pub fn inverse_dynamics(
     model: &Model,
     data: &mut Data,
@@ -288,15 +294,25 @@ pub fn inverse_dynamics(
             what: format!("natural coordinate/rate index {}", i % model.n_q),
         });
     }
-    // pass 1: bases, joint frames, angles
+    // pass 1 (root → leaves): bases and their accelerations, joint frames, angles, driver terms
     for (b, body) in model.bodies.iter().enumerate() {
         let o = body.q_offset;
-        let n = body.spec.kind.n_coords();
-        data.x[b] = crate::model::basis_from_q(body.spec.kind, &q[o..o + n]);
-        let (p, d) = joint_frames_from_q(model, b, q);
+        let kind = body.spec.kind;
+        let n = kind.n_coords();
+        let (x, _xd, xdd) = basis_rates(kind, &q[o..o + n], &qd[o..o + n], &qdd[o..o + n]);
+        data.x[b] = x;
+        data.xdd[b] = xdd;
+        let d = axes_from_basis(&body.joint_axes_child, &x);
+        let p = match body.spec.joint.parent {
+            None => body.joint_axes_parent.transpose(),
+            Some(pa) => axes_from_basis(&body.joint_axes_parent, &data.x[pa]),
+        };
         data.pframe[b] = p;
         data.dframe[b] = d;
-        data.joints[b].angles = body.spec.joint.sequence.angles(&(p.transpose() * d));
+        let seq = body.spec.joint.sequence;
+        let th = seq.angles(&(p.transpose() * d));
+        data.joints[b].angles = th;
+        data.drv[b] = [0, 1, 2].map(|k| seq.driver(k, th).0);
         data.ext[b] = [Vector3::zeros(); 4];
     }
     for load in loads {
@@ -326,47 +342,133 @@ pub fn inverse_dynamics(
         add_load(&x, load, &mut data.ext[load.body]);
     }
     // pass 2: leaves → root
-    let mut grads = [[Vector3::zeros(); 4]; 12];
-    let mut pg = [[Vector3::zeros(); 4]; 6];
-    let mut col = [0.0f64; 12];
     for b in (0..model.bodies.len()).rev() {
         let body = &model.bodies[b];
         let kind = body.spec.kind;
-        let o = body.q_offset;
-        let n = kind.n_coords();
-        let (x, _xd, xdd) = basis_rates(kind, &q[o..o + n], &qd[o..o + n], &qdd[o..o + n]);
-        let mut h = body_force_x(model, b, &xdd, &data.ext[b]);
+        let x = data.x[b];
+        let mut h = body_force_x(model, b, &data.xdd[b], &data.ext[b]);
         for &c in &body.children {
-            parent_gradients(model, c, &data.dframe[c], data.joints[c].angles, &mut pg);
-            let nr = model.bodies[c].spec.kind.n_rigid();
+            let cb = &model.bodies[c];
+            let nr = cb.spec.kind.n_rigid();
             let lam = &data.lambda[c];
-            for e in 0..6 {
-                let l = lam[nr + e];
-                for a in 0..4 {
-                    h[a] -= pg[e][a] * l;
+            // point coincidence p_parent(ĉ) − r_i,child = 0: gradient ĉ_a 𝟙 on the parent's x_a
+            let lp = Vector3::new(lam[nr], lam[nr + 1], lam[nr + 2]);
+            for a in 0..4 {
+                h[a] -= lp * cb.joint_chat[a];
+            }
+            // orientation: Σ w e_kᴾ·e_lᴰ, e_kᴾ = Σ_a ep[k, a−1] x_a
+            let ed = &data.dframe[c];
+            let ep = &cb.joint_axes_parent;
+            for k in 0..3 {
+                let lk = lam[nr + 3 + k];
+                for &(kk, l, w) in &data.drv[c][k] {
+                    if w != 0.0 {
+                        let v = ed.column(l) * (w * lk);
+                        for a in 1..4 {
+                            h[a] -= v * ep[(kk, a - 1)];
+                        }
+                    }
                 }
             }
         }
-        let mut rhs = [0.0f64; 12];
-        chain_to_q(kind, &x, &h, &mut rhs[..n]);
-        let ng = own_gradients(
-            model,
-            b,
-            &x,
-            &data.pframe[b],
-            data.joints[b].angles,
-            &mut grads,
-        );
-        debug_assert_eq!(ng, n);
-        let mut a = [[0.0f64; 12]; 12];
-        for (j, g) in grads.iter().take(n).enumerate() {
-            chain_to_q(kind, &x, g, &mut col[..n]);
-            for i in 0..n {
-                a[i][j] = col[i];
-            }
+        let nr = kind.n_rigid();
+        let sign = if body.spec.joint.parent.is_none() {
+            1.0
+        } else {
+            -1.0
+        };
+        let mut lam = [0.0f64; 12];
+        // 1. force balance
+        for d in 0..3 {
+            lam[nr + d] = sign * h[0][d];
         }
-        let piv = solve_small(&mut a, &mut rhs, n);
-        if !(piv > 1e-11) || rhs[..n].iter().any(|v| !v.is_finite()) {
+        // 2. moment balance: 3 × 3 system for the orientation multipliers
+        let pf = &data.pframe[b];
+        let df = &data.dframe[b];
+        let drv = &data.drv[b];
+        let m = x[1].cross(&h[1]) + x[2].cross(&h[2]) + x[3].cross(&h[3]);
+        let mut a3 = Matrix3::zeros();
+        for k in 0..3 {
+            let mut col = Vector3::zeros();
+            for &(kk, l, w) in &drv[k] {
+                if w != 0.0 {
+                    col += df.column(l).cross(&pf.column(kk)) * w;
+                }
+            }
+            a3.set_column(k, &col);
+        }
+        let det_o = normalised_det(&a3);
+        let lo = a3.try_inverse().map(|inv| inv * m);
+        // 3. rigid multipliers from the remaining x-space force
+        let ec = &body.joint_axes_child;
+        let (det_b, rigid_ok) = match lo {
+            None => (0.0, false),
+            Some(lo) => {
+                let mut r = [h[1], h[2], h[3]];
+                for k in 0..3 {
+                    lam[nr + 3 + k] = lo[k];
+                    for &(kk, l, w) in &drv[k] {
+                        if w != 0.0 {
+                            let v = pf.column(kk) * (w * lo[k]);
+                            for (a, ra) in r.iter_mut().enumerate() {
+                                *ra -= v * ec[(l, a)];
+                            }
+                        }
+                    }
+                }
+                match kind {
+                    BodyKind::ThreePointsOneVector => {
+                        let xm = Matrix3::from_columns(&[x[1], x[2], x[3]]);
+                        let det = normalised_det(&xm);
+                        match xm.try_inverse() {
+                            Some(inv) => {
+                                let t = inv * Matrix3::from_columns(&r);
+                                for (i, &(a, c)) in RIGID_PAIRS_A.iter().enumerate() {
+                                    lam[i] = if a == c {
+                                        0.5 * t[(a - 1, a - 1)]
+                                    } else {
+                                        0.5 * (t[(a - 1, c - 1)] + t[(c - 1, a - 1)])
+                                    };
+                                }
+                                (det, true)
+                            }
+                            None => (0.0, false),
+                        }
+                    }
+                    BodyKind::TwoPointsOneVector => {
+                        // chained residual on r_j − r_i and u, then r_a = T_1a x1 + T_2a x2
+                        let r1 = r[0] + x[2].cross(&r[2]);
+                        let r2 = r[1] + r[2].cross(&x[1]);
+                        let (g11, g12, g22) = (x[1].dot(&x[1]), x[1].dot(&x[2]), x[2].dot(&x[2]));
+                        let gdet = g11 * g22 - g12 * g12;
+                        let det = if g11 > 0.0 && g22 > 0.0 {
+                            (gdet / (g11 * g22)).max(0.0).sqrt()
+                        } else {
+                            0.0
+                        };
+                        if gdet > 0.0 {
+                            let solve = |v: Vector3<f64>| {
+                                let (b1, b2) = (x[1].dot(&v), x[2].dot(&v));
+                                (
+                                    (g22 * b1 - g12 * b2) / gdet,
+                                    (g11 * b2 - g12 * b1) / gdet,
+                                )
+                            };
+                            let (t11, t21) = solve(r1);
+                            let (t12, t22) = solve(r2);
+                            lam[0] = 0.5 * t11;
+                            lam[1] = 0.5 * (t21 + t12);
+                            lam[2] = 0.5 * t22;
+                            (det, true)
+                        } else {
+                            (0.0, false)
+                        }
+                    }
+                }
+            }
+        };
+        let piv = det_o.min(det_b);
+        if !rigid_ok || !(piv > MIN_NORMALISED_DET) || lam.iter().any(|v| !v.is_finite()) {
             return Err(Natural3dError::Singular {
                 frame,
                 body: body.spec.name.clone(),
@@ -374,20 +476,19 @@ pub fn inverse_dynamics(
                 angles_deg: data.joints[b].angles.map(f64::to_degrees),
             });
         }
-        data.lambda[b] = rhs;
+        data.lambda[b] = lam;
         // results
-        let nr = kind.n_rigid();
         let th = data.joints[b].angles;
         let rho = crate::rot::Sequence::driver_gain(th);
-        let torque = [0, 1, 2].map(|k| -rho * rhs[nr + 3 + k]);
-        let lp = Vector3::new(rhs[nr], rhs[nr + 1], rhs[nr + 2]);
+        let torque = [0, 1, 2].map(|k| -rho * lam[nr + 3 + k]);
+        let lp = Vector3::new(lam[nr], lam[nr + 1], lam[nr + 2]);
         let force = if body.spec.joint.parent.is_none() {
             -lp
         } else {
             lp
         };
         let ax = body.spec.joint.sequence.axes_in_proximal(th);
-        let e = Matrix3::from_columns(&ax.map(|v| data.pframe[b] * v));
+        let e = Matrix3::from_columns(&ax.map(|v| pf * v));
         let moment = e
             .transpose()
             .try_inverse()

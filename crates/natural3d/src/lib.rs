@@ -21,6 +21,9 @@
 //!   [`body44::run_body44`], the marker + ground-reaction pipeline writing `joint_moments.csv`,
 //!   `joint_reactions.csv` and `summary.json`.
 //!
+//! * [`jump`]: the whole-body pipeline on a full-body C3D trial with two force plates
+//!   ([`jump::run_jump`], [`jump::write_outputs`]): the vertical jump of the data set.
+//!
 //! Units: SI (m, kg, s, N, N·m) and radians inside; angles in degrees only in output files whose
 //! column names say so.
 #![warn(missing_docs)]
@@ -29,6 +32,7 @@ pub mod anthropometry;
 pub mod body44;
 pub mod error;
 pub mod inverse;
+pub mod jump;
 pub mod kinematics;
 pub mod model;
 pub mod rot;

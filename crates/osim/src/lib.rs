@@ -10,6 +10,10 @@
 //!   splines; see [`spline`]) or the project's own (zero-lag Butterworth + central
 //!   differences).
 //!
+//! * [`run_ik`] solves inverse kinematics from markers (weighted least squares, OpenSim IK tasks).
+//! * [`StaticOptimization`] computes muscle paths, OpenSim-style Static Optimization (Σaᵖ with
+//!   reserve/residual actuators) and JointReaction with the muscle forces.
+//!
 //! Units are SI with radians inside; angles in degrees in files are converted on reading.
 #![warn(missing_docs)]
 
@@ -17,16 +21,23 @@ pub mod dynamics;
 pub mod error;
 pub mod function;
 pub mod id;
+pub mod ik;
 pub mod loads;
 pub mod model;
+pub mod so;
 pub mod spline;
 
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
 pub use function::{CubicSpline, Function};
 pub use id::{run_id, CoordinateTable, IdOptions, IdResult, Processing};
+pub use ik::{run_ik, CoordinateTask, IkOptions, IkResult, IkTasks, MarkerTask};
 pub use loads::{ExternalForce, ExternalLoads};
 pub use model::{
     Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
     PathPoint, PathPointKind, Transform, TransformAxis, Warning,
+};
+pub use so::{
+    active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, PathGeometry,
+    SoOptions, SoResult, StaticOptimization,
 };

@@ -15,7 +15,10 @@
 //!   (bilinear transform with prewarping), run forward then backward, with its start-up rule
 //!   (the first outputs copy the input).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
+
+/// A ≤ 3×3 block of the spline's block-tridiagonal system (row-major).
+type Block = [[f64; 3]; 3];
 
 /// Interpolating natural spline of degree `2m − 1` (m = 1…4).
 #[derive(Debug, Clone, PartialEq)]
@@ -89,6 +92,79 @@ impl NaturalSpline {
                 x[i - 1]
             ));
         }
+        if m == 2 {
+            return Ok(Self::cubic(x, y));
+        }
+        Self::general(m, x, y)
+    }
+
+    /// Natural cubic (m = 2) by the classic tridiagonal system in the knot slopes `d_i`
+    /// (continuity of `s''`, `s'' = 0` at both ends), solved by the Thomas algorithm; the same
+    /// spline as [`NaturalSpline::general`] with `m = 2`, an order of magnitude faster (the
+    /// ground-reaction columns of an ExternalLoads file have thousands of knots).
+    fn cubic(x: &[f64], y: &[f64]) -> Self {
+        let n = x.len();
+        let h: Vec<f64> = (0..n - 1).map(|i| x[i + 1] - x[i]).collect();
+        // Tridiagonal rows: sub[i] d_{i-1} + dia[i] d_i + sup[i] d_{i+1} = r[i].
+        let mut cp = vec![0.0; n];
+        let mut d = vec![0.0; n];
+        for i in 0..n {
+            let (sub, dia, sup, r) = if i == 0 {
+                (
+                    0.0,
+                    2.0 / h[0],
+                    1.0 / h[0],
+                    3.0 * (y[1] - y[0]) / (h[0] * h[0]),
+                )
+            } else if i == n - 1 {
+                let hl = h[n - 2];
+                (
+                    1.0 / hl,
+                    2.0 / hl,
+                    0.0,
+                    3.0 * (y[n - 1] - y[n - 2]) / (hl * hl),
+                )
+            } else {
+                let (hl, hr) = (h[i - 1], h[i]);
+                (
+                    1.0 / hl,
+                    2.0 * (1.0 / hl + 1.0 / hr),
+                    1.0 / hr,
+                    3.0 * ((y[i] - y[i - 1]) / (hl * hl) + (y[i + 1] - y[i]) / (hr * hr)),
+                )
+            };
+            let (den, rr) = if i == 0 {
+                (dia, r)
+            } else {
+                (dia - sub * cp[i - 1], r - sub * d[i - 1])
+            };
+            cp[i] = sup / den;
+            d[i] = rr / den;
+        }
+        for i in (0..n - 1).rev() {
+            d[i] -= cp[i] * d[i + 1];
+        }
+        let mut coef = vec![0.0; (n - 1) * 4];
+        for k in 0..n - 1 {
+            let (y0, y1, hk) = (y[k], y[k + 1], h[k]);
+            let (m0, m1) = (d[k] * hk, d[k + 1] * hk);
+            coef[4 * k] = y0;
+            coef[4 * k + 1] = m0;
+            coef[4 * k + 2] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
+            coef[4 * k + 3] = 2.0 * (y0 - y1) + m0 + m1;
+        }
+        NaturalSpline {
+            m: 2,
+            x: x.to_vec(),
+            coef,
+            ends: [[y[0], d[0], 0.0, 0.0], [y[n - 1], d[n - 1], 0.0, 0.0]],
+        }
+    }
+
+    /// Any half-order `m` (inputs already checked): Hermite segments with a block-tridiagonal
+    /// system in the knot derivatives of orders `1 … m−1`.
+    fn general(m: usize, x: &[f64], y: &[f64]) -> Result<Self, String> {
+        let n = x.len();
         let hinv = hermite_inverse(m);
         let nu = m - 1; // unknown derivatives per knot
         let h: Vec<f64> = (0..n - 1).map(|i| x[i + 1] - x[i]).collect();
@@ -104,10 +180,11 @@ impl NaturalSpline {
                 .map(|r| deriv_row(&hinv, m, r, 1.0))
                 .collect();
             // Block-tridiagonal system A_i z_{i-1} + B_i z_i + C_i z_{i+1} = rhs_i.
-            let mut a_blk = vec![DMatrix::<f64>::zeros(nu, nu); n];
-            let mut b_blk = vec![DMatrix::<f64>::zeros(nu, nu); n];
-            let mut c_blk = vec![DMatrix::<f64>::zeros(nu, nu); n];
-            let mut rhs = vec![DVector::<f64>::zeros(nu); n];
+            // Blocks are at most 3×3 (m ≤ 4): fixed-size storage, no per-knot allocation.
+            let mut a_blk = vec![[[0.0f64; 3]; 3]; n];
+            let mut b_blk = vec![[[0.0f64; 3]; 3]; n];
+            let mut c_blk = vec![[[0.0f64; 3]; 3]; n];
+            let mut rhs = vec![[0.0f64; 3]; n];
             // Contribution of segment k evaluated at its start (side 0) or end (side 1),
             // scaled by `scale`, into equation row `eq` of knot `i`.
             let add_seg = |k: usize,
@@ -116,10 +193,10 @@ impl NaturalSpline {
                            scale: f64,
                            i: usize,
                            eq: usize,
-                           a_blk: &mut Vec<DMatrix<f64>>,
-                           b_blk: &mut Vec<DMatrix<f64>>,
-                           c_blk: &mut Vec<DMatrix<f64>>,
-                           rhs: &mut Vec<DVector<f64>>| {
+                           a_blk: &mut Vec<Block>,
+                           b_blk: &mut Vec<Block>,
+                           c_blk: &mut Vec<Block>,
+                           rhs: &mut Vec<[f64; 3]>| {
                 let row = if side == 0 {
                     &rows0[ridx]
                 } else {
@@ -139,7 +216,7 @@ impl NaturalSpline {
                         } else {
                             &mut c_blk[i]
                         };
-                        blk[(eq, j - 1)] += coeff;
+                        blk[eq][j - 1] += coeff;
                     }
                 }
             };
@@ -183,39 +260,82 @@ impl NaturalSpline {
                     }
                 }
             }
-            // Block Thomas algorithm.
-            let mut cp = vec![DMatrix::<f64>::zeros(nu, nu); n];
-            let mut dp = vec![DVector::<f64>::zeros(nu); n];
+            // Block Thomas algorithm: cp_i = M_i⁻¹ C_i, dp_i = M_i⁻¹ (r_i − A_i dp_{i−1}),
+            // M_i = B_i − A_i cp_{i−1}.
+            let mut cp = vec![[[0.0f64; 3]; 3]; n];
+            let mut dp = vec![[0.0f64; 3]; n];
             for i in 0..n {
-                let (bm, dv) = if i == 0 {
-                    (b_blk[0].clone(), rhs[0].clone())
-                } else {
-                    (
-                        &b_blk[i] - &a_blk[i] * &cp[i - 1],
-                        &rhs[i] - &a_blk[i] * &dp[i - 1],
-                    )
-                };
-                let lu = bm.lu();
-                if i + 1 < n {
-                    cp[i] = lu.solve(&c_blk[i]).ok_or("singular spline system")?;
+                let mut bm = b_blk[i];
+                let mut dv = rhs[i];
+                if i > 0 {
+                    for r in 0..nu {
+                        for c in 0..nu {
+                            for k in 0..nu {
+                                bm[r][c] -= a_blk[i][r][k] * cp[i - 1][k][c];
+                            }
+                        }
+                        for k in 0..nu {
+                            dv[r] -= a_blk[i][r][k] * dp[i - 1][k];
+                        }
+                    }
                 }
-                dp[i] = lu.solve(&dv).ok_or("singular spline system")?;
+                // Gaussian elimination with partial pivoting on [bm | c_blk | dv].
+                let mut cc = if i + 1 < n { c_blk[i] } else { [[0.0; 3]; 3] };
+                for col in 0..nu {
+                    let piv = (col..nu)
+                        .max_by(|&a, &b| bm[a][col].abs().total_cmp(&bm[b][col].abs()))
+                        .unwrap_or(col);
+                    if !(bm[piv][col].abs() > 0.0) {
+                        return Err("singular spline system".into());
+                    }
+                    bm.swap(col, piv);
+                    cc.swap(col, piv);
+                    dv.swap(col, piv);
+                    for r in col + 1..nu {
+                        let f = bm[r][col] / bm[col][col];
+                        for c in col..nu {
+                            bm[r][c] -= f * bm[col][c];
+                        }
+                        for c in 0..nu {
+                            cc[r][c] -= f * cc[col][c];
+                        }
+                        dv[r] -= f * dv[col];
+                    }
+                }
+                for r in (0..nu).rev() {
+                    for c in 0..nu {
+                        let mut v = cc[r][c];
+                        for k in r + 1..nu {
+                            v -= bm[r][k] * cc[k][c];
+                        }
+                        cc[r][c] = v / bm[r][r];
+                    }
+                    let mut v = dv[r];
+                    for k in r + 1..nu {
+                        v -= bm[r][k] * dv[k];
+                    }
+                    dv[r] = v / bm[r][r];
+                }
+                cp[i] = cc;
+                dp[i] = dv;
             }
-            let mut zi = dp[n - 1].clone();
-            for j in 0..nu {
-                z[(n - 1) * nu + j] = zi[j];
-            }
+            let mut zi = dp[n - 1];
+            z[(n - 1) * nu..n * nu].copy_from_slice(&zi[..nu]);
             for i in (0..n - 1).rev() {
-                zi = &dp[i] - &cp[i] * &zi;
-                for j in 0..nu {
-                    z[i * nu + j] = zi[j];
+                let mut next = dp[i];
+                for r in 0..nu {
+                    for k in 0..nu {
+                        next[r] -= cp[i][r][k] * zi[k];
+                    }
                 }
+                zi = next;
+                z[i * nu..(i + 1) * nu].copy_from_slice(&zi[..nu]);
             }
         }
         // Polynomial coefficients per segment.
         let np = 2 * m;
         let mut coef = vec![0.0; (n - 1) * np];
-        let mut data = DVector::<f64>::zeros(np);
+        let mut data = [0.0f64; 8];
         for k in 0..n - 1 {
             for (end, knot) in [(0usize, k), (1usize, k + 1)] {
                 data[end * m] = y[knot];
@@ -223,8 +343,13 @@ impl NaturalSpline {
                     data[end * m + j] = z[knot * nu + j - 1] * (h[k] / hs).powi(j as i32);
                 }
             }
-            let a = &hinv * &data;
-            coef[k * np..(k + 1) * np].copy_from_slice(a.as_slice());
+            for r in 0..np {
+                let mut v = 0.0;
+                for c in 0..np {
+                    v += hinv[(r, c)] * data[c];
+                }
+                coef[k * np + r] = v;
+            }
         }
         let mut s = NaturalSpline {
             m,
@@ -406,6 +531,29 @@ mod tests {
             assert!((s.eval(t, 0) - v).abs() < 1e-12);
             assert!((s.eval(t, 1) - d).abs() < 1e-11);
             assert!((s.eval(t, 2) - dd).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn cubic_fast_path_equals_general_construction() {
+        let x: Vec<f64> = (0..200)
+            .map(|i| i as f64 * 0.01 + 0.003 * ((i * 7) as f64).sin())
+            .collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|t| (5.0 * t).sin() + 0.1 * (37.0 * t).cos())
+            .collect();
+        let fast = NaturalSpline::new(2, &x, &y).unwrap();
+        let gen = NaturalSpline::general(2, &x, &y).unwrap();
+        for k in 0..400 {
+            let t = -0.05 + k as f64 * 0.0051;
+            for r in 0..3 {
+                let (a, b) = (fast.eval(t, r), gen.eval(t, r));
+                assert!(
+                    (a - b).abs() <= 1e-9 * (1.0 + b.abs()),
+                    "t {t} r {r}: {a} vs {b}"
+                );
+            }
         }
     }
 

@@ -30,6 +30,7 @@
 //! hip); [`RootJoint::Free`] gives it two degrees of freedom. The model's own
 //! [`myodyn_model::RootMode`] (how inverse dynamics treated the root) is not used.
 
+pub mod muscle_drive;
 pub mod natural;
 pub mod projection;
 pub mod series;

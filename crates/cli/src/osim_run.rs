@@ -1,0 +1,342 @@
+//! `myodyn run` for OpenSim studies (`[model] osim = "model.osim"`).
+//!
+//! Pipeline: read the .osim (everything it does not model is listed in `summary.json` under
+//! `model_warnings`) → coordinates from `[coordinates] file` (a .mot/.sto, degrees converted per
+//! `inDegrees`), or inverse kinematics from `[markers] file` (a .trc; task weights from
+//! `[markers] ik_tasks`, an OpenSim IK setup file) → filtering and derivatives
+//! (`[coordinates] processing = "opensim"` reproduces OpenSim's ID tool; default "project") →
+//! inverse dynamics with the external loads of `[forces] loads` (an OpenSim ExternalLoads .xml;
+//! `file` is its data file) → optionally Static Optimization and JointReaction (`[muscles]`).
+//!
+//! Outputs (each table also as an OpenSim .sto, radians/SI, `inDegrees=no`):
+//! * `joint_moments.csv`: OpenSim ID names, `<coord>_moment` (N·m) / `<coord>_force` (N).
+//! * `kinematics.csv`: `<coord>`, `<coord>_u`, `<coord>_udot` (rad, rad/s, rad/s²; m for
+//!   translations).
+//! * `joint_reactions.csv`: `<joint>_on_<child>_in_ground_fx … _mz` — the wrench the parent
+//!   exerts on the child body at the child joint frame origin, in ground, without muscles.
+//! * with `[markers]`: `ik.csv` (coordinates, rad/m) and `ik_marker_errors.csv` (m).
+//! * with `[muscles]`: `muscle_forces.csv` (muscles N, then actuators N or N·m, OpenSim SO names),
+//!   `activations.csv`, `joint_reactions_muscles.csv` (OpenSim JointReaction, on child, in ground).
+//! * `summary.json`.
+
+use crate::study::{Cutoff, Study};
+use anyhow::{anyhow, bail, Context, Result};
+use myodyn_osim::{
+    run_id, run_ik, ActuatorSet, CoordinateTable, ExternalLoads, IdOptions, IdResult, IkOptions, IkTasks,
+    OsimModel, Processing, SoOptions, StaticOptimization,
+};
+use myodyn_report::{OutputSet, Table};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// Checks the keys of an OpenSim study (called by `Study::from_str` when `[model] osim` is set).
+pub fn validate(s: &Study, path: &Path) -> Result<()> {
+    let p = path.display();
+    if !s.model.builtin.is_empty() {
+        bail!("{p}: [model] has both builtin = \"{}\" and osim: give one", s.model.builtin);
+    }
+    if !s.model.segments.is_empty() || s.model.gravity.is_some() {
+        bail!("{p}: [model.segments] and [model] gravity apply to built-in models; an .osim model has its own");
+    }
+    if !s.markers.landmarks.is_empty() {
+        bail!("{p}: [markers] landmarks apply to built-in models; with [model] osim the model's markers are matched by name");
+    }
+    let have_markers = !s.markers.file.as_os_str().is_empty();
+    match (&s.coordinates, have_markers) {
+        (Some(_), true) => bail!("{p}: give either [coordinates] file (joint angles) or [markers] file (inverse kinematics first), not both"),
+        (None, false) => bail!("{p}: [model] osim needs [coordinates] file = \"…mot\" or [markers] file = \"…trc\""),
+        _ => {}
+    }
+    if let Some(c) = &s.coordinates {
+        match c.processing.as_str() {
+            "opensim" => {}
+            "project" => {
+                if !matches!(c.cutoff_hz, Cutoff::Hz(_)) {
+                    bail!("{p}: [coordinates] processing = \"project\" needs a numeric cutoff_hz (Hz)");
+                }
+            }
+            o => bail!("{p}: [coordinates] processing = \"{o}\": expected \"project\" (default) or \"opensim\""),
+        }
+        if matches!(c.cutoff_hz, Cutoff::Residual) {
+            bail!("{p}: [coordinates] cutoff_hz = \"residual\" is not supported: give a number (Hz) or \"none\"");
+        }
+        if let Cutoff::Hz(f) = c.cutoff_hz {
+            if !(f > 0.0 && f.is_finite()) {
+                bail!("{p}: [coordinates] cutoff_hz = {f}: expected a positive frequency in Hz");
+            }
+        }
+    }
+    if have_markers && !matches!(s.markers.cutoff_hz, Cutoff::Hz(_)) {
+        bail!("{p}: [markers] cutoff_hz must be a number (Hz) for [model] osim: it low-passes the IK coordinates");
+    }
+    if let Some(f) = &s.forces {
+        if f.loads.is_none() {
+            bail!("{p}: [forces] with [model] osim needs loads = \"…xml\" (an OpenSim ExternalLoads file naming the bodies)");
+        }
+        if !f.segment.is_empty() {
+            bail!("{p}: [forces] segment applies to built-in models; the ExternalLoads file names the bodies");
+        }
+    }
+    if let Some(m) = &s.muscles {
+        if m.criterion != "activation" {
+            bail!("{p}: [muscles] criterion = \"{}\": with [model] osim only \"activation\" (OpenSim Static Optimization, Σ aᵖ) is available", m.criterion);
+        }
+        if !(m.exponent > 1.0 && m.exponent.is_finite()) {
+            bail!("{p}: [muscles] exponent = {}: expected a number > 1", m.exponent);
+        }
+    }
+    Ok(())
+}
+
+/// What [`run`] did.
+#[derive(Debug, Clone)]
+pub struct OsimRun {
+    /// Model name.
+    pub model: String,
+    /// Frames analysed.
+    pub frames: usize,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+    /// Frames Static Optimization did not solve (empty without `[muscles]`).
+    pub so_failures: Vec<(usize, String)>,
+    /// Wall time of the analysis (reading, IK, filtering, ID, SO, JR; not writing), s.
+    pub analysis_s: f64,
+}
+
+impl OsimRun {
+    /// Console report.
+    pub fn report(&self) -> String {
+        let mut s = format!("{} frames, OpenSim model {}, analysis {:.1} ms\n", self.frames, self.model, self.analysis_s * 1e3);
+        if !self.so_failures.is_empty() {
+            s.push_str(&format!("  WARNING: static optimization failed in {} frames (see summary.json)\n", self.so_failures.len()));
+        }
+        for f in &self.files {
+            s.push_str(&format!("  wrote {}\n", f.display()));
+        }
+        s
+    }
+}
+
+fn crop(id: &mut IdResult, keep: &[usize]) {
+    let pick = |v: &mut Vec<f64>| *v = keep.iter().map(|&i| v[i]).collect();
+    pick(&mut id.time);
+    for c in id.columns.iter_mut().chain(id.reactions.iter_mut()).chain(id.q.iter_mut()).chain(id.u.iter_mut()).chain(id.udot.iter_mut()) {
+        pick(c);
+    }
+}
+
+/// Writes `<stem>.csv` (header `time,<names>`) and `<stem>.sto` (OpenSim storage, version 1
+/// header, `inDegrees=no`, tab separated). Numbers are written once in the shortest form that
+/// reads back exactly (zmij, Schubfach-based), shared by both files.
+fn write_table(out: &mut OutputSet, stem: &str, t: &Table) -> Result<()> {
+    if let Some((n, _)) = t.columns.iter().find(|(n, _)| n.contains(',') || n.contains('\t')) {
+        bail!("{stem}: column name '{n}' contains a comma or tab");
+    }
+    if let Some((n, v)) = t.columns.iter().find(|(_, v)| v.len() != t.time.len()) {
+        bail!("{stem}: column '{n}' has {} values for {} times", v.len(), t.time.len());
+    }
+    let mut body = String::with_capacity(t.time.len() * (t.columns.len() + 1) * 20 + 64);
+    body.push_str("time");
+    for (n, _) in &t.columns {
+        body.push('\t');
+        body.push_str(n);
+    }
+    body.push('\n');
+    let mut buf = zmij::Buffer::new();
+    for (i, &tm) in t.time.iter().enumerate() {
+        body.push_str(buf.format(tm));
+        for (_, v) in &t.columns {
+            body.push('\t');
+            body.push_str(buf.format(v[i]));
+        }
+        body.push('\n');
+    }
+    let sto = format!("{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader\n{body}", t.name, t.time.len(), t.columns.len() + 1);
+    // Tabs → commas: labels and numbers contain neither.
+    let csv: String = body.chars().map(|c| if c == '\t' { ',' } else { c }).collect();
+    out.write_text(&format!("{stem}.csv"), &csv)?;
+    out.write_text(&format!("{stem}.sto"), &sto)?;
+    Ok(())
+}
+
+/// Runs an OpenSim study and writes its outputs into `out` (all or nothing).
+pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
+    let t_start = std::time::Instant::now();
+    let osim = study.model.osim.as_ref().ok_or_else(|| anyhow!("{}: not an OpenSim study ([model] osim missing)", study_path.display()))?;
+    let model = OsimModel::from_file(osim).map_err(|e| anyhow!("{e}"))?;
+    let mut timings = serde_json::Map::new();
+    let mut lap = std::time::Instant::now();
+    let mut mark = |name: &str, timings: &mut serde_json::Map<String, serde_json::Value>| {
+        timings.insert(name.into(), json!(lap.elapsed().as_secs_f64()));
+        lap = std::time::Instant::now();
+    };
+    timings.insert("read_model".into(), json!(t_start.elapsed().as_secs_f64()));
+    let mut facts = json!({
+        "study": study_path.display().to_string(),
+        "model_file": osim.display().to_string(),
+        "model": model.name,
+        "model_mass_kg": model.total_mass(),
+        "coordinates": model.coordinates.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        "model_warnings": model.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+    });
+    if study.subject.mass.is_finite() {
+        facts["subject_mass_kg"] = json!(study.subject.mass);
+    }
+    // Coordinates: from a file or from IK.
+    let mut ik_tables: Option<(Table, Table)> = None;
+    let (coords, processing) = if let Some(c) = &study.coordinates {
+        let st = myodyn_mocap::sto::read(&c.file).map_err(|e| anyhow!("{e}"))?;
+        let (coords, missing) = CoordinateTable::from_storage(&model, &st).map_err(|e| anyhow!("{e}"))?;
+        let processing = match (c.processing.as_str(), c.cutoff_hz) {
+            ("opensim", Cutoff::Hz(f)) => Processing::OpenSim { cutoff_hz: Some(f) },
+            ("opensim", _) => Processing::OpenSim { cutoff_hz: None },
+            (_, Cutoff::Hz(f)) => Processing::Project { cutoff_hz: f },
+            _ => bail!("[coordinates] processing = \"project\" needs a numeric cutoff_hz"),
+        };
+        facts["coordinates_input"] = json!({"file": c.file.display().to_string(), "in_degrees": st.in_degrees, "missing_take_default": missing});
+        (coords, processing)
+    } else {
+        let trc = myodyn_mocap::trc::read(&study.markers.file).map_err(|e| anyhow!("{e}"))?;
+        let tasks = match &study.markers.ik_tasks {
+            Some(p) => IkTasks::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
+            None => IkTasks::all_markers(&model),
+        };
+        let window = study.time.as_ref().map(|w| [w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY)]);
+        let ik = run_ik(&model, &trc, &tasks, &IkOptions { time_range: window.or(tasks.time_range), ..Default::default() })
+            .map_err(|e| anyhow!("inverse kinematics: {e}"))?;
+        let mut t = Table::new("ik", ik.time.clone());
+        for (c, co) in model.coordinates.iter().enumerate() {
+            t.push(co.name.clone(), ik.q[c].clone());
+        }
+        let mut e = Table::new("ik_marker_errors", ik.time.clone());
+        e.push("weighted_rms_m", ik.rms_error.clone());
+        e.push("max_m", ik.max_error.iter().map(|m| m.0).collect());
+        let mean = ik.rms_error.iter().sum::<f64>() / ik.rms_error.len() as f64;
+        facts["inverse_kinematics"] = json!({"markers_file": study.markers.file.display().to_string(),
+            "tasks": study.markers.ik_tasks.as_ref().map(|p| p.display().to_string()), "markers_used": ik.markers_used, "skipped": ik.skipped,
+            "mean_weighted_rms_error_m": mean, "max_iterations_in_a_frame": ik.iterations.iter().max(),
+            "method": "per-frame Levenberg–Marquardt on the weighted marker residuals, analytic Jacobian, warm start"});
+        ik_tables = Some((t, e));
+        let fc = match study.markers.cutoff_hz {
+            Cutoff::Hz(f) => f,
+            _ => bail!("[markers] cutoff_hz must be a number for [model] osim"),
+        };
+        let coords = CoordinateTable { source: format!("inverse kinematics of {}", study.markers.file.display()), time: ik.time, values: ik.q };
+        (coords, Processing::Project { cutoff_hz: fc })
+    };
+    facts["processing"] = match processing {
+        Processing::OpenSim { cutoff_hz } => json!({"kind": "opensim", "cutoff_hz": cutoff_hz,
+            "what": "OpenSim InverseDynamicsTool: reflect-pad n/2, 3rd-order IIR Butterworth forward and backward, interpolating quintic splines for q, u, udot"}),
+        Processing::Project { cutoff_hz } => json!({"kind": "project", "cutoff_hz": cutoff_hz,
+            "what": "2nd-order Butterworth forward and backward (zero lag), central differences"}),
+    };
+    mark(if ik_tables.is_some() { "read_markers_and_ik" } else { "read_coordinates" }, &mut timings);
+    let loads = match &study.forces {
+        Some(f) => {
+            let xml = f.loads.as_ref().ok_or_else(|| anyhow!("[forces] loads is required with [model] osim"))?;
+            let l = ExternalLoads::from_file(xml, Some(&f.file), &model).map_err(|e| anyhow!("{e}"))?;
+            facts["external_loads"] = json!({"setup": xml.display().to_string(), "data": f.file.display().to_string(),
+                "forces": l.forces.iter().map(|x| json!({"name": x.name, "body": model.bodies[x.body].name})).collect::<Vec<_>>(),
+                "filter": "none (interpolating cubic splines at the coordinate times, as OpenSim)"});
+            Some(l)
+        }
+        None => None,
+    };
+    mark("read_external_loads", &mut timings);
+    let mut id = run_id(&model, &coords, loads.as_ref(), &IdOptions { processing }).map_err(|e| anyhow!("inverse dynamics: {e}"))?;
+    if let (Some(w), None) = (&study.time, &ik_tables) {
+        let (a, b) = (w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY));
+        let keep: Vec<usize> = (0..id.time.len()).filter(|&i| id.time[i] >= a - 1e-9 && id.time[i] <= b + 1e-9).collect();
+        if keep.is_empty() {
+            bail!("[time] start = {a}, end = {b}: no frame lies in that window ({} to {} s)", id.time[0], id.time[id.time.len() - 1]);
+        }
+        crop(&mut id, &keep);
+    }
+    mark("filter_and_inverse_dynamics", &mut timings);
+    // Static optimization and joint reactions with muscles.
+    let mut so_out = None;
+    if let Some(m) = &study.muscles {
+        let acts = match &m.actuators {
+            Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
+            None => ActuatorSet::default(),
+        };
+        let so = StaticOptimization::new(&model, &acts);
+        let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| anyhow!("{e}"))?;
+        facts["static_optimization"] = json!({"criterion": "minimise Σ aᵖ (OpenSim StaticOptimization), rigid tendon, active fibre force only",
+            "exponent": m.exponent, "actuators": m.actuators.as_ref().map(|p| p.display().to_string()),
+            "n_muscles": r.n_muscles, "n_actuators": r.labels.len() - r.n_muscles,
+            "frames_solved": id.time.len() - r.failures.len(), "failures": r.failures.iter().map(|(k, m)| json!({"frame": k, "message": m})).collect::<Vec<_>>(),
+            "warnings": so.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()});
+        so_out = Some(r);
+    }
+    if study.muscles.is_some() {
+        mark("static_optimization_and_joint_reactions", &mut timings);
+    }
+    let analysis_s = t_start.elapsed().as_secs_f64();
+    facts["analysis_time_s"] = json!(analysis_s);
+    facts["timings_s"] = json!(timings);
+
+    // Tables.
+    let mut outset = OutputSet::new(out)?;
+    let mut jm = Table::new("joint_moments", id.time.clone());
+    for (l, c) in id.labels.iter().zip(&id.columns) {
+        jm.push(l.clone(), c.clone());
+    }
+    write_table(&mut outset, "joint_moments", &jm)?;
+    let mut kin = Table::new("kinematics", id.time.clone());
+    for (c, co) in model.coordinates.iter().enumerate() {
+        kin.push(co.name.clone(), id.q[c].clone());
+        kin.push(format!("{}_u", co.name), id.u[c].clone());
+        kin.push(format!("{}_udot", co.name), id.udot[c].clone());
+    }
+    write_table(&mut outset, "kinematics", &kin)?;
+    let mut jr = Table::new("joint_reactions", id.time.clone());
+    for (l, c) in id.reaction_labels.iter().zip(&id.reactions) {
+        jr.push(l.clone(), c.clone());
+    }
+    write_table(&mut outset, "joint_reactions", &jr)?;
+    if let Some((t, e)) = &ik_tables {
+        write_table(&mut outset, "ik", t)?;
+        outset.write_csv("ik_marker_errors.csv", e)?;
+    }
+    let mut so_failures = Vec::new();
+    if let Some(r) = &so_out {
+        let mut mf = Table::new("muscle_forces", r.time.clone());
+        let mut ac = Table::new("activations", r.time.clone());
+        for (k, l) in r.labels.iter().enumerate() {
+            mf.push(l.clone(), r.forces[k].clone());
+            ac.push(l.clone(), r.activations[k].clone());
+        }
+        write_table(&mut outset, "muscle_forces", &mf)?;
+        write_table(&mut outset, "activations", &ac)?;
+        let mut jrm = Table::new("joint_reactions_muscles", r.time.clone());
+        for (l, c) in r.reaction_labels.iter().zip(&r.reactions) {
+            jrm.push(l.clone(), c.clone());
+        }
+        write_table(&mut outset, "joint_reactions_muscles", &jrm)?;
+        so_failures = r.failures.clone();
+    }
+    let mut peaks = serde_json::Map::new();
+    for (n, v) in jm.columns.iter() {
+        let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        peaks.insert(n.clone(), json!({"min": lo, "max": hi}));
+    }
+    let obj = facts.as_object_mut().expect("object");
+    obj.insert("myodyn_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    obj.insert("frames".into(), json!(id.time.len()));
+    obj.insert("time_range_s".into(), json!([id.time[0], id.time[id.time.len() - 1]]));
+    obj.insert("peaks".into(), json!(peaks));
+    obj.insert("conventions".into(), json!({
+        "joint_moments": "OpenSim ID: generalized force of each coordinate, <coord>_moment N·m, <coord>_force N",
+        "kinematics": "<coord> rad|m, <coord>_u rad/s|m/s, <coord>_udot rad/s²|m/s² (processed values used by ID)",
+        "joint_reactions": "OpenSim JointReaction: wrench the parent exerts on the child body at the child joint frame origin, expressed in ground; fx fy fz N, mx my mz N·m; joint_reactions.csv without muscles (includes the joint's generalized force), joint_reactions_muscles.csv with the static-optimization forces",
+        "muscle_forces": "N along the tendon (activation × rigid-tendon active capacity); actuators control × optimal_force (N or N·m)",
+    }));
+    let mut files: Vec<serde_json::Value> = outset.files().iter().map(|f| json!(f)).collect();
+    files.push(json!("summary.json"));
+    obj.insert("files".into(), json!(files));
+    outset.write_json("summary.json", &facts)?;
+    let files = outset.commit().with_context(|| format!("writing results into {}", out.display()))?;
+    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, analysis_s })
+}

@@ -1,0 +1,935 @@
+//! Muscle path geometry, Static Optimization and JointReaction, OpenSim style.
+//!
+//! # Muscle paths
+//! A path is the polyline through its *active* points: fixed `PathPoint`s, `ConditionalPathPoint`s
+//! whose coordinate lies inside their range, and `MovingPathPoint`s whose location components are
+//! functions of coordinates. Length `L = Σ_i ‖p_{i+1} − p_i‖` (m). The moment arm about
+//! coordinate `c` is `r_c = −∂L/∂q_c` (m, or dimensionless for a translational coordinate),
+//! computed analytically as the generalized force of a unit tension:
+//! `r_c = Σ_p f_pᵀ ∂p/∂q_c`, `f_p = u_p − u_{p−1}` (unit vectors of the segments leaving and
+//! entering point `p`), with `∂p/∂q_c = ω_c × (p − o_j) + v_c` over the joints between ground and
+//! the point's body, plus the rotated derivative of a moving point's local location. The
+//! lengthening speed is `L̇ = −Σ_c r_c q̇_c` (m/s).
+//!
+//! # Muscle capacity (rigid tendon, as OpenSim's `calcInextensibleTendonActiveFiberForce`)
+//! Fibre length from the constant-height pennation model `l_M = √(h² + (L − l_TS)²)`,
+//! `h = l_opt sin α_opt`, `cos α = (L − l_TS)/l_M`; fibre velocity `v_M = L̇ cos α`. The force at
+//! full activation along the tendon is `F₀ = F_max f_L(l_M/l_opt) f_V(v_M/(l_opt v_max)) cos α`
+//! (passive fibre force excluded, as in OpenSim's Static Optimization).
+//! * `Millard2012EquilibriumMuscle`: `f_L`, `f_V` are the analytic curves of De Groote et al.
+//!   (2016, Ann. Biomed. Eng. 44:2922, eqs. S2, S4) — fits of Millard's default quintic-Bézier
+//!   curves (myodyn-muscle's [`myodyn_muscle::hill`]). Non-default curve parameters in the
+//!   file are reported as a warning by [`StaticOptimization::new`], never silently used.
+//! * `Thelen2003Muscle`: Thelen (2003, J. Biomech. Eng. 125:70) `f_L = exp(−(l̃ − 1)²/γ)`
+//!   (`KshapeActive` γ, default 0.45) and the force–velocity relation at full activation,
+//!   `f_V = (1 + ṽ)/(1 − ṽ/A_f)` shortening, `(1 + k F_len ṽ)/(1 + k ṽ)`, `k = (2 + 2/A_f)/(F_len − 1)`,
+//!   lengthening (`Af` 0.25, `Flen` 1.4 defaults).
+//!
+//! # Static Optimization (OpenSim `StaticOptimization`, Anderson & Pandy 2001)
+//! Per frame: minimise `Σ_j |x_j|^p` over muscle activations and actuator controls subject to
+//! `Σ_j A_cj x_j = τ_c` for every coordinate, where `τ` is the inverse-dynamics generalized
+//! force (external loads and gravity included), `A_cj = r_cj F₀_j` for muscles and the
+//! generalized force of a unit control times `optimal_force` for actuators; bounds
+//! `[min_control, max_control]` (muscles: `minimum_activation`, default 0.01, to 1). Solved by
+//! myodyn-muscle's dual Newton method ([`myodyn_muscle::Workspace::solve_power`]); actuators with
+//! negative lower bounds are split into a positive and a negative part (same cost `|x|^p`).
+//! Muscle force = `x_j F₀_j` (N), actuator force = `x_j · optimal_force` (N or N·m).
+//!
+//! # JointReaction
+//! With the solved muscle tensions applied at their path points (and point / torque actuators
+//! as loads), the recursive Newton–Euler pass gives the wrench each joint transmits to its
+//! child body at the child joint frame's origin, in ground ("on child, in ground"); coordinate
+//! (reserve) actuators act through the joint, so their generalized force is part of it.
+
+use crate::dynamics::{AppliedLoad, Dynamics};
+use crate::error::{OsimError, Result};
+use crate::id::IdResult;
+use crate::loads::ExternalLoads;
+use crate::model::{Muscle, MuscleKind, OsimModel, PathPointKind, Warning};
+use myodyn_muscle::{Outcome, Problem, SharingOptions, Workspace};
+use nalgebra::Vector3;
+use roxmltree::Document;
+use std::path::Path;
+
+/// What an actuator of an OpenSim actuator set acts on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ActuatorKind {
+    /// `PointActuator`: force `control · optimal_force · direction` at `point` on `body`.
+    Point {
+        /// Body index.
+        body: usize,
+        /// Point (body frame, or ground if `point_is_global`), m.
+        point: Vector3<f64>,
+        /// Point given in ground.
+        point_is_global: bool,
+        /// Unit direction (body frame, or ground if `force_is_global`).
+        direction: Vector3<f64>,
+        /// Direction given in ground.
+        force_is_global: bool,
+    },
+    /// `TorqueActuator`: torque on `body_a` about `axis`, opposite on `body_b`.
+    Torque {
+        /// Body A index.
+        body_a: usize,
+        /// Body B index.
+        body_b: usize,
+        /// Unit axis (ground if `torque_is_global`, else body A).
+        axis: Vector3<f64>,
+        /// Axis given in ground.
+        torque_is_global: bool,
+    },
+    /// `CoordinateActuator`: generalized force on one coordinate.
+    Coordinate {
+        /// Coordinate index.
+        coordinate: usize,
+    },
+}
+
+/// One actuator (reserve or residual).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actuator {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: ActuatorKind,
+    /// `optimal_force` (N or N·m per unit control).
+    pub optimal_force: f64,
+    /// Control bounds (may be infinite).
+    pub control_range: [f64; 2],
+}
+
+/// An OpenSim actuator `ForceSet` (e.g. `gait10dof_Reserve_Actuators.xml`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ActuatorSet {
+    /// Enabled actuators in file order.
+    pub actuators: Vec<Actuator>,
+}
+
+impl ActuatorSet {
+    /// Reads a ForceSet file of `PointActuator`, `TorqueActuator` and `CoordinateActuator`
+    /// elements bound to `model`; any other element is an error naming it and its line.
+    pub fn from_file(path: impl AsRef<Path>, model: &OsimModel) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| OsimError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Self::from_str_named(&text, &path.display().to_string(), model)
+    }
+
+    /// Parses actuator-set XML; `file` names it in messages.
+    pub fn from_str_named(xml: &str, file: &str, model: &OsimModel) -> Result<Self> {
+        let doc = Document::parse(xml).map_err(|e| OsimError::Xml {
+            file: file.into(),
+            message: e.to_string(),
+        })?;
+        let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
+        let invalid = |n: roxmltree::Node, msg: String| OsimError::Invalid {
+            file: file.into(),
+            line: line(n),
+            element: n.tag_name().name().into(),
+            name: n.attribute("name").unwrap_or("").into(),
+            message: msg,
+        };
+        let get = |n: roxmltree::Node, tag: &str| -> Option<String> {
+            n.children()
+                .find(|c| c.is_element() && c.tag_name().name() == tag)
+                .map(|c| c.text().unwrap_or("").trim().to_string())
+        };
+        let number = |n: roxmltree::Node, tag: &str, default: f64| -> Result<f64> {
+            match get(n, tag) {
+                None => Ok(default),
+                Some(t) => match t.as_str() {
+                    "Inf" | "inf" | "+Inf" => Ok(f64::INFINITY),
+                    "-Inf" | "-inf" => Ok(f64::NEG_INFINITY),
+                    _ => t
+                        .parse::<f64>()
+                        .map_err(|_| invalid(n, format!("<{tag}> '{t}' is not a number"))),
+                },
+            }
+        };
+        let vec3 = |n: roxmltree::Node, tag: &str, default: [f64; 3]| -> Result<Vector3<f64>> {
+            match get(n, tag) {
+                None => Ok(Vector3::from(default)),
+                Some(t) => {
+                    let v: Vec<f64> = t
+                        .split_whitespace()
+                        .filter_map(|s| s.parse().ok())
+                        .collect();
+                    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
+                        return Err(invalid(n, format!("<{tag}> '{t}': expected 3 numbers")));
+                    }
+                    Ok(Vector3::new(v[0], v[1], v[2]))
+                }
+            }
+        };
+        let boolean = |n: roxmltree::Node, tag: &str, default: bool| -> Result<bool> {
+            match get(n, tag).as_deref() {
+                None => Ok(default),
+                Some("true") | Some("1") => Ok(true),
+                Some("false") | Some("0") => Ok(false),
+                Some(o) => Err(invalid(n, format!("<{tag}> '{o}': expected true or false"))),
+            }
+        };
+        let body = |n: roxmltree::Node, tag: &str| -> Result<usize> {
+            let b = get(n, tag).unwrap_or_default();
+            let last = b.trim_end_matches('/').rsplit('/').next().unwrap_or("");
+            model
+                .body_index(last)
+                .ok_or_else(|| invalid(n, format!("<{tag}> '{b}': the model has no such body")))
+        };
+        let objects = doc
+            .descendants()
+            .find(|n| n.is_element() && n.tag_name().name() == "objects")
+            .ok_or_else(|| OsimError::Data {
+                source_name: file.into(),
+                message: "no <objects> element (expected an OpenSim ForceSet)".into(),
+            })?;
+        let mut actuators = Vec::new();
+        for a in objects.children().filter(|c| c.is_element()) {
+            let tag = a.tag_name().name();
+            let name = a.attribute("name").unwrap_or("").to_string();
+            let disabled = boolean(a, "isDisabled", false)? || !boolean(a, "appliesForce", true)?;
+            let kind =
+                match tag {
+                    "PointActuator" => {
+                        let d = vec3(a, "direction", [1.0, 0.0, 0.0])?;
+                        if d.norm() < 1e-12 {
+                            return Err(invalid(a, "zero direction".into()));
+                        }
+                        ActuatorKind::Point {
+                            body: body(a, "body")?,
+                            point: vec3(a, "point", [0.0; 3])?,
+                            point_is_global: boolean(a, "point_is_global", false)?,
+                            direction: d / d.norm(),
+                            force_is_global: boolean(a, "force_is_global", false)?,
+                        }
+                    }
+                    "TorqueActuator" => {
+                        let ax = vec3(a, "axis", [0.0, 0.0, 1.0])?;
+                        if ax.norm() < 1e-12 {
+                            return Err(invalid(a, "zero axis".into()));
+                        }
+                        ActuatorKind::Torque {
+                            body_a: body(a, "bodyA")?,
+                            body_b: body(a, "bodyB")?,
+                            axis: ax / ax.norm(),
+                            torque_is_global: boolean(a, "torque_is_global", true)?,
+                        }
+                    }
+                    "CoordinateActuator" => {
+                        let c = get(a, "coordinate").unwrap_or_default();
+                        ActuatorKind::Coordinate {
+                            coordinate: model.coordinate_index(&c).ok_or_else(|| {
+                                invalid(
+                                    a,
+                                    format!("<coordinate> '{c}': the model has no such coordinate"),
+                                )
+                            })?,
+                        }
+                    }
+                    other => return Err(OsimError::Unsupported {
+                        file: file.into(),
+                        line: line(a),
+                        element: other.into(),
+                        name,
+                        message:
+                            "supported actuators: PointActuator, TorqueActuator, CoordinateActuator"
+                                .into(),
+                    }),
+                };
+            if disabled {
+                continue;
+            }
+            let optimal_force = number(a, "optimal_force", 1.0)?;
+            if !(optimal_force > 0.0 && optimal_force.is_finite()) {
+                return Err(invalid(
+                    a,
+                    format!("optimal_force {optimal_force}: expected > 0"),
+                ));
+            }
+            let lo = number(a, "min_control", f64::NEG_INFINITY)?;
+            let hi = number(a, "max_control", f64::INFINITY)?;
+            if !(lo <= hi) {
+                return Err(invalid(a, format!("min_control {lo} > max_control {hi}")));
+            }
+            actuators.push(Actuator {
+                name,
+                kind,
+                optimal_force,
+                control_range: [lo, hi],
+            });
+        }
+        Ok(ActuatorSet { actuators })
+    }
+}
+
+/// Thelen 2003 / Millard 2012 (De Groote 2016 fit) active force–length and force–velocity
+/// multipliers for `muscle` at normalised fibre length `l` and velocity `v` (units of `v_max`,
+/// negative shortening).
+pub fn active_multipliers(muscle: &Muscle, l: f64, v: f64) -> (f64, f64) {
+    match muscle.kind {
+        MuscleKind::Millard2012Equilibrium => (
+            myodyn_muscle::hill::active_force_length(l),
+            myodyn_muscle::hill::force_velocity(v.clamp(-1.0, 1.0)).max(0.0),
+        ),
+        MuscleKind::Thelen2003 => {
+            let gamma = muscle.params.get("KshapeActive").copied().unwrap_or(0.45);
+            let af = muscle.params.get("Af").copied().unwrap_or(0.25);
+            let flen = muscle.params.get("Flen").copied().unwrap_or(1.4);
+            let fl = (-(l - 1.0) * (l - 1.0) / gamma).exp();
+            let fv = if v <= 0.0 {
+                ((1.0 + v) / (1.0 - v / af)).max(0.0)
+            } else {
+                let k = (2.0 + 2.0 / af) / (flen - 1.0);
+                (1.0 + k * flen * v) / (1.0 + k * v)
+            };
+            (fl, fv)
+        }
+    }
+}
+
+/// Rigid-tendon state of a muscle: `(F₀, l̃_M, ṽ_M, cos α)` for muscle–tendon length `l_mt` (m)
+/// and lengthening speed `v_mt` (m/s); `F₀` (N) is the active force along the tendon at full
+/// activation (0 when the path is shorter than the tendon slack length).
+pub fn rigid_tendon_capacity(muscle: &Muscle, l_mt: f64, v_mt: f64) -> (f64, f64, f64, f64) {
+    let lopt = muscle.optimal_fiber_length;
+    let h = lopt * muscle.pennation_angle_at_optimal.sin();
+    let x = l_mt - muscle.tendon_slack_length;
+    let lm = (h * h + x * x).sqrt().max(1e-9 * lopt);
+    let cos_a = (x / lm).max(0.0);
+    let vm = v_mt * cos_a;
+    let ln = lm / lopt;
+    let vn = vm / (lopt * muscle.max_contraction_velocity);
+    let (fl, fv) = active_multipliers(muscle, ln, vn);
+    (muscle.max_isometric_force * fl * fv * cos_a, ln, vn, cos_a)
+}
+
+/// Per-muscle path geometry workspace (no allocation per evaluation).
+#[derive(Debug, Clone)]
+pub struct PathGeometry {
+    chains: Vec<Vec<usize>>,
+    pts: Vec<Vector3<f64>>,
+    idx: Vec<usize>,
+    /// Muscle–tendon lengths, m.
+    pub length: Vec<f64>,
+    /// Lengthening speeds, m/s.
+    pub speed: Vec<f64>,
+    /// `moment_arm[muscle][coordinate]` (m; −∂L/∂q).
+    pub moment_arm: Vec<Vec<f64>>,
+}
+
+impl PathGeometry {
+    /// Workspace for the model's muscles.
+    pub fn new(model: &OsimModel) -> Self {
+        let mut inboard = vec![usize::MAX; model.bodies.len()];
+        for (j, jt) in model.joints.iter().enumerate() {
+            inboard[jt.child_body] = j;
+        }
+        let chains = (0..model.bodies.len())
+            .map(|mut b| {
+                let mut v = Vec::new();
+                while b != 0 {
+                    let j = inboard[b];
+                    v.push(j);
+                    b = model.joints[j].parent_body;
+                }
+                v
+            })
+            .collect();
+        let maxp = model
+            .muscles
+            .iter()
+            .map(|m| m.path.len())
+            .max()
+            .unwrap_or(0);
+        PathGeometry {
+            chains,
+            pts: vec![Vector3::zeros(); maxp],
+            idx: vec![0; maxp],
+            length: vec![0.0; model.muscles.len()],
+            speed: vec![0.0; model.muscles.len()],
+            moment_arm: vec![vec![0.0; model.coordinates.len()]; model.muscles.len()],
+        }
+    }
+
+    /// Active points of muscle `m` (ground positions in `self.pts[..n]`, path indices in
+    /// `self.idx[..n]`); returns n.
+    fn active_points(&mut self, d: &Dynamics, m: usize, q: &[f64]) -> usize {
+        let mus = &d.model().muscles[m];
+        let mut n = 0;
+        for (i, p) in mus.path.iter().enumerate() {
+            let local = match &p.kind {
+                PathPointKind::Fixed => p.location,
+                PathPointKind::Conditional { coordinate, range } => {
+                    let v = q[*coordinate];
+                    if v < range[0] || v > range[1] {
+                        continue;
+                    }
+                    p.location
+                }
+                PathPointKind::Moving { xyz } => {
+                    let mut l = Vector3::zeros();
+                    for a in 0..3 {
+                        let (c, f) = &xyz[a];
+                        l[a] = match c {
+                            Some(c) => f.value(q[*c]),
+                            None => f.value(0.0),
+                        };
+                    }
+                    l
+                }
+            };
+            self.pts[n] = d.bodies[p.body].point(&p.frame.apply(&local));
+            self.idx[n] = i;
+            n += 1;
+        }
+        n
+    }
+
+    /// Lengths, speeds and moment arms of every muscle after [`Dynamics::kinematics`] at
+    /// `(q, u)`. Errors if two consecutive active points coincide.
+    pub fn update(&mut self, d: &Dynamics, q: &[f64], u: &[f64]) -> Result<()> {
+        let model = d.model();
+        for m in 0..model.muscles.len() {
+            let n = self.active_points(d, m, q);
+            let mus = &model.muscles[m];
+            let mut len = 0.0;
+            for i in 0..n.saturating_sub(1) {
+                let s = (self.pts[i + 1] - self.pts[i]).norm();
+                if s < 1e-12 {
+                    return Err(OsimError::Data {
+                        source_name: mus.name.clone(),
+                        message: format!(
+                            "path points '{}' and '{}' coincide",
+                            mus.path[self.idx[i]].name,
+                            mus.path[self.idx[i + 1]].name
+                        ),
+                    });
+                }
+                len += s;
+            }
+            self.length[m] = len;
+            let ma = &mut self.moment_arm[m];
+            ma.iter_mut().for_each(|x| *x = 0.0);
+            for i in 0..n {
+                let uin = if i > 0 {
+                    let s = self.pts[i] - self.pts[i - 1];
+                    s / s.norm()
+                } else {
+                    Vector3::zeros()
+                };
+                let uout = if i + 1 < n {
+                    let s = self.pts[i + 1] - self.pts[i];
+                    s / s.norm()
+                } else {
+                    Vector3::zeros()
+                };
+                let f = uout - uin;
+                let p = &mus.path[self.idx[i]];
+                for &ji in &self.chains[p.body] {
+                    let jt = &model.joints[ji];
+                    let js = &d.joints[ji];
+                    let rel = self.pts[i] - js.origin;
+                    for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
+                        ma[c] += f.dot(&(js.jw[slot].cross(&rel) + js.jv[slot]));
+                    }
+                }
+                if let PathPointKind::Moving { xyz } = &p.kind {
+                    let r = d.bodies[p.body].r * p.frame.r;
+                    for a in 0..3 {
+                        if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
+                            let (_, d1, _) = func.eval(q[*c]);
+                            ma[*c] += f.dot(&(r.column(a) * d1));
+                        }
+                    }
+                }
+            }
+            self.speed[m] = -ma.iter().zip(u).map(|(r, u)| r * u).sum::<f64>();
+        }
+        Ok(())
+    }
+
+    /// Appends the loads of muscle `m` with tension `t` (N) at its active points to `out`
+    /// starting at `*k` (advanced); `out` must have room for one load per path point.
+    pub fn push_loads(
+        &mut self,
+        d: &Dynamics,
+        m: usize,
+        q: &[f64],
+        t: f64,
+        out: &mut [AppliedLoad],
+        k: &mut usize,
+    ) {
+        let n = self.active_points(d, m, q);
+        let mus = &d.model().muscles[m];
+        for i in 0..n {
+            let uin = if i > 0 {
+                (self.pts[i] - self.pts[i - 1]).normalize()
+            } else {
+                Vector3::zeros()
+            };
+            let uout = if i + 1 < n {
+                (self.pts[i + 1] - self.pts[i]).normalize()
+            } else {
+                Vector3::zeros()
+            };
+            out[*k] = AppliedLoad {
+                body: mus.path[self.idx[i]].body,
+                force: (uout - uin) * t,
+                point: self.pts[i],
+                torque: Vector3::zeros(),
+            };
+            *k += 1;
+        }
+    }
+}
+
+/// Options of [`StaticOptimization`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SoOptions {
+    /// Activation exponent p (> 1; OpenSim's default 2).
+    pub exponent: f64,
+    /// Solver options of myodyn-muscle.
+    pub sharing: SharingOptions,
+}
+
+impl Default for SoOptions {
+    fn default() -> Self {
+        SoOptions {
+            exponent: 2.0,
+            sharing: SharingOptions::default(),
+        }
+    }
+}
+
+/// Result of [`StaticOptimization::run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoResult {
+    /// Frame times, s.
+    pub time: Vec<f64>,
+    /// Muscle names then actuator names (OpenSim's SO column order).
+    pub labels: Vec<String>,
+    /// Activations / controls `[column][frame]` (dimensionless).
+    pub activations: Vec<Vec<f64>>,
+    /// Forces `[column][frame]`: muscles N along the tendon, actuators N or N·m.
+    pub forces: Vec<Vec<f64>>,
+    /// Number of muscles (the first columns).
+    pub n_muscles: usize,
+    /// Frames that were not solved: `(frame, message)`. Empty when every frame is solved.
+    pub failures: Vec<(usize, String)>,
+    /// JointReaction labels (`<joint>_on_<child>_in_ground_fx … _mz`).
+    pub reaction_labels: Vec<String>,
+    /// Joint reactions with muscles `[column][frame]`, N and N·m.
+    pub reactions: Vec<Vec<f64>>,
+}
+
+/// Static Optimization and JointReaction for one model and actuator set.
+#[derive(Debug)]
+pub struct StaticOptimization<'m> {
+    model: &'m OsimModel,
+    actuators: &'m ActuatorSet,
+    muscles: Vec<usize>,
+    /// Differences from OpenSim that apply to this model (e.g. non-default curve parameters).
+    pub warnings: Vec<Warning>,
+}
+
+/// Millard2012 curve parameters the De Groote fit reproduces (OpenSim defaults). The active
+/// force–length `minimum_value` is not checked: the fit decays smoothly to ≈ 0.05 at the
+/// curve's ends, between the default 0.1 and the 0 used by gait10dof18musc.
+const MILLARD_DEFAULTS: [(&str, f64); 7] = [
+    (
+        "ActiveForceLengthCurve.min_norm_active_fiber_length",
+        0.4441,
+    ),
+    ("ActiveForceLengthCurve.transition_norm_fiber_length", 0.73),
+    (
+        "ActiveForceLengthCurve.max_norm_active_fiber_length",
+        1.8123,
+    ),
+    ("ActiveForceLengthCurve.shallow_ascending_slope", 0.8616),
+    ("ForceVelocityCurve.concentric_slope_at_vmax", 0.0),
+    ("ForceVelocityCurve.eccentric_slope_at_vmax", 0.0),
+    (
+        "ForceVelocityCurve.max_eccentric_velocity_force_multiplier",
+        1.4,
+    ),
+];
+
+impl<'m> StaticOptimization<'m> {
+    /// Prepares SO for the enabled muscles of `model` plus `actuators`.
+    pub fn new(model: &'m OsimModel, actuators: &'m ActuatorSet) -> Self {
+        let muscles: Vec<usize> = (0..model.muscles.len())
+            .filter(|&m| model.muscles[m].applies_force)
+            .collect();
+        let mut warnings = Vec::new();
+        for &m in &muscles {
+            let mus = &model.muscles[m];
+            if mus.kind == MuscleKind::Millard2012Equilibrium {
+                for (k, def) in MILLARD_DEFAULTS {
+                    if let Some(v) = mus.params.get(k) {
+                        if (v - def).abs() > 1e-3 * def.abs().max(1.0) {
+                            warnings.push(Warning {
+                                line: mus.line,
+                                element: "Millard2012EquilibriumMuscle".into(),
+                                name: mus.name.clone(),
+                                message: format!(
+                                    "{k} = {v} differs from the default {def}; Static Optimization \
+                                     uses the De Groote (2016) fit of the default curves"
+                                ),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        StaticOptimization {
+            model,
+            actuators,
+            muscles,
+            warnings,
+        }
+    }
+
+    /// Runs SO and JointReaction on the frames of an inverse-dynamics result (its processed
+    /// q, u, u̇ and generalized forces; `loads` are the same external loads). Every frame is
+    /// attempted; unsolved frames are listed in [`SoResult::failures`] (their values are the
+    /// solver's best point, flagged). Errors up front when a coordinate is actuated by neither
+    /// a muscle nor an actuator (its generalized force could not be balanced).
+    pub fn run(
+        &self,
+        id: &IdResult,
+        loads: Option<&ExternalLoads>,
+        opts: &SoOptions,
+    ) -> Result<SoResult> {
+        let model = self.model;
+        let nc = model.coordinates.len();
+        let nf = id.time.len();
+        let nm = self.muscles.len();
+        let acts = &self.actuators.actuators;
+        let na = acts.len();
+        let err = |m: String| OsimError::Data {
+            source_name: format!("static optimization of model '{}'", model.name),
+            message: m,
+        };
+        if !(opts.exponent > 1.0 && opts.exponent.is_finite()) {
+            return Err(err(format!(
+                "exponent p = {}: expected a finite number > 1",
+                opts.exponent
+            )));
+        }
+        if nf == 0 {
+            return Err(err("no frames".into()));
+        }
+        // Variables: muscles, then each actuator's positive part and (if it can be negative)
+        // its negative part.
+        let mut var_of: Vec<(usize, f64)> = Vec::new(); // (column in output, sign)
+        let mut lb = Vec::new();
+        let mut ub = Vec::new();
+        for &m in &self.muscles {
+            let mus = &model.muscles[m];
+            let lo = mus
+                .params
+                .get("min_control")
+                .copied()
+                .or_else(|| mus.params.get("minimum_activation").copied())
+                .unwrap_or(0.01)
+                .max(0.0);
+            let hi = mus
+                .params
+                .get("max_control")
+                .copied()
+                .unwrap_or(1.0)
+                .min(1.0);
+            var_of.push((var_of.len(), 1.0));
+            lb.push(lo);
+            ub.push(hi.max(lo));
+        }
+        for (a, act) in acts.iter().enumerate() {
+            let [lo, hi] = act.control_range;
+            if hi > 0.0 {
+                var_of.push((nm + a, 1.0));
+                lb.push(lo.max(0.0));
+                ub.push(hi);
+            }
+            if lo < 0.0 {
+                var_of.push((nm + a, -1.0));
+                lb.push((-hi).max(0.0));
+                ub.push(-lo);
+            }
+        }
+        let nv = var_of.len();
+        let w = vec![1.0; nv];
+        let mut amat = vec![0.0; nc * nv];
+        let mut b = vec![0.0; nc];
+        let mut x = vec![0.0; nv];
+        let mut y: [f64; 0] = [];
+        let mut f0 = vec![0.0; nm];
+        let mut ws = Workspace::new();
+        let mut dynm = Dynamics::new(model);
+        let mut geo = PathGeometry::new(model);
+        let mut qf = vec![0.0; nc];
+        let mut uf = vec![0.0; nc];
+        let mut af = vec![0.0; nc];
+        let mut tau = vec![0.0; nc];
+        let next = loads.map_or(0, |l| l.len());
+        let npts: usize = self
+            .muscles
+            .iter()
+            .map(|&m| model.muscles[m].path.len())
+            .sum();
+        let zero = Vector3::zeros();
+        let mut applied = vec![
+            AppliedLoad {
+                body: 0,
+                force: zero,
+                point: zero,
+                torque: zero
+            };
+            next + npts + 2 * na
+        ];
+        // Generalized force of a unit actuator control (per coordinate), reused per frame.
+        let mut act_gf = vec![vec![0.0; nc]; na];
+        let ncol = nm + na;
+        let mut out = SoResult {
+            time: id.time.clone(),
+            labels: self
+                .muscles
+                .iter()
+                .map(|&m| model.muscles[m].name.clone())
+                .chain(acts.iter().map(|a| a.name.clone()))
+                .collect(),
+            activations: vec![vec![0.0; nf]; ncol],
+            forces: vec![vec![0.0; nf]; ncol],
+            n_muscles: nm,
+            failures: Vec::new(),
+            reaction_labels: id.reaction_labels.clone(),
+            reactions: vec![vec![0.0; nf]; 6 * model.joints.len()],
+        };
+        let mut inboard = vec![usize::MAX; model.bodies.len()];
+        for (j, jt) in model.joints.iter().enumerate() {
+            inboard[jt.child_body] = j;
+        }
+        for k in 0..nf {
+            for c in 0..nc {
+                qf[c] = id.q[c][k];
+                uf[c] = id.u[c][k];
+                af[c] = id.udot[c][k];
+                b[c] = id.columns[c][k];
+            }
+            dynm.kinematics(&qf, &uf, &af);
+            geo.update(&dynm, &qf, &uf)
+                .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
+            for (j, &m) in self.muscles.iter().enumerate() {
+                let (cap, _, _, _) =
+                    rigid_tendon_capacity(&model.muscles[m], geo.length[m], geo.speed[m]);
+                f0[j] = cap.max(f64::MIN_POSITIVE);
+            }
+            // Unit-control generalized forces of the actuators.
+            for (a, act) in acts.iter().enumerate() {
+                let g = &mut act_gf[a];
+                g.iter_mut().for_each(|v| *v = 0.0);
+                match &act.kind {
+                    ActuatorKind::Coordinate { coordinate } => g[*coordinate] = act.optimal_force,
+                    ActuatorKind::Point {
+                        body,
+                        point,
+                        point_is_global,
+                        direction,
+                        force_is_global,
+                    } => {
+                        let st = &dynm.bodies[*body];
+                        let p = if *point_is_global {
+                            *point
+                        } else {
+                            st.point(point)
+                        };
+                        let dir = if *force_is_global {
+                            *direction
+                        } else {
+                            st.r * direction
+                        };
+                        let mut bb = *body;
+                        while bb != 0 {
+                            let ji = inboard[bb];
+                            let (jt, js) = (&model.joints[ji], &dynm.joints[ji]);
+                            for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
+                                g[c] += act.optimal_force
+                                    * dir.dot(&(js.jw[slot].cross(&(p - js.origin)) + js.jv[slot]));
+                            }
+                            bb = jt.parent_body;
+                        }
+                    }
+                    ActuatorKind::Torque {
+                        body_a,
+                        body_b,
+                        axis,
+                        torque_is_global,
+                    } => {
+                        let ax = if *torque_is_global {
+                            *axis
+                        } else {
+                            dynm.bodies[*body_a].r * axis
+                        };
+                        for (body, s) in [(*body_a, 1.0), (*body_b, -1.0)] {
+                            let mut bb = body;
+                            while bb != 0 {
+                                let ji = inboard[bb];
+                                let (jt, js) = (&model.joints[ji], &dynm.joints[ji]);
+                                for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
+                                    g[c] += s * act.optimal_force * ax.dot(&js.jw[slot]);
+                                }
+                                bb = jt.parent_body;
+                            }
+                        }
+                    }
+                }
+            }
+            for (v, &(colj, sign)) in var_of.iter().enumerate() {
+                for c in 0..nc {
+                    amat[c * nv + v] = if colj < nm {
+                        geo.moment_arm[self.muscles[colj]][c] * f0[colj]
+                    } else {
+                        sign * act_gf[colj - nm][c]
+                    };
+                }
+            }
+            if k == 0 {
+                // Rigid motions of the whole model (e.g. the pelvis-to-ground coordinates) change no
+                // muscle length: their rows vanish to rounding.
+                let big = amat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if let Some(c) =
+                    (0..nc).find(|&c| (0..nv).all(|v| amat[c * nv + v].abs() <= 1e-9 * big))
+                {
+                    return Err(err(format!(
+                        "coordinate '{}' is moved by no muscle and no actuator; add a reserve or \
+                         residual actuator for it ([muscles] actuators = \"…xml\")",
+                        model.coordinates[c].name
+                    )));
+                }
+            }
+            let prob = Problem {
+                k: nc,
+                n: nv,
+                ng: 0,
+                a: &amat,
+                g: &[],
+                b: &b,
+                lb: &lb,
+                ub: &ub,
+                w: &w,
+                n_main: nv,
+            };
+            let outcome = ws
+                .solve_power(&prob, opts.exponent, &opts.sharing, &mut x, &mut y)
+                .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
+            match &outcome {
+                Outcome::Solved { .. } => {}
+                Outcome::Infeasible { residual_torque } => {
+                    let (c, r) =
+                        residual_torque
+                            .iter()
+                            .enumerate()
+                            .fold(
+                                (0, 0.0),
+                                |acc, (i, v)| if v.abs() > acc.1 { (i, v.abs()) } else { acc },
+                            );
+                    out.failures.push((
+                        k,
+                        format!(
+                        "t = {} s: infeasible; largest unbalanced generalized force {r:.4} on '{}'",
+                        id.time[k], model.coordinates[c].name
+                    ),
+                    ));
+                }
+                other => out
+                    .failures
+                    .push((k, format!("t = {} s: {other:?}", id.time[k]))),
+            }
+            for col in 0..ncol {
+                out.activations[col][k] = 0.0;
+            }
+            for (v, &(colj, sign)) in var_of.iter().enumerate() {
+                out.activations[colj][k] += sign * x[v];
+            }
+            for col in 0..ncol {
+                let a = out.activations[col][k];
+                out.forces[col][k] = if col < nm {
+                    a * f0[col]
+                } else {
+                    a * acts[col - nm].optimal_force
+                };
+            }
+            // JointReaction: external loads + muscle tensions + point/torque actuators.
+            let mut nl = 0;
+            if let Some(l) = loads {
+                l.evaluate(id.time[k], &dynm, &mut applied[..next]);
+                nl = next;
+            }
+            for (j, &m) in self.muscles.iter().enumerate() {
+                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl);
+            }
+            for (a, act) in acts.iter().enumerate() {
+                let f = out.forces[nm + a][k];
+                match &act.kind {
+                    ActuatorKind::Coordinate { .. } => {}
+                    ActuatorKind::Point {
+                        body,
+                        point,
+                        point_is_global,
+                        direction,
+                        force_is_global,
+                    } => {
+                        let st = &dynm.bodies[*body];
+                        let p = if *point_is_global {
+                            *point
+                        } else {
+                            st.point(point)
+                        };
+                        let dir = if *force_is_global {
+                            *direction
+                        } else {
+                            st.r * direction
+                        };
+                        applied[nl] = AppliedLoad {
+                            body: *body,
+                            force: dir * f,
+                            point: p,
+                            torque: zero,
+                        };
+                        nl += 1;
+                    }
+                    ActuatorKind::Torque {
+                        body_a,
+                        body_b,
+                        axis,
+                        torque_is_global,
+                    } => {
+                        let ax = if *torque_is_global {
+                            *axis
+                        } else {
+                            dynm.bodies[*body_a].r * axis
+                        };
+                        for (body, s) in [(*body_a, 1.0), (*body_b, -1.0)] {
+                            applied[nl] = AppliedLoad {
+                                body,
+                                force: zero,
+                                point: dynm.bodies[body].p,
+                                torque: ax * (s * f),
+                            };
+                            nl += 1;
+                        }
+                    }
+                }
+            }
+            dynm.inverse_dynamics(&applied[..nl], &mut tau);
+            for (j, js) in dynm.joints.iter().enumerate() {
+                for a in 0..3 {
+                    out.reactions[6 * j + a][k] = js.force[a];
+                    out.reactions[6 * j + 3 + a][k] = js.moment[a];
+                }
+            }
+        }
+        Ok(out)
+    }
+}
