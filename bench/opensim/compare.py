@@ -132,9 +132,10 @@ def csv(path):
 
 print(f"OpenSim {osim.__version__}: ID {t_id:.3f} s, StaticOptimization {t_so:.3f} s, JointReaction {t_jr:.3f} s; "
       f"sum {t_id + t_so + t_jr:.3f} s")
-print(f"myodyn run (whole process, median of {len(walls)}): {t_my * 1e3:.1f} ms "
-      f"(analysis inside: {summary['analysis_time_s'] * 1e3:.1f} ms)")
-print(f"speed-up vs the sum of OpenSim's tools: {(t_id + t_so + t_jr) / t_my:.0f}x")
+print(f"myodyn run (whole process, median of {len(walls)}): {t_my * 1e3:.1f} ms, fastest {min(walls) * 1e3:.1f} ms "
+      f"(analysis inside the last run: {summary['analysis_time_s'] * 1e3:.1f} ms)")
+print(f"speed-up vs the sum of OpenSim's tools: {(t_id + t_so + t_jr) / t_my:.0f}x (median), "
+      f"{(t_id + t_so + t_jr) / min(walls):.0f}x (fastest); load average {os.getloadavg()[0]:.1f}")
 
 oid = table(f"{work}/id.sto")
 mid = csv(os.path.join(out, "joint_moments.csv"))

@@ -236,8 +236,8 @@ fn round_trip_excitations(m: &PlanarModel, set: &MuscleSet, rate: f64) -> RoundT
         set.moment_arms(&poses, &mut arms).unwrap();
         sharing.solve_frame(set, &arms, &lmt, &vmt, &l.torque, &mut fr).unwrap();
         assert!(fr.outcome.is_solved(), "static optimisation failed at t = {t} s: {:?}", fr.outcome);
-        for j in 0..nm {
-            act[j].push(fr.activations[j]);
+        for (a, x) in act.iter_mut().zip(&fr.activations) {
+            a.push(*x);
         }
     }
     let mut switching = Vec::new();

@@ -23,8 +23,9 @@
 //! reactions) uses the *lower-body part of body44*: lower torso (pelvis), thighs, shanks and feet
 //! (7 bodies, 6 + 2·(3 + 1 + 2) = 18 DOF). Hip, knee and ankle torques and reactions are computed
 //! from the feet upwards, so they are exactly those the full model would give for the same leg
-//! kinematics; what the upper body changes is only the pelvis residual. A landmark mapping for
-//! the trunk, arms and head (Helen Hayes / this marker set) is not implemented yet.
+//! kinematics; what the upper body changes is only the pelvis residual. The whole-body pipeline with a
+//! landmark mapping for the trunk, arms and head (Helen Hayes full-body set) is
+//! [`crate::jump::run_jump`].
 //!
 //! Steps (seed 002 §4): markers low-pass filtered (zero-lag Butterworth); joint centres from
 //! the static trial (knee and ankle: midpoints of the epicondyle / malleolus markers expressed in
@@ -208,7 +209,13 @@ pub fn body44_with_geometry(mass_kg: f64, g: &Body44Geometry) -> Result<Model> {
     let lens_ok = [g.lower_torso, g.upper_torso, g.neck, g.head]
         .iter()
         .chain(g.arms.iter().flatten())
-        .chain(g.legs.iter().flat_map(|l| [l.thigh, l.shank]).collect::<Vec<_>>().iter())
+        .chain(
+            g.legs
+                .iter()
+                .flat_map(|l| [l.thigh, l.shank])
+                .collect::<Vec<_>>()
+                .iter(),
+        )
         .all(|v| v.is_finite() && *v > 0.0);
     if !(m > 0.0 && m.is_finite()) || !lens_ok {
         return Err(Natural3dError::Model {

@@ -449,10 +449,7 @@ pub fn inverse_dynamics(
                         if gdet > 0.0 {
                             let solve = |v: Vector3<f64>| {
                                 let (b1, b2) = (x[1].dot(&v), x[2].dot(&v));
-                                (
-                                    (g22 * b1 - g12 * b2) / gdet,
-                                    (g11 * b2 - g12 * b1) / gdet,
-                                )
+                                ((g22 * b1 - g12 * b2) / gdet, (g11 * b2 - g12 * b1) / gdet)
                             };
                             let (t11, t21) = solve(r1);
                             let (t12, t22) = solve(r2);

@@ -343,7 +343,8 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
         });
     }
     let mk = &opts.markers;
-    let tr = |m: &MarkerRef| -> Result<Vec<Vector3<f64>>> { trajectory(&c, &ms, find(&c, m)?, opts) };
+    let tr =
+        |m: &MarkerRef| -> Result<Vec<Vector3<f64>>> { trajectory(&c, &ms, find(&c, m)?, opts) };
     let pel = [tr(&mk.pelvis[0])?, tr(&mk.pelvis[1])?, tr(&mk.pelvis[2])?];
     let head = [tr(&mk.head[0])?, tr(&mk.head[1])?, tr(&mk.head[2])?];
     let mut legs = Vec::new();
@@ -370,7 +371,8 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
     let lt_len = {
         let (ul, ll) = (
             crate::anthropometry::UPPER_TRUNK.length_m,
-            crate::anthropometry::LOWER_TRUNK.length_m + crate::anthropometry::MIDDLE_TRUNK.length_m,
+            crate::anthropometry::LOWER_TRUNK.length_m
+                + crate::anthropometry::MIDDLE_TRUNK.length_m,
         );
         ll / (ul + ll)
     };
@@ -425,34 +427,78 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
     }
     // ---- kinematic consistency ----
     use myodyn_kinematics::{make_consistent, ConsistencyOptions, Link, RigidBody};
-    let mut links = vec![Link::new(T12, C7), Link::new(C7, HN)];
-    let mut bodies = vec![
-        RigidBody {
-            points: vec![RASI, LASI, SACR, T12, leg(0, 0), leg(1, 0)],
-        },
-        RigidBody {
-            points: vec![HN, THEA, FHEA, RHEA],
-        },
+    // independent groups (solved separately: the cost of the solver grows with the cube of the
+    // number of points): pelvis + legs, C7 + head, each arm. T12–C7 is not constrained here (the
+    // model keeps it constant anyway: the natural coordinates are rebuilt from angles).
+    let mut groups: Vec<(Vec<Link>, Vec<RigidBody>)> = vec![
+        (
+            Vec::new(),
+            vec![RigidBody {
+                points: vec![RASI, LASI, SACR, T12, leg(0, 0), leg(1, 0)],
+            }],
+        ),
+        (
+            vec![Link::new(C7, HN)],
+            vec![RigidBody {
+                points: vec![HN, THEA, FHEA, RHEA],
+            }],
+        ),
     ];
     for s in 0..2 {
         let (h, k, a) = (leg(s, 0), leg(s, 1), leg(s, 2));
-        links.extend([
+        groups[0].0.extend([
             Link::new(h, k),
             Link::new(k, a),
             Link::new(h, leg(s, 5)),
             Link::new(k, leg(s, 5)),
             Link::new(k, leg(s, 6)),
             Link::new(a, leg(s, 6)),
-            Link::new(arm(s, 0), arm(s, 1)),
-            Link::new(arm(s, 1), arm(s, 2)),
         ]);
-        bodies.push(RigidBody {
+        groups[0].1.push(RigidBody {
             points: vec![a, leg(s, 3), leg(s, 4)],
         });
+        groups.push((
+            vec![
+                Link::new(arm(s, 0), arm(s, 1)),
+                Link::new(arm(s, 1), arm(s, 2)),
+            ],
+            Vec::new(),
+        ));
     }
-    let rep = make_consistent(&lm, &links, &bodies, &ConsistencyOptions::default())?;
-    let before = rep.before.iter().map(|l| l.range).fold(0.0, f64::max);
-    let p = |i: usize, f: usize| Vector3::from(rep.points[i][f]);
+    // 1e-10 m is far below marker noise; the model's own lengths are exact anyway (rebuilt from angles)
+    let copts = ConsistencyOptions {
+        tolerance: 1e-10,
+        ..ConsistencyOptions::default()
+    };
+    let mut consistent = lm.clone();
+    let mut before = 0.0f64;
+    for (links, bodies) in &groups {
+        let mut pts: Vec<usize> = links
+            .iter()
+            .flat_map(|l| [l.a, l.b])
+            .chain(bodies.iter().flat_map(|b| b.points.iter().copied()))
+            .collect();
+        pts.sort_unstable();
+        pts.dedup();
+        let loc = |g: usize| pts.iter().position(|&x| x == g).unwrap_or(0);
+        let sub: Vec<Vec<[f64; 3]>> = pts.iter().map(|&g| lm[g].clone()).collect();
+        let l2: Vec<Link> = links
+            .iter()
+            .map(|l| Link::new(loc(l.a), loc(l.b)))
+            .collect();
+        let b2: Vec<RigidBody> = bodies
+            .iter()
+            .map(|b| RigidBody {
+                points: b.points.iter().map(|&g| loc(g)).collect(),
+            })
+            .collect();
+        let rep = make_consistent(&sub, &l2, &b2, &copts)?;
+        before = rep.before.iter().map(|l| l.range).fold(before, f64::max);
+        for (k, &g) in pts.iter().enumerate() {
+            consistent[g] = rep.points[k].clone();
+        }
+    }
+    let p = |i: usize, f: usize| Vector3::from(consistent[i][f]);
     // ---- segment frames (model body order) ----
     let nb = 16;
     let mut frames = vec![vec![Matrix3::identity(); nf]; nb];
@@ -694,7 +740,11 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
             let x: Vec<f64> = (0..d.time.len()).map(get).collect();
             myodyn_signal::lowpass_zero_lag(&x, d.rate_hz, opts.grf_cutoff_hz, opts.order).map_err(
                 |e| Natural3dError::Signal {
-                    what: format!("{} plate {} {what}", c.source.display(), opts.plate_of_foot[s] + 1),
+                    what: format!(
+                        "{} plate {} {what}",
+                        c.source.display(),
+                        opts.plate_of_foot[s] + 1
+                    ),
                     source: e,
                 },
             )
@@ -712,8 +762,12 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
                 }
             })
             .collect();
-        let fcols: Vec<Vec<f64>> = (0..3).map(|a| filt(&|i| fm[i][a], "force")).collect::<Result<_>>()?;
-        let tcols: Vec<Vec<f64>> = (0..3).map(|a| filt(&|i| tm[i][a], "free moment")).collect::<Result<_>>()?;
+        let fcols: Vec<Vec<f64>> = (0..3)
+            .map(|a| filt(&|i| fm[i][a], "force"))
+            .collect::<Result<_>>()?;
+        let tcols: Vec<Vec<f64>> = (0..3)
+            .map(|a| filt(&|i| tm[i][a], "free moment"))
+            .collect::<Result<_>>()?;
         for f in 0..nf {
             let t = time[f];
             let pos = d.time.partition_point(|&x| x <= t);
@@ -792,7 +846,11 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
     let mut reactions = vec![vec![0.0; nf]; reaction_columns.len()];
     let mut data = Data::new(&model);
     let mut motions = vec![BodyMotion::default(); nbody];
-    let (mut q, mut qd, mut qdd) = (vec![0.0; model.n_q], vec![0.0; model.n_q], vec![0.0; model.n_q]);
+    let (mut q, mut qd, mut qdd) = (
+        vec![0.0; model.n_q],
+        vec![0.0; model.n_q],
+        vec![0.0; model.n_q],
+    );
     let (mut z, mut zdv, mut zddv) = (vec![0.0; ndof], vec![0.0; ndof], vec![0.0; ndof]);
     let mut loads: Vec<ExternalLoad> = Vec::with_capacity(2);
     // model points whose distances are segment lengths, for the "after" check
@@ -893,7 +951,13 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
         source: e,
     })?;
     let bw = 9.81 * r.mass_kg;
-    write_table(&dir.join("joint_moments.csv"), &r.time, &r.moment_columns, &r.moments, 1.0)?;
+    write_table(
+        &dir.join("joint_moments.csv"),
+        &r.time,
+        &r.moment_columns,
+        &r.moments,
+        1.0,
+    )?;
     write_table(
         &dir.join("joint_moments_per_kg.csv"),
         &r.time,
@@ -901,7 +965,13 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
         &r.moments,
         1.0 / r.mass_kg,
     )?;
-    write_table(&dir.join("joint_reactions.csv"), &r.time, &r.reaction_columns, &r.reactions, 1.0)?;
+    write_table(
+        &dir.join("joint_reactions.csv"),
+        &r.time,
+        &r.reaction_columns,
+        &r.reactions,
+        1.0,
+    )?;
     write_table(
         &dir.join("joint_reactions_per_bw.csv"),
         &r.time,
@@ -909,7 +979,13 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
         &r.reactions,
         1.0 / bw,
     )?;
-    write_table(&dir.join("joint_angles.csv"), &r.time, &r.angle_columns, &r.angles, 1.0)?;
+    write_table(
+        &dir.join("joint_angles.csv"),
+        &r.time,
+        &r.angle_columns,
+        &r.angles,
+        1.0,
+    )?;
     let peaks: serde_json::Map<String, serde_json::Value> = r
         .moment_columns
         .iter()
@@ -921,7 +997,9 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
             )
         })
         .collect();
-    let sag: f64 = sum_abs_by_suffix(r, &["_flexion", "_dorsiflexion"]).iter().sum();
+    let sag: f64 = sum_abs_by_suffix(r, &["_flexion", "_dorsiflexion"])
+        .iter()
+        .sum();
     let all: f64 = r.moments.iter().flatten().map(|v| v.abs()).sum();
     let summary = serde_json::json!({
         "model": "body44 (16 segments, 15 joints, 44 DOF), seed 002",
@@ -939,11 +1017,13 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
         "sign_conventions": r.sign_notes,
     });
     let p = dir.join("summary.json");
-    std::fs::write(&p, serde_json::to_string_pretty(&summary).unwrap_or_default()).map_err(|e| {
-        Natural3dError::Io {
-            path: p.clone(),
-            source: e,
-        }
+    std::fs::write(
+        &p,
+        serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )
+    .map_err(|e| Natural3dError::Io {
+        path: p.clone(),
+        source: e,
     })?;
     plot_torques(r, dir)
 }
@@ -976,17 +1056,40 @@ fn plot_torques(r: &JumpResult, dir: &Path) -> Result<()> {
         (
             "torques_lower_limb_per_kg.svg",
             vec![
-                panel("hip flexion (+) / extension", &["hip_r_flexion", "hip_l_flexion"]),
-                panel("knee flexion (+) / extension", &["knee_r_flexion", "knee_l_flexion"]),
-                panel("ankle dorsiflexion (+) / plantarflexion", &["ankle_r_dorsiflexion", "ankle_l_dorsiflexion"]),
-                panel("hip adduction and rotation (out of plane)", &["hip_r_adduction", "hip_l_adduction", "hip_r_rotation", "hip_l_rotation"]),
+                panel(
+                    "hip flexion (+) / extension",
+                    &["hip_r_flexion", "hip_l_flexion"],
+                ),
+                panel(
+                    "knee flexion (+) / extension",
+                    &["knee_r_flexion", "knee_l_flexion"],
+                ),
+                panel(
+                    "ankle dorsiflexion (+) / plantarflexion",
+                    &["ankle_r_dorsiflexion", "ankle_l_dorsiflexion"],
+                ),
+                panel(
+                    "hip adduction and rotation (out of plane)",
+                    &[
+                        "hip_r_adduction",
+                        "hip_l_adduction",
+                        "hip_r_rotation",
+                        "hip_l_rotation",
+                    ],
+                ),
             ],
         ),
         (
             "torques_upper_body_per_kg.svg",
             vec![
-                panel("trunk and neck flexion (+)", &["t12l1_flexion", "c7t1_flexion", "neck_head_flexion"]),
-                panel("shoulder flexion (+)", &["shoulder_r_flexion", "shoulder_l_flexion"]),
+                panel(
+                    "trunk and neck flexion (+)",
+                    &["t12l1_flexion", "c7t1_flexion", "neck_head_flexion"],
+                ),
+                panel(
+                    "shoulder flexion (+)",
+                    &["shoulder_r_flexion", "shoulder_l_flexion"],
+                ),
                 panel("elbow flexion (+)", &["elbow_r_flexion", "elbow_l_flexion"]),
             ],
         ),
@@ -995,7 +1098,13 @@ fn plot_torques(r: &JumpResult, dir: &Path) -> Result<()> {
         let p = dir.join(name);
         figure(
             &p,
-            &format!("body44 net joint moments per kg ({}; grey: support until take-off)", r.source.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default()),
+            &format!(
+                "body44 net joint moments per kg ({}; grey: support until take-off)",
+                r.source
+                    .file_name()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_default()
+            ),
             "time (s)",
             &panels,
             &shaded,

@@ -21,15 +21,29 @@ use nalgebra::Vector3;
 /// root at the first body's proximal joint. The upper torso carries the neck, head and both arms.
 fn chains(model: &Model) -> Vec<Vec<usize>> {
     let idx = |n: &str| model.body_index(n).unwrap();
-    let legs = ["r", "l"].map(|s| ["thigh", "shank", "foot"].map(|b| format!("{b}_{s}")).to_vec());
-    let arms = ["r", "l"].map(|s| ["upper_arm", "forearm", "hand"].map(|b| format!("{b}_{s}")).to_vec());
+    let legs = ["r", "l"].map(|s| {
+        ["thigh", "shank", "foot"]
+            .map(|b| format!("{b}_{s}"))
+            .to_vec()
+    });
+    let arms = ["r", "l"].map(|s| {
+        ["upper_arm", "forearm", "hand"]
+            .map(|b| format!("{b}_{s}"))
+            .to_vec()
+    });
     let mut upper: Vec<String> = ["upper_torso", "neck", "head"].map(String::from).to_vec();
     upper.extend(arms[0].iter().cloned());
     upper.extend(arms[1].iter().cloned());
-    [legs[0].clone(), legs[1].clone(), arms[0].clone(), arms[1].clone(), upper]
-        .iter()
-        .map(|c| c.iter().map(|n| idx(n)).collect())
-        .collect()
+    [
+        legs[0].clone(),
+        legs[1].clone(),
+        arms[0].clone(),
+        arms[1].clone(),
+        upper,
+    ]
+    .iter()
+    .map(|c| c.iter().map(|n| idx(n)).collect())
+    .collect()
 }
 
 /// A planar landmark: a point fixed in a body (body index, body-frame position).
@@ -51,7 +65,11 @@ fn planar_chain(model: &Model, chain: &[usize]) -> (PlanarModel, Vec<(String, La
     for (i, &b) in chain.iter().enumerate() {
         let s = &model.bodies[b].spec;
         let d = s.point_j;
-        assert!(d.z.abs() < 1e-15, "{}: distal point out of the sagittal plane", s.name);
+        assert!(
+            d.z.abs() < 1e-15,
+            "{}: distal point out of the sagittal plane",
+            s.name
+        );
         let [along, perp] = frac(d, s.inertia.com);
         let (proximal, parent, attach) = if i == 0 {
             ("p0".to_string(), None, None)
@@ -194,17 +212,10 @@ fn sagittal_motion_gives_the_planar_models_torques_and_reactions() {
             let mut sk = SegmentKinematics::zeros(n);
             sk.fill_from_points(pm, &pk);
             let mut out_p = JointLoads::zeros(n);
-            projection::inverse_dynamics(
-                pm,
-                &mut ProjectionData::new(pm),
-                &sk,
-                &loads,
-                &mut out_p,
-            )
-            .unwrap();
-            let mut out_n = JointLoads::zeros(n);
-            pnat::inverse_dynamics(pm, &mut NaturalData::new(pm), &pk, &loads, &mut out_n)
+            projection::inverse_dynamics(pm, &mut ProjectionData::new(pm), &sk, &loads, &mut out_p)
                 .unwrap();
+            let mut out_n = JointLoads::zeros(n);
+            pnat::inverse_dynamics(pm, &mut NaturalData::new(pm), &pk, &loads, &mut out_n).unwrap();
             for (i, &b) in chain.iter().enumerate() {
                 let jr = &data.joints[b];
                 let s = &mut series[ci][i];
@@ -226,15 +237,26 @@ fn sagittal_motion_gives_the_planar_models_torques_and_reactions() {
             straight += 1;
         }
     }
-    assert!(straight >= 2, "the motion must contain straight-knee frames ({straight})");
-    assert!(max_out_of_plane_force < 1e-9, "out-of-plane reaction {max_out_of_plane_force:e}");
+    assert!(
+        straight >= 2,
+        "the motion must contain straight-knee frames ({straight})"
+    );
+    assert!(
+        max_out_of_plane_force < 1e-9,
+        "out-of-plane reaction {max_out_of_plane_force:e}"
+    );
     let what = ["flexion torque", "reaction fx", "reaction fy"];
     for (ci, chain) in chains.iter().enumerate() {
         for (i, &b) in chain.iter().enumerate() {
             for c in 0..3 {
                 let [sp, pr, na] = &series[ci][i][c];
                 let sc = scale(sp).max(scale(pr));
-                assert!(sc > 1e-3, "{} {}: series is trivially zero", model.bodies[b].spec.joint.name, what[c]);
+                assert!(
+                    sc > 1e-3,
+                    "{} {}: series is trivially zero",
+                    model.bodies[b].spec.joint.name,
+                    what[c]
+                );
                 for (other, name) in [(pr, "projection"), (na, "planar natural")] {
                     let err = sp
                         .iter()

@@ -285,12 +285,15 @@ pub struct OsimModel {
 
 struct Ctx<'a> {
     file: &'a str,
-    doc: &'a Document<'a>,
+    /// Byte offsets of the starts of lines 2, 3, … (for O(log n) line numbers).
+    newlines: Vec<usize>,
 }
 
 impl Ctx<'_> {
+    /// 1-based line of a node (the same as roxmltree's `text_pos_at(..).row`, without its
+    /// linear scan from the start of the document).
     fn line(&self, n: Node) -> u32 {
-        self.doc.text_pos_at(n.range().start).row
+        (self.newlines.partition_point(|&o| o <= n.range().start) + 1) as u32
     }
     fn invalid(&self, n: Node, msg: impl Into<String>) -> OsimError {
         OsimError::Invalid {
@@ -488,7 +491,13 @@ impl OsimModel {
             file: file.to_string(),
             message: e.to_string(),
         })?;
-        let cx = Ctx { file, doc: &doc };
+        let newlines = xml
+            .bytes()
+            .enumerate()
+            .filter(|(_, b)| *b == b'\n')
+            .map(|(i, _)| i + 1)
+            .collect();
+        let cx = Ctx { file, newlines };
         let root = doc.root_element();
         if root.tag_name().name() != "OpenSimDocument" {
             return Err(cx.invalid(root, "root element must be <OpenSimDocument>"));

@@ -526,17 +526,14 @@ impl OdeSystem for MuscleForward<'_> {
                 }
             }
         }
-        if q_root != [0.0, 0.0] {
-            if self.off == 2 {
-                // A force at the root point: through D it is the root translation's generalised
-                // force (the root point moves 1:1 with q_root, independently of the angles).
-                let c = [self.sk.p[rs][0], self.sk.p[rs][1]];
-                let r = self.st.root[0];
-                self.f[3 * rs] += q_root[0];
-                self.f[3 * rs + 1] += q_root[1];
-                self.f[3 * rs + 2] += cross([r[0] - c[0], r[1] - c[1]], q_root);
-            }
-            // pinned root: a force at the fixed root point does no work and is dropped
+        // A force at the root point acts on the root translation only (with a pinned root it does
+        // no work and is dropped).
+        if self.off == 2 && q_root != [0.0, 0.0] {
+            let c = [self.sk.p[rs][0], self.sk.p[rs][1]];
+            let r = self.st.root[0];
+            self.f[3 * rs] += q_root[0];
+            self.f[3 * rs + 1] += q_root[1];
+            self.f[3 * rs + 2] += cross([r[0] - c[0], r[1] - c[1]], q_root);
         }
         for i in 0..n {
             self.f[i] -= self.mdiag[i] * self.gam[i];

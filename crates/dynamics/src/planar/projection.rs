@@ -210,12 +210,12 @@ pub fn inverse_dynamics_with_contacts(
     fill_w(model, sk, loads, &mut data.w)?;
     fill_d(model, data, sk);
     let (n, k) = (data.n, data.k);
-    for j in 0..k {
-        let mut s = 0.0;
-        for i in 0..n {
-            s += data.d[i * k + j] * data.w[i];
+    data.h.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..n {
+        let wi = data.w[i];
+        for (h, d) in data.h.iter_mut().zip(&data.d[i * k..(i + 1) * k]) {
+            *h += d * wi;
         }
-        data.h[j] = s;
     }
     for v in out.torque.iter_mut() {
         *v = 0.0;
@@ -265,9 +265,13 @@ pub fn inverse_dynamics_with_contacts(
     }
     for (jj, &c) in data.joints.iter().enumerate() {
         let (mut fx, mut fy) = (0.0, 0.0);
-        for i in 0..n {
-            fx += data.e[i * nz + 2 * jj] * data.w[i];
-            fy += data.e[i * nz + 2 * jj + 1] * data.w[i];
+        // E is 0/1: only the x and y rows of the segments below the joint contribute
+        for s in 0..nseg {
+            let i = 3 * s;
+            if data.e[i * nz + 2 * jj] != 0.0 {
+                fx += data.w[i];
+                fy += data.w[i + 1];
+            }
         }
         out.reaction[c] = [fx, fy];
     }
@@ -283,16 +287,26 @@ fn solve_free_root(model: &PlanarModel, data: &mut ProjectionData, sk: &SegmentK
         return Err(DynamicsError::Underdetermined { formulation: "projection", unknowns: cols, equations: k });
     }
     // M̄ = Dᵀ M D (M diagonal)
-    for a in 0..k {
-        for b in 0..=a {
-            let mut s = 0.0;
-            for i in 0..n {
-                let seg = &model.segments[i / 3];
-                let mi = if i % 3 == 2 { seg.inertia } else { seg.mass };
-                s += data.d[i * k + a] * mi * data.d[i * k + b];
+    // D is sparse (a segment's rows touch only its ancestors' columns): accumulate row by row
+    data.mbar[..k * k].iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..n {
+        let seg = &model.segments[i / 3];
+        let mi = if i % 3 == 2 { seg.inertia } else { seg.mass };
+        let row = &data.d[i * k..(i + 1) * k];
+        for a in 0..k {
+            let da = row[a];
+            if da == 0.0 {
+                continue;
             }
-            data.mbar[a * k + b] = s;
-            data.mbar[b * k + a] = s;
+            let f = mi * da;
+            for b in 0..=a {
+                data.mbar[a * k + b] += f * row[b];
+            }
+        }
+    }
+    for a in 0..k {
+        for b in 0..a {
+            data.mbar[b * k + a] = data.mbar[a * k + b];
         }
     }
     cholesky_in_place(&mut data.mbar, k).map_err(|source| DynamicsError::Singular { formulation: "projection", source })?;
