@@ -10,4 +10,5 @@ pub mod osim_run;
 pub mod output;
 pub mod planar;
 pub mod run;
+pub mod spatial;
 pub mod study;

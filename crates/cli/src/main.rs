@@ -85,6 +85,33 @@ enum Cmd {
         #[arg(long, default_value = "myodyn_jump")]
         out: PathBuf,
     },
+    // --- spatial (seed 002, crate myodyn-natural3d) ---
+    /// Spatial (3D) inverse dynamics in natural coordinates (seed 002): body44, the whole body
+    /// (16 segments, 44 DOF) on a full-body C3D with two force plates, or its lower-limb part
+    /// (18 DOF) on TRC markers with OpenSim ground reactions.
+    ///
+    /// Inputs (study TOML, paths relative to it, unknown keys rejected): [model] builtin =
+    /// "body44" | "body44_legs", mass_kg (body44: optional, estimated by impulse-momentum),
+    /// height_m (body44_legs); [markers] file (.c3d | .trc), static (.trc, body44_legs),
+    /// cutoff_hz, vertical_axis; [forces] plate_right_foot, plate_left_foot (1-based),
+    /// offset_window_s (body44), file (.mot), loads (ExternalLoads .xml) (body44_legs),
+    /// cutoff_hz, contact_threshold_n. See examples/body44_jump and examples/body44_walk.
+    ///
+    /// Writes into DIR (all together or not at all): joint_moments.csv (N·m, net moment of the
+    /// proximal ON the distal segment about the joint's anatomical axes, + flexion, adduction,
+    /// internal rotation, ankle dorsiflexion and inversion on either side; locked axes are
+    /// constraint moments), joint_moments_per_kg.csv, joint_reactions.csv (N, force ON the
+    /// distal segment, ground axes: X forward, Y up, Z right), joint_reactions_per_bw.csv,
+    /// joint_angles.csv (deg, same signs), summary.json (segment_length_variation_m before /
+    /// after, mass; body44 also its source) and, for body44, torque plots per kg (SVG).
+    Spatial {
+        /// The spatial study file (TOML).
+        study: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "myodyn_spatial")]
+        out: PathBuf,
+    },
+    // --- end spatial ---
 }
 
 fn main() {
@@ -117,6 +144,11 @@ fn real_main(cli: Cli) -> Result<()> {
         Cmd::Jump { study, out } => {
             emit(&myodyn::jump::jump_command(&study, &out)?);
         }
+        // --- spatial ---
+        Cmd::Spatial { study, out } => {
+            emit(&myodyn::spatial::spatial_command(&study, &out)?);
+        }
+        // --- end spatial ---
     }
     Ok(())
 }

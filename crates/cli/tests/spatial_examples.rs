@@ -1,0 +1,103 @@
+//! Runs both spatial (seed-002, body44) example studies through `myodyn spatial`'s library entry
+//! point and checks the outputs: tables present, summary.json with constant segment lengths.
+use std::path::Path;
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+const EXAMPLES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples");
+
+fn run_example(name: &str) {
+    let data = Path::new(DATA);
+    if !data.exists() {
+        println!("SKIPPED (data absent): {}", data.display());
+        return;
+    }
+    let study = Path::new(EXAMPLES).join(name).join("study.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let report =
+        myodyn::spatial::spatial_command(&study, &out).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    println!("{report}");
+    for f in [
+        "joint_moments.csv",
+        "joint_moments_per_kg.csv",
+        "joint_reactions.csv",
+        "joint_angles.csv",
+        "summary.json",
+    ] {
+        assert!(out.join(f).is_file(), "{name}: {f} missing");
+    }
+    let moments = std::fs::read_to_string(out.join("joint_moments.csv")).unwrap();
+    let header = moments.lines().next().unwrap();
+    assert!(
+        header.starts_with("time,") && header.contains("knee"),
+        "{name}: header {header}"
+    );
+    assert!(moments.lines().count() > 10, "{name}: too few rows");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let v = &summary["segment_length_variation_m"];
+    let (before, after) = (v["before"].as_f64().unwrap(), v["after"].as_f64().unwrap());
+    println!("{name}: segment length variation before {before:.4e} m, after {after:.3e} m");
+    assert!(after < 1e-9, "{name}: after = {after}");
+    assert!(
+        before > 1e-3,
+        "{name}: markers should not be rigid: before = {before}"
+    );
+    // no staging folder left behind
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".myodyn"))
+        .collect();
+    assert!(
+        left.is_empty(),
+        "{name}: staging folder left in {}",
+        out.display()
+    );
+}
+
+#[test]
+fn body44_jump_example_runs() {
+    run_example("body44_jump");
+}
+
+#[test]
+fn body44_walk_example_runs() {
+    run_example("body44_walk");
+}
+
+#[test]
+fn unknown_key_is_an_error_naming_it_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("study.toml");
+    std::fs::write(
+        &study,
+        "[model]\nbuiltin = \"body44\"\nmass_kg = 60.0\nfoo_bar = 1\n[markers]\nfile = \"x.c3d\"\n[forces]\nplate_right_foot = 2\nplate_left_foot = 1\noffset_window_s = [0.7, 1.1]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let e = myodyn::spatial::spatial_command(&study, &out).unwrap_err();
+    assert!(format!("{e:#}").contains("foo_bar"), "{e:#}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn failing_run_leaves_output_folder_untouched() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("study.toml");
+    std::fs::write(
+        &study,
+        "[model]\nbuiltin = \"body44\"\n[markers]\nfile = \"missing.c3d\"\n[forces]\nplate_right_foot = 2\nplate_left_foot = 1\noffset_window_s = [0.7, 1.1]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "x").unwrap();
+    let e = myodyn::spatial::spatial_command(&study, &out).unwrap_err();
+    assert!(format!("{e:#}").contains("missing.c3d"), "{e:#}");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, vec!["keep.txt".to_string()]);
+}
