@@ -12,7 +12,7 @@
 
 use super::{Drive, DriveValues, ForwardError, ForwardSystem, InitialState, RootJoint};
 use crate::dense::lu_solve_in_place;
-use crate::planar::projection::{fill_d, gamma, ProjectionData};
+use crate::planar::projection::{fill_d, gamma, mass_diagonal, project_mass_and_force, ProjectionData};
 use crate::planar::rigid::{point_kinematics, RigidState};
 use crate::planar::{cross, PointKinematics, SegmentKinematics};
 use myodyn_model::{PlanarModel, RootMode};
@@ -53,11 +53,7 @@ impl<'a> ProjectionForward<'a> {
         let off = k - nseg;
         let root_segment = m.segments.iter().position(|s| s.parent.is_none()).ok_or_else(|| ForwardError::Input(format!("model '{}' has no root segment", m.name)))?;
         let mut mdiag = vec![0.0; n];
-        for (i, s) in m.segments.iter().enumerate() {
-            mdiag[3 * i] = s.mass;
-            mdiag[3 * i + 1] = s.mass;
-            mdiag[3 * i + 2] = s.inertia;
-        }
+        mass_diagonal(&m, &mut mdiag);
         let np = m.points.len();
         Ok(Self {
             dv: DriveValues::new(&m, drive)?,
@@ -146,22 +142,7 @@ impl OdeSystem for ProjectionForward<'_> {
         for i in 0..n {
             self.f[i] -= self.mdiag[i] * self.gam[i];
         }
-        let d = &self.pd.d;
-        for a in 0..k {
-            let mut s = 0.0;
-            for i in 0..n {
-                s += d[i * k + a] * self.f[i];
-            }
-            self.rhs[a] = s;
-            for c in a..k {
-                let mut v = 0.0;
-                for i in 0..n {
-                    v += d[i * k + a] * self.mdiag[i] * d[i * k + c];
-                }
-                self.mbar[a * k + c] = v;
-                self.mbar[c * k + a] = v;
-            }
-        }
+        project_mass_and_force(&self.pd.d, n, k, &self.mdiag, &self.f, &mut self.mbar, &mut self.rhs);
         lu_solve_in_place(&mut self.mbar, k, &mut self.rhs).map_err(|e| RhsError::new(format!("projected mass matrix DᵀMD is singular ({e})")))?;
         dy[..k].copy_from_slice(&y[k..]);
         dy[k..].copy_from_slice(&self.rhs);

@@ -38,6 +38,7 @@ pub struct ProjectionData {
     joints: Vec<usize>,
     col_of_angle: usize,
     mbar: Vec<f64>,
+    mdiag: Vec<f64>,
     amat: Vec<f64>,
     rhs: Vec<f64>,
 }
@@ -70,6 +71,7 @@ impl ProjectionData {
             joints,
             col_of_angle,
             mbar: vec![0.0; k * k],
+            mdiag: vec![0.0; n],
             amat: vec![0.0; k * max_cols],
             rhs: vec![0.0; k.max(max_cols)],
         }
@@ -137,6 +139,47 @@ pub fn gamma(model: &PlanarModel, sk: &SegmentKinematics, out: &mut [f64]) {
         out[3 * s] = g[0];
         out[3 * s + 1] = g[1];
         out[3 * s + 2] = 0.0;
+    }
+}
+
+/// The diagonal of `M = diag(m_i, m_i, J_Ci)` (length n = 3N).
+pub fn mass_diagonal(model: &PlanarModel, out: &mut [f64]) {
+    for (i, s) in model.segments.iter().enumerate() {
+        out[3 * i] = s.mass;
+        out[3 * i + 1] = s.mass;
+        out[3 * i + 2] = s.inertia;
+    }
+}
+
+/// `(D, diag M, f) => (M̄ = DᵀMD, Dᵀf)`: the projection of the absolute-coordinate equations onto
+/// the independent coordinates (seed 000 eq. 8), `d` n×k row-major. Row by row, skipping the zeros
+/// of `D` (a segment's rows touch only its ancestors' columns). `f` may be empty (no `Dᵀf`).
+pub fn project_mass_and_force(d: &[f64], n: usize, k: usize, mdiag: &[f64], f: &[f64], mbar: &mut [f64], dtf: &mut [f64]) {
+    mbar[..k * k].iter_mut().for_each(|v| *v = 0.0);
+    let with_f = !f.is_empty();
+    if with_f {
+        dtf[..k].iter_mut().for_each(|v| *v = 0.0);
+    }
+    for i in 0..n {
+        let row = &d[i * k..(i + 1) * k];
+        for a in 0..k {
+            let da = row[a];
+            if da == 0.0 {
+                continue;
+            }
+            if with_f {
+                dtf[a] += da * f[i];
+            }
+            let w = mdiag[i] * da;
+            for b in 0..=a {
+                mbar[a * k + b] += w * row[b];
+            }
+        }
+    }
+    for a in 0..k {
+        for b in 0..a {
+            mbar[b * k + a] = mbar[a * k + b];
+        }
     }
 }
 
@@ -287,28 +330,8 @@ fn solve_free_root(model: &PlanarModel, data: &mut ProjectionData, sk: &SegmentK
         return Err(DynamicsError::Underdetermined { formulation: "projection", unknowns: cols, equations: k });
     }
     // M̄ = Dᵀ M D (M diagonal)
-    // D is sparse (a segment's rows touch only its ancestors' columns): accumulate row by row
-    data.mbar[..k * k].iter_mut().for_each(|v| *v = 0.0);
-    for i in 0..n {
-        let seg = &model.segments[i / 3];
-        let mi = if i % 3 == 2 { seg.inertia } else { seg.mass };
-        let row = &data.d[i * k..(i + 1) * k];
-        for a in 0..k {
-            let da = row[a];
-            if da == 0.0 {
-                continue;
-            }
-            let f = mi * da;
-            for b in 0..=a {
-                data.mbar[a * k + b] += f * row[b];
-            }
-        }
-    }
-    for a in 0..k {
-        for b in 0..a {
-            data.mbar[b * k + a] = data.mbar[a * k + b];
-        }
-    }
+    mass_diagonal(model, &mut data.mdiag);
+    project_mass_and_force(&data.d, n, k, &data.mdiag, &[], &mut data.mbar, &mut []);
     cholesky_in_place(&mut data.mbar, k).map_err(|source| DynamicsError::Singular { formulation: "projection", source })?;
     // A = [DᵀB_τ | DᵀW], rows = q
     let a = &mut data.amat[..k * cols];
