@@ -1,7 +1,8 @@
 //! Per-frame inverse dynamics with all joint reactions, leg3, both formulations.
 //! Peer figure (issue 2): Pinocchio's C++ RNEA, 0.92 µs per frame on an equivalent 5-DOF leg,
 //! without reactions.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use criterion::{criterion_group, criterion_main, Criterion};
 use myodyn_dynamics::planar::rigid::{point_kinematics, RigidState};
 use myodyn_dynamics::planar::{natural, projection, JointLoads, PointKinematics, PointLoad, SegmentKinematics};
 use myodyn_model::builtin::leg3_spec;
