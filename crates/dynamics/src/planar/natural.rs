@@ -53,6 +53,12 @@ pub struct NaturalData {
     b0: Vec<f64>,
     /// Per-segment `M_s q̈_s − f_s` (4 entries: a_x, a_y, b_x, b_y).
     seg_w: Vec<[f64; 4]>,
+    /// Regularising diagonal mass of points no segment starts or ends at (attached points), else 0.
+    point_reg: Vec<f64>,
+    /// `M N` (2P × 3): the mass matrix times the rigid-body velocities of the whole model
+    /// (translations x, y and rotation about the root point), the columns that span the residual
+    /// of a free-root frame without contacts.
+    mn: Vec<[f64; 3]>,
     joints: Vec<usize>,
     attachments: Vec<(usize, usize, [f64; 2])>,
     col_dist: usize,
@@ -86,10 +92,12 @@ impl NaturalData {
         // attached points carry no mass of their own when no segment starts there; give them a
         // tiny regularising weight so the metric stays defined (they enter only through their
         // attachment constraint)
+        let mut point_reg = vec![0.0; np];
         for k in 0..np {
             if m[2 * k * rows + 2 * k] == 0.0 {
                 m[2 * k * rows + 2 * k] = 1e-9;
                 m[(2 * k + 1) * rows + 2 * k + 1] = 1e-9;
+                point_reg[k] = 1e-9;
             }
         }
         let chol = if cholesky_in_place(&mut m, rows).is_ok() { m } else { Vec::new() };
@@ -103,6 +111,8 @@ impl NaturalData {
             a0: vec![0.0; rows * max_cols],
             b0: vec![0.0; rows],
             seg_w: vec![[0.0; 4]; model.n_segments()],
+            point_reg,
+            mn: vec![[0.0; 3]; rows],
             joints,
             attachments,
             col_dist,
@@ -189,7 +199,10 @@ pub fn inverse_dynamics(
 /// three more equations than unknowns (no joint acts on the whole body, seed 000 §5): it is solved
 /// in the least-squares sense in the kinetic-energy metric (weights `M⁻¹`), the metric of seed 000
 /// eq. 10, so that the torques equal the projection formulation's; the residual force and moment
-/// about the root point are returned in `out.residual` (zero for consistent data).
+/// about the root point are returned in `out.residual` (zero for consistent data). That residual
+/// lies in the span of `M N` (N = the three rigid-body velocities of the whole model), so the
+/// least-squares problem is solved exactly as the square system `[A, M N] [x; y] = b` (one LU,
+/// no QR); any other overdetermined shape falls back to a whitened QR least squares.
 pub fn inverse_dynamics_with_contacts(
     model: &PlanarModel,
     data: &mut NaturalData,
@@ -219,7 +232,14 @@ pub fn inverse_dynamics_with_contacts(
     if cols > rows {
         return Err(DynamicsError::Underdetermined { formulation: "natural", unknowns: cols, equations: rows });
     }
-    let a = &mut data.a[..rows * cols];
+    // A free root without contacts has 3 equations more than unknowns: the residual e of the
+    // weighted least squares (min eᵀM⁻¹e, e = b − A x) satisfies Aᵀ M⁻¹ e = 0, i.e. e = M N y with
+    // N the rigid-body velocities (the left null space of A: no constraint force or joint torque
+    // does work on a rigid motion of the whole model). Appending the three columns M N makes the
+    // system square, [A, M N] [x; y] = b, solved by LU at the cost of a contact frame.
+    let rigid = model.root == RootMode::Free && rows == cols + 3;
+    let stride = if rigid { rows } else { cols };
+    let a = &mut data.a[..rows * stride];
     a.iter_mut().for_each(|v| *v = 0.0);
     let b = &mut data.b[..rows];
     b.iter_mut().for_each(|v| *v = 0.0);
@@ -233,15 +253,15 @@ pub fn inverse_dynamics_with_contacts(
     // scatter a segment's 4-vector into column `col`
     let put = |a: &mut [f64], seg: usize, col: usize, v: [f64; 4]| {
         let s = &model.segments[seg];
-        a[(2 * s.prox) * cols + col] += v[0];
-        a[(2 * s.prox + 1) * cols + col] += v[1];
-        a[(2 * s.dist) * cols + col] += v[2];
-        a[(2 * s.dist + 1) * cols + col] += v[3];
+        a[(2 * s.prox) * stride + col] += v[0];
+        a[(2 * s.prox + 1) * stride + col] += v[1];
+        a[(2 * s.dist) * stride + col] += v[2];
+        a[(2 * s.dist + 1) * stride + col] += v[3];
     };
     // Unknown columns. Equation: M q̈ − f = R_root + B τ − Cᵀ λ + G λ*.
     if model.root == RootMode::Prescribed {
-        a[(2 * model.root_point) * cols] = 1.0;
-        a[(2 * model.root_point + 1) * cols + 1] = 1.0;
+        a[(2 * model.root_point) * stride] = 1.0;
+        a[(2 * model.root_point + 1) * stride + 1] = 1.0;
     }
     for (i, s) in model.segments.iter().enumerate() {
         let d = sub(pk.r[s.dist], pk.r[s.prox]);
@@ -253,8 +273,8 @@ pub fn inverse_dynamics_with_contacts(
         for (c, e) in [[1.0, 0.0], [0.0, 1.0]].iter().enumerate() {
             let col = data.col_att + 2 * k + c;
             put(a, seg, col, point_force(xi, *e));
-            a[(2 * p) * cols + col] -= e[0];
-            a[(2 * p + 1) * cols + col] -= e[1];
+            a[(2 * p) * stride + col] -= e[0];
+            a[(2 * p + 1) * stride + col] -= e[1];
         }
     }
     for (jj, &c) in data.joints.iter().enumerate() {
@@ -276,7 +296,34 @@ pub fn inverse_dynamics_with_contacts(
         put(a, ct.segment, col + 2, couple_force(sub(pb, pa), 1.0));
     }
     let overdetermined = rows > cols;
-    if overdetermined {
+    if rigid {
+        let r0 = pk.r[model.root_point];
+        data.mn.iter_mut().for_each(|v| *v = [0.0; 3]);
+        for (i, s) in model.segments.iter().enumerate() {
+            let idx = [2 * s.prox, 2 * s.prox + 1, 2 * s.dist, 2 * s.dist + 1];
+            let (ra, rb) = (sub(pk.r[s.prox], r0), sub(pk.r[s.dist], r0));
+            let n = [[1.0, 0.0, -ra[1]], [0.0, 1.0, ra[0]], [1.0, 0.0, -rb[1]], [0.0, 1.0, rb[0]]];
+            let m = &data.mass[i];
+            for r in 0..4 {
+                for c in 0..3 {
+                    data.mn[idx[r]][c] += m[r][0] * n[0][c] + m[r][1] * n[1][c] + m[r][2] * n[2][c] + m[r][3] * n[3][c];
+                }
+            }
+        }
+        for (k, &w) in data.point_reg.iter().enumerate() {
+            if w != 0.0 {
+                let rk = sub(pk.r[k], r0);
+                data.mn[2 * k][0] += w;
+                data.mn[2 * k][2] -= w * rk[1];
+                data.mn[2 * k + 1][1] += w;
+                data.mn[2 * k + 1][2] += w * rk[0];
+            }
+        }
+        for (row, v) in data.mn.iter().enumerate() {
+            a[row * stride + cols..row * stride + cols + 3].copy_from_slice(v);
+        }
+        lu_solve_in_place(a, rows, b).map_err(|source| DynamicsError::Singular { formulation: "natural", source })?;
+    } else if overdetermined {
         if data.chol.is_empty() {
             return Err(DynamicsError::Singular { formulation: "natural", source: crate::dense::Singular { step: 0, pivot: 0.0 } });
         }
@@ -346,7 +393,20 @@ pub fn inverse_dynamics_with_contacts(
         out.reaction[i] = f;
     }
     out.residual = [0.0; 3];
-    if overdetermined {
+    if rigid {
+        // e = M N y: Σ e = rate of momentum − external force, likewise for the moment about the root.
+        let root_r = pk.r[model.root_point];
+        let y = [data.b[cols], data.b[cols + 1], data.b[cols + 2]];
+        let mut res = [0.0f64; 3];
+        for k in 0..np {
+            let (u, v) = (data.mn[2 * k], data.mn[2 * k + 1]);
+            let e = [u[0] * y[0] + u[1] * y[1] + u[2] * y[2], v[0] * y[0] + v[1] * y[1] + v[2] * y[2]];
+            res[0] -= e[0];
+            res[1] -= e[1];
+            res[2] -= cross(sub(pk.r[k], root_r), e);
+        }
+        out.residual = res;
+    } else if overdetermined {
         // residual generalized force e = b − A x (unweighted); Σ e = rate of momentum − external
         // force, and likewise for the moment about the root point.
         let root_r = pk.r[model.root_point];
