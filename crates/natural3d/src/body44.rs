@@ -17,6 +17,43 @@
 //! Y-up like OpenSim); every joint sequence is z–x–y (flexion, ab/adduction, axial rotation;
 //! Wu et al. 2002).
 //!
+//! **Checked against a joint-coordinate tree, whole body** (`tests/pinocchio_body44.rs`):
+//! for the same motion and inertial parameters, every net torque (all 3 angles of all 16
+//! joints, root included, locked angles' constraint moments included), reaction force and
+//! reaction moment equals Pinocchio 4.1.0's RNEA on the equivalent tree of revolutes to 1e-8 of
+//! each series' largest magnitude (measured ≤ 3e-14) over 41 frames of a 44-DOF motion with
+//! loads on both feet and two straight-knee frames per knee. The tree is exported exactly from
+//! Rust ([`crate::samples::tree_parameters_json`] of [`crate::samples::body44_golden`], 75 kg,
+//! 1.78 m, non-zero locked angles; `examples/body44_tree.rs`) and built in Pinocchio by
+//! `tools/golden/natural3d_body44.py`.
+//!
+//! ## Relation to seed 002's 33 bodies and 141 coordinates
+//! Seed 002 §2 represents the 16 segments by 33 rigid bodies described by 25 points and 22 unit
+//! vectors (141 natural coordinates), with 97 non-redundant kinematic constraints, so
+//! 141 − 97 = 44 DOF, each then driven (44 drivers, 141 equations). Contiguous segments *share*
+//! points and vectors, and to obtain every reaction component as a multiplier the seed adds
+//! bodies "physically the same but mathematically distinguishable" at the joints, so that only
+//! revolute and universal joints remain (a spherical hip or shoulder becomes a chain of them).
+//! The text does not list which of the 17 extra bodies sits at which joint (that is its
+//! Fig. 1b, not reproduced in the text), so the correspondence here is by role, not body by
+//! body. This model has **no extra bodies**: (i) nothing is shared — each of the 16 bodies owns
+//! its points and vector, and the distal body's origin `r_i` is a separate coordinate tied to
+//! the parent's joint point by 3 coincidence equations, whose multipliers are the three
+//! reaction-force components (the role of the seed's duplicated joint points); (ii) the
+//! intermediate links of a revolute/universal chain are replaced by three scalar-product
+//! equations on the relative orientation of parent and child joint frames, one per Cardan
+//! angle ([`crate::rot`]): a driver for each of the 38 driven rotations, a constant-angle
+//! constraint for each of the 7 locked ones (T12–L1 axial rotation, 2 per knee, ankle
+//! rotation), whose multipliers are the torques and constraint moments (the role of the seed's
+//! duplicated joint axes and revolute/universal bodies). Counts of `body44` (checked by
+//! `tests/body44.rs`, `coordinate_and_constraint_counts`): 11 bodies of two points + vector (9
+//! coordinates, 3 rigid constraints) and 5 of three points + vector (12, 6): `n_q` = 99 + 60 =
+//! **159** coordinates (37 points, 16 vectors); kinematic constraints 63 rigid + 45 joint-point +
+//! 7 locked rotations = **115**; 159 − 115 = **44 DOF**, driven by 6 root + 38 joint drivers;
+//! `n_constraints()` = 115 + 44 = 159 = `n_q`, so the multipliers are unique (seed: 141 = 97 +
+//! 44). The 18 extra coordinates are the price of not sharing points; they buy a leaves-to-root
+//! block solve ([`crate::inverse`]) and the reactions as plain multipliers.
+//!
 //! ## Real-data pipeline: lower limbs ([`run_legs`])
 //! The marker → torques pipeline that is implemented and tested on real data
 //! (`subject01_walk.trc` of OpenSim's gait10dof18musc example, with its static trial and ground

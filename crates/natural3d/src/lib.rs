@@ -18,7 +18,7 @@
 //!   9 × 9) solves, no fill-in; dense Φ, Φ_q and f for checks.
 //! * [`anthropometry`]: de Leva (1996) segment parameters scaled by height and mass.
 //! * [`body44`]: the whole-body model (16 segments, 15 joints, 44 DOF) and
-//!   [`body44::run_body44`], the marker + ground-reaction pipeline writing `joint_moments.csv`,
+//!   [`body44::run_legs`], the marker + ground-reaction pipeline writing `joint_moments.csv`,
 //!   `joint_reactions.csv` and `summary.json`.
 //!
 //! * [`jump`]: the whole-body pipeline on a full-body C3D trial with two force plates

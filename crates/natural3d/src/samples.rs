@@ -2,10 +2,13 @@
 //! the golden-file generator (`tools/golden/natural3d_leg.py` builds the identical tree in
 //! Pinocchio; keep the numbers in step).
 //!
-//! [`leg`]: pelvis (root, three points + vector) – thigh (two points + vector) – shank (two points
-//! + vector) – foot (three points + vector); spherical hip (y–x–z: flexion, adduction, rotation),
+//! [`leg`]: pelvis (root, three points + vector) – thigh (two points + vector) – shank (two
+//! points + vector) – foot (three points + vector); spherical hip (y–x–z: flexion, adduction, rotation),
 //! revolute knee (y driven; x, z locked at 0.03 and −0.02 rad), universal ankle (y, x driven;
 //! z locked at 0). Ground axes x forward, y left, z up; gravity −9.81 m/s² along z.
+//!
+//! [`body44_golden`]: the body44 instance of the whole-body Pinocchio golden, exported exactly by
+//! [`tree_parameters_json`] (`examples/body44_tree.rs`) for `tools/golden/natural3d_body44.py`.
 
 use crate::model::{BodyKind, BodySpec, Inertia, JointSpec, Model};
 use crate::rot::{axis_rotation, Sequence};
@@ -158,4 +161,80 @@ pub fn leg_motion(t: f64) -> ([f64; 12], [f64; 12], [f64; 12]) {
         zdd[i] = -b * w * w * s;
     }
     (z, zd, zdd)
+}
+
+/// The body44 instance of the whole-body Pinocchio golden (`tests/pinocchio_body44.rs`,
+/// `tools/golden/natural3d_body44.py`): 75 kg, 1.78 m, de Leva lengths
+/// ([`crate::body44::Body44Geometry::scaled`]) and non-zero locked angles, so that the locked
+/// rotations are exercised away from zero: T12–L1 axial rotation 0.02 rad, knees
+/// (ab/adduction, rotation) = (0.04, −0.03) right and (−0.035, 0.025) left, ankle rotation
+/// 0.05 right and −0.045 left.
+pub fn body44_golden() -> Model {
+    use crate::body44::{body44_with_geometry, Body44Geometry};
+    let mut g = Body44Geometry::scaled(1.78);
+    g.t12l1_locked = [0.0, 0.0, 0.02];
+    g.knee_locked = [[0.0, 0.04, -0.03], [0.0, -0.035, 0.025]];
+    g.ankle_locked = [[0.0, 0.0, 0.05], [0.0, 0.0, -0.045]];
+    body44_with_geometry(75.0, &g).expect("the golden body44 is valid")
+}
+
+/// The joint-coordinate tree of a model, exactly (every number as the shortest decimal that
+/// round-trips the `f64`), for building the equivalent tree in another tool:
+/// `{"gravity": [3], "n_q", "n_dof", "n_constraints", "bodies": [{"name", "parent" (index or
+/// null), "parent_name", "joint", "kind", "location_in_parent" [3] (m, parent body frame),
+/// "frame_in_parent" / "frame_in_child" (3 × 3, row-major, columns = joint axes in the parent /
+/// this body's frame), "sequence" [a1, a2, a3] (0 = x, 1 = y, 2 = z), "driven" [3], "locked"
+/// [3] (rad), "z_offset", "mass" (kg), "com" [3] (m, body frame), "inertia" (3 × 3 row-major,
+/// kg m², about the COM, body axes), "point_j", "point_k", "vector_u" (body frame)}]}`.
+/// Body frame: origin at the proximal joint centre; body orientation in ground
+/// `R_parent · frame_in_parent · R_seq(θ) · frame_in_childᵀ` ([`crate::kinematics::body_motions`]).
+pub fn tree_parameters_json(model: &Model) -> serde_json::Value {
+    use serde_json::json;
+    let v3 = |v: &Vector3<f64>| json!([v.x, v.y, v.z]);
+    let m3 = |m: &Matrix3<f64>| {
+        json!([
+            [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+            [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+            [m[(2, 0)], m[(2, 1)], m[(2, 2)]]
+        ])
+    };
+    let bodies: Vec<serde_json::Value> = model
+        .bodies
+        .iter()
+        .map(|b| {
+            let s = &b.spec;
+            let j = &s.joint;
+            json!({
+                "name": s.name,
+                "parent": j.parent,
+                "parent_name": j.parent.map(|p| model.bodies[p].spec.name.clone()),
+                "joint": j.name,
+                "kind": match s.kind {
+                    BodyKind::ThreePointsOneVector => "three_points_one_vector",
+                    BodyKind::TwoPointsOneVector => "two_points_one_vector",
+                },
+                "location_in_parent": v3(&j.location_in_parent),
+                "frame_in_parent": m3(&j.frame_in_parent),
+                "frame_in_child": m3(&j.frame_in_child),
+                "sequence": j.sequence.axes,
+                "driven": j.driven,
+                "locked": j.locked,
+                "axis_names": j.axis_names,
+                "z_offset": b.z_offset,
+                "mass": s.inertia.mass,
+                "com": v3(&s.inertia.com),
+                "inertia": m3(&s.inertia.inertia),
+                "point_j": v3(&s.point_j),
+                "point_k": v3(&s.point_k),
+                "vector_u": v3(&s.vector_u),
+            })
+        })
+        .collect();
+    json!({
+        "gravity": v3(&model.gravity),
+        "n_q": model.n_q,
+        "n_dof": model.n_dof,
+        "n_constraints": model.n_constraints(),
+        "bodies": bodies,
+    })
 }

@@ -221,3 +221,55 @@ fn real_walking_trial_lengths_constant_and_sagittal_torques_dominate() {
     let reactions = std::fs::read_to_string(out.join("joint_reactions.csv")).unwrap();
     assert!(reactions.lines().next().unwrap().contains("hip_r_fx"));
 }
+
+/// The counts stated in the `body44` module docs (relation to seed 002's 33 bodies / 141
+/// coordinates / 97 kinematic constraints): 159 coordinates, 63 rigid + 45 joint-point + 7
+/// locked-rotation constraints = 115 kinematic constraints, 44 DOF = 6 root + 38 joint drivers,
+/// and the full constraint set (159 equations) independent (Φ_q non-singular).
+#[test]
+fn coordinate_and_constraint_counts() {
+    use myodyn_natural3d::BodyKind;
+    let model = body44_model(Subject {
+        mass_kg: 75.0,
+        height_m: 1.78,
+    })
+    .unwrap();
+    let kinds = |k: BodyKind| model.bodies.iter().filter(|b| b.spec.kind == k).count();
+    let (two, three) = (
+        kinds(BodyKind::TwoPointsOneVector),
+        kinds(BodyKind::ThreePointsOneVector),
+    );
+    assert_eq!((two, three), (11, 5));
+    assert_eq!(model.n_q, 159);
+    assert_eq!(2 * two + 3 * three, 37, "points");
+    let rigid: usize = model.bodies.iter().map(|b| b.spec.kind.n_rigid()).sum();
+    let joints = model.bodies.len() - 1;
+    let locked: usize = model
+        .bodies
+        .iter()
+        .skip(1)
+        .map(|b| b.spec.joint.driven.iter().filter(|d| !**d).count())
+        .sum();
+    let driven_rot: usize = model
+        .bodies
+        .iter()
+        .skip(1)
+        .map(|b| b.spec.joint.driven.iter().filter(|d| **d).count())
+        .sum();
+    assert_eq!((rigid, 3 * joints, locked, driven_rot), (63, 45, 7, 38));
+    let kinematic = rigid + 3 * joints + locked;
+    assert_eq!(kinematic, 115);
+    assert_eq!(model.n_q - kinematic, 44);
+    assert_eq!(model.n_dof, 6 + driven_rot);
+    assert_eq!(model.n_constraints(), kinematic + model.n_dof);
+    assert_eq!(model.n_constraints(), model.n_q);
+    // independence: Φ_q (159 × 159) has full rank at a generic posture
+    let (z, zd, zdd) = motion(&model, 0.37);
+    let (q, _, _) = natural(&model, &z, &zd, &zdd);
+    let phi: Vec<[f64; 3]> = (0..model.bodies.len())
+        .map(|b| joint_angles_from_q(&model, b, &q))
+        .collect();
+    let sv = constraint_jacobian(&model, &q, &phi).singular_values();
+    let (mx, mn) = (sv.max(), sv.min());
+    assert!(mn > 1e-8 * mx, "Φ_q singular values {mn:e} .. {mx:e}");
+}
