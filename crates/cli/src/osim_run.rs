@@ -125,37 +125,56 @@ fn crop(id: &mut IdResult, keep: &[usize]) {
     }
 }
 
-/// Writes `<stem>.csv` (header `time,<names>`) and `<stem>.sto` (OpenSim storage, version 1
-/// header, `inDegrees=no`, tab separated). Numbers are written once in the shortest form that
-/// reads back exactly (zmij, Schubfach-based), shared by both files.
-fn write_table(out: &mut OutputSet, stem: &str, t: &Table) -> Result<()> {
+/// Formats `<stem>.csv` (header `time,<names>`) and `<stem>.sto` (OpenSim storage, version 1
+/// header, `inDegrees=no`, tab separated): returns (csv, sto). Numbers are written once in the
+/// shortest form that reads back exactly (zmij, Schubfach-based), shared by both files.
+fn format_table(stem: &str, t: &Table) -> Result<(String, String)> {
     if let Some((n, _)) = t.columns.iter().find(|(n, _)| n.contains(',') || n.contains('\t')) {
         bail!("{stem}: column name '{n}' contains a comma or tab");
     }
     if let Some((n, v)) = t.columns.iter().find(|(_, v)| v.len() != t.time.len()) {
         bail!("{stem}: column '{n}' has {} values for {} times", v.len(), t.time.len());
     }
-    let mut body = String::with_capacity(t.time.len() * (t.columns.len() + 1) * 20 + 64);
-    body.push_str("time");
+    let head = format!("{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader\n", t.name, t.time.len(), t.columns.len() + 1);
+    let mut sto = String::with_capacity(head.len() + t.time.len() * (t.columns.len() + 1) * 20 + 64);
+    sto.push_str(&head);
+    sto.push_str("time");
     for (n, _) in &t.columns {
-        body.push('\t');
-        body.push_str(n);
+        sto.push('\t');
+        sto.push_str(n);
     }
-    body.push('\n');
+    sto.push('\n');
     let mut buf = zmij::Buffer::new();
     for (i, &tm) in t.time.iter().enumerate() {
-        body.push_str(buf.format(tm));
+        sto.push_str(buf.format(tm));
         for (_, v) in &t.columns {
-            body.push('\t');
-            body.push_str(buf.format(v[i]));
+            sto.push('\t');
+            sto.push_str(buf.format(v[i]));
         }
-        body.push('\n');
+        sto.push('\n');
     }
-    let sto = format!("{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader\n{body}", t.name, t.time.len(), t.columns.len() + 1);
-    // Tabs → commas: labels and numbers contain neither.
-    let csv: String = body.chars().map(|c| if c == '\t' { ',' } else { c }).collect();
-    out.write_text(&format!("{stem}.csv"), &csv)?;
-    out.write_text(&format!("{stem}.sto"), &sto)?;
+    // Tabs → commas: labels and numbers contain neither (ASCII, so byte-wise is exact).
+    let mut csv = sto.as_bytes()[head.len()..].to_vec();
+    for b in csv.iter_mut() {
+        if *b == b'\t' {
+            *b = b',';
+        }
+    }
+    let csv = String::from_utf8(csv).expect("tab → comma keeps UTF-8");
+    Ok((csv, sto))
+}
+
+/// Formats a list of `(stem, table)` into `(stem, csv, sto)`.
+fn format_tables(tables: &[(&str, Table)]) -> Result<Vec<(String, String, String)>> {
+    tables.iter().map(|(stem, t)| format_table(stem, t).map(|(c, s)| (stem.to_string(), c, s))).collect()
+}
+
+/// Stages formatted tables as `<stem>.csv` and `<stem>.sto`.
+fn stage_tables(out: &mut OutputSet, texts: &[(String, String, String)]) -> Result<()> {
+    for (stem, csv, sto) in texts {
+        out.write_text(&format!("{stem}.csv"), csv)?;
+        out.write_text(&format!("{stem}.sto"), sto)?;
+    }
     Ok(())
 }
 
@@ -163,14 +182,22 @@ fn write_table(out: &mut OutputSet, stem: &str, t: &Table) -> Result<()> {
 pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     let t_start = std::time::Instant::now();
     let osim = study.model.osim.as_ref().ok_or_else(|| anyhow!("{}: not an OpenSim study ([model] osim missing)", study_path.display()))?;
-    let model = OsimModel::from_file(osim).map_err(|e| anyhow!("{e}"))?;
+    // The model (XML) and the data files (.mot/.sto text) are read on two threads at once.
+    let coord_file = study.coordinates.as_ref().map(|c| c.file.clone());
+    let grf_file = study.forces.as_ref().map(|f| f.file.clone());
+    let (model, (mut pre_coords, mut pre_grf)) = std::thread::scope(|s| {
+        let h = s.spawn(|| (coord_file.as_deref().map(myodyn_mocap::sto::read), grf_file.as_deref().map(myodyn_mocap::sto::read)));
+        let m = OsimModel::from_file(osim);
+        (m, h.join().expect("the file-reading thread does not panic"))
+    });
+    let model = model.map_err(|e| anyhow!("{e}"))?;
     let mut timings = serde_json::Map::new();
     let mut lap = std::time::Instant::now();
     let mut mark = |name: &str, timings: &mut serde_json::Map<String, serde_json::Value>| {
         timings.insert(name.into(), json!(lap.elapsed().as_secs_f64()));
         lap = std::time::Instant::now();
     };
-    timings.insert("read_model".into(), json!(t_start.elapsed().as_secs_f64()));
+    timings.insert("read_model_and_data_files".into(), json!(t_start.elapsed().as_secs_f64()));
     let mut facts = json!({
         "study": study_path.display().to_string(),
         "model_file": osim.display().to_string(),
@@ -185,7 +212,7 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     // Coordinates: from a file or from IK.
     let mut ik_tables: Option<(Table, Table)> = None;
     let (coords, processing) = if let Some(c) = &study.coordinates {
-        let st = myodyn_mocap::sto::read(&c.file).map_err(|e| anyhow!("{e}"))?;
+        let st = pre_coords.take().expect("read above when [coordinates] is given").map_err(|e| anyhow!("{e}"))?;
         let (coords, missing) = CoordinateTable::from_storage(&model, &st).map_err(|e| anyhow!("{e}"))?;
         let processing = match (c.processing.as_str(), c.cutoff_hz) {
             ("opensim", Cutoff::Hz(f)) => Processing::OpenSim { cutoff_hz: Some(f) },
@@ -234,7 +261,8 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     let loads = match &study.forces {
         Some(f) => {
             let xml = f.loads.as_ref().ok_or_else(|| anyhow!("[forces] loads is required with [model] osim"))?;
-            let l = ExternalLoads::from_file(xml, Some(&f.file), &model).map_err(|e| anyhow!("{e}"))?;
+            let data = pre_grf.take().expect("read above when [forces] is given").map_err(|e| anyhow!("{e}"))?;
+            let l = ExternalLoads::from_file_with_data(xml, &f.file, data, &model).map_err(|e| anyhow!("{e}"))?;
             facts["external_loads"] = json!({"setup": xml.display().to_string(), "data": f.file.display().to_string(),
                 "forces": l.forces.iter().map(|x| json!({"name": x.name, "body": model.bodies[x.body].name})).collect::<Vec<_>>(),
                 "filter": "none (interpolating cubic splines at the coordinate times, as OpenSim)"});
@@ -253,69 +281,77 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
         crop(&mut id, &keep);
     }
     mark("filter_and_inverse_dynamics", &mut timings);
-    // Static optimization and joint reactions with muscles.
-    let mut so_out = None;
-    if let Some(m) = &study.muscles {
-        let acts = match &m.actuators {
-            Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
-            None => ActuatorSet::default(),
-        };
-        let so = StaticOptimization::new(&model, &acts);
-        let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| anyhow!("{e}"))?;
-        facts["static_optimization"] = json!({"criterion": "minimise Σ aᵖ (OpenSim StaticOptimization), rigid tendon, active fibre force only",
-            "exponent": m.exponent, "actuators": m.actuators.as_ref().map(|p| p.display().to_string()),
-            "n_muscles": r.n_muscles, "n_actuators": r.labels.len() - r.n_muscles,
-            "frames_solved": id.time.len() - r.failures.len(), "failures": r.failures.iter().map(|(k, m)| json!({"frame": k, "message": m})).collect::<Vec<_>>(),
-            "warnings": so.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()});
-        so_out = Some(r);
-    }
-    if study.muscles.is_some() {
-        mark("static_optimization_and_joint_reactions", &mut timings);
-    }
-    let analysis_s = t_start.elapsed().as_secs_f64();
-    facts["analysis_time_s"] = json!(analysis_s);
-    facts["timings_s"] = json!(timings);
-
-    // Tables.
-    let mut outset = OutputSet::new(out)?;
+    // ID tables are formatted on a second thread while static optimization runs on this one.
+    let mut id_tables: Vec<(&str, Table)> = Vec::new();
     let mut jm = Table::new("joint_moments", id.time.clone());
     for (l, c) in id.labels.iter().zip(&id.columns) {
         jm.push(l.clone(), c.clone());
     }
-    write_table(&mut outset, "joint_moments", &jm)?;
+    id_tables.push(("joint_moments", jm));
     let mut kin = Table::new("kinematics", id.time.clone());
     for (c, co) in model.coordinates.iter().enumerate() {
         kin.push(co.name.clone(), id.q[c].clone());
         kin.push(format!("{}_u", co.name), id.u[c].clone());
         kin.push(format!("{}_udot", co.name), id.udot[c].clone());
     }
-    write_table(&mut outset, "kinematics", &kin)?;
+    id_tables.push(("kinematics", kin));
     let mut jr = Table::new("joint_reactions", id.time.clone());
     for (l, c) in id.reaction_labels.iter().zip(&id.reactions) {
         jr.push(l.clone(), c.clone());
     }
-    write_table(&mut outset, "joint_reactions", &jr)?;
-    if let Some((t, e)) = &ik_tables {
-        write_table(&mut outset, "ik", t)?;
+    id_tables.push(("joint_reactions", jr));
+    if let Some((t, _)) = &ik_tables {
+        id_tables.push(("ik", t.clone()));
+    }
+    let (so_result, id_texts) = std::thread::scope(|sc| {
+        let h = sc.spawn(|| format_tables(&id_tables));
+        let so = (|| -> Result<Option<(myodyn_osim::SoResult, Vec<(String, String, String)>)>> {
+            let Some(m) = &study.muscles else { return Ok(None) };
+            let acts = match &m.actuators {
+                Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
+                None => ActuatorSet::default(),
+            };
+            let so = StaticOptimization::new(&model, &acts);
+            let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| anyhow!("{e}"))?;
+            facts["static_optimization"] = json!({"criterion": "minimise Σ aᵖ (OpenSim StaticOptimization), rigid tendon, active fibre force only",
+                "exponent": m.exponent, "actuators": m.actuators.as_ref().map(|p| p.display().to_string()),
+                "n_muscles": r.n_muscles, "n_actuators": r.labels.len() - r.n_muscles,
+                "frames_solved": id.time.len() - r.failures.len(), "failures": r.failures.iter().map(|(k, m)| json!({"frame": k, "message": m})).collect::<Vec<_>>(),
+                "warnings": so.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()});
+            mark("static_optimization_and_joint_reactions", &mut timings);
+            let mut mf = Table::new("muscle_forces", r.time.clone());
+            let mut ac = Table::new("activations", r.time.clone());
+            for (k, l) in r.labels.iter().enumerate() {
+                mf.push(l.clone(), r.forces[k].clone());
+                ac.push(l.clone(), r.activations[k].clone());
+            }
+            let mut jrm = Table::new("joint_reactions_muscles", r.time.clone());
+            for (l, c) in r.reaction_labels.iter().zip(&r.reactions) {
+                jrm.push(l.clone(), c.clone());
+            }
+            let texts = format_tables(&[("muscle_forces", mf), ("activations", ac), ("joint_reactions_muscles", jrm)])?;
+            Ok(Some((r, texts)))
+        })();
+        (so, h.join().expect("the formatting thread does not panic"))
+    });
+    let so_result = so_result?;
+    let id_texts = id_texts?;
+    let analysis_s = t_start.elapsed().as_secs_f64();
+    facts["analysis_time_s"] = json!(analysis_s);
+    facts["timings_s"] = json!(timings);
+
+    // Outputs, staged then committed together.
+    let mut outset = OutputSet::new(out)?;
+    stage_tables(&mut outset, &id_texts)?;
+    if let Some((_, e)) = &ik_tables {
         outset.write_csv("ik_marker_errors.csv", e)?;
     }
     let mut so_failures = Vec::new();
-    if let Some(r) = &so_out {
-        let mut mf = Table::new("muscle_forces", r.time.clone());
-        let mut ac = Table::new("activations", r.time.clone());
-        for (k, l) in r.labels.iter().enumerate() {
-            mf.push(l.clone(), r.forces[k].clone());
-            ac.push(l.clone(), r.activations[k].clone());
-        }
-        write_table(&mut outset, "muscle_forces", &mf)?;
-        write_table(&mut outset, "activations", &ac)?;
-        let mut jrm = Table::new("joint_reactions_muscles", r.time.clone());
-        for (l, c) in r.reaction_labels.iter().zip(&r.reactions) {
-            jrm.push(l.clone(), c.clone());
-        }
-        write_table(&mut outset, "joint_reactions_muscles", &jrm)?;
+    if let Some((r, texts)) = &so_result {
+        stage_tables(&mut outset, texts)?;
         so_failures = r.failures.clone();
     }
+    let jm = &id_tables[0].1;
     let mut peaks = serde_json::Map::new();
     for (n, v) in jm.columns.iter() {
         let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);

@@ -61,7 +61,26 @@ impl ExternalLoads {
         data_file: Option<&Path>,
         model: &OsimModel,
     ) -> Result<Self> {
-        let xml = xml.as_ref();
+        Self::read(xml.as_ref(), data_file, None, model)
+    }
+
+    /// As [`ExternalLoads::from_file`] with the data file `data_file` already read into `data`
+    /// (e.g. on another thread while the model was being read); `data_file` names it in errors.
+    pub fn from_file_with_data(
+        xml: impl AsRef<Path>,
+        data_file: &Path,
+        data: myodyn_mocap::sto::Storage,
+        model: &OsimModel,
+    ) -> Result<Self> {
+        Self::read(xml.as_ref(), Some(data_file), Some(data), model)
+    }
+
+    fn read(
+        xml: &Path,
+        data_file: Option<&Path>,
+        data: Option<myodyn_mocap::sto::Storage>,
+        model: &OsimModel,
+    ) -> Result<Self> {
         let text = std::fs::read_to_string(xml).map_err(|e| OsimError::Io {
             path: xml.to_path_buf(),
             source: e,
@@ -100,7 +119,10 @@ impl ExternalLoads {
                 xml.parent().unwrap_or(Path::new(".")).join(df)
             }
         };
-        let data = myodyn_mocap::sto::read(&data_path)?;
+        let data = match data {
+            Some(d) => d,
+            None => myodyn_mocap::sto::read(&data_path)?,
+        };
         let time = &data.time;
         let mut forces = Vec::new();
         for f in el.descendants().filter(|n| n.has_tag_name("ExternalForce")) {
