@@ -603,11 +603,9 @@ impl<'m> StaticOptimization<'m> {
         opts: &SoOptions,
     ) -> Result<SoResult> {
         let model = self.model;
-        let nc = model.coordinates.len();
-        let nf = id.time.len();
         let nm = self.muscles.len();
+        let nf = id.time.len();
         let acts = &self.actuators.actuators;
-        let na = acts.len();
         let err = |m: String| OsimError::Data {
             source_name: format!("static optimization of model '{}'", model.name),
             message: m,
@@ -658,6 +656,54 @@ impl<'m> StaticOptimization<'m> {
                 ub.push(-lo);
             }
         }
+        let prep = Prep { var_of, lb, ub };
+        // The frames are independent (each solve is warm-started from the previous frame of its
+        // own chunk): two chunks, solved on two threads. The split is fixed, so the result does
+        // not depend on the machine.
+        let mid = if nf >= 2 * MIN_FRAMES_PER_CHUNK { nf / 2 } else { nf };
+        let (first, second) = std::thread::scope(|sc| {
+            let h = (mid < nf).then(|| sc.spawn(|| self.solve_frames(id, loads, opts, &prep, mid..nf)));
+            let first = self.solve_frames(id, loads, opts, &prep, 0..mid);
+            (first, h.map(|h| h.join().expect("the static-optimization thread does not panic")))
+        });
+        let mut out = first?;
+        if let Some(second) = second {
+            let s2 = second?;
+            for (dst, src) in out
+                .activations
+                .iter_mut()
+                .zip(&s2.activations)
+                .chain(out.forces.iter_mut().zip(&s2.forces))
+                .chain(out.reactions.iter_mut().zip(&s2.reactions))
+            {
+                dst[mid..].copy_from_slice(&src[mid..]);
+            }
+            out.failures.extend(s2.failures);
+        }
+        Ok(out)
+    }
+
+    /// Static optimization and joint reactions of the frames `frames` (the other frames of the
+    /// result are left at zero).
+    fn solve_frames(
+        &self,
+        id: &IdResult,
+        loads: Option<&ExternalLoads>,
+        opts: &SoOptions,
+        prep: &Prep,
+        frames: std::ops::Range<usize>,
+    ) -> Result<SoResult> {
+        let model = self.model;
+        let nc = model.coordinates.len();
+        let nf = id.time.len();
+        let nm = self.muscles.len();
+        let acts = &self.actuators.actuators;
+        let na = acts.len();
+        let err = |m: String| OsimError::Data {
+            source_name: format!("static optimization of model '{}'", model.name),
+            message: m,
+        };
+        let (var_of, lb, ub) = (&prep.var_of, &prep.lb, &prep.ub);
         let nv = var_of.len();
         let w = vec![1.0; nv];
         let mut amat = vec![0.0; nc * nv];
@@ -710,7 +756,7 @@ impl<'m> StaticOptimization<'m> {
         for (j, jt) in model.joints.iter().enumerate() {
             inboard[jt.child_body] = j;
         }
-        for k in 0..nf {
+        for k in frames {
             for c in 0..nc {
                 qf[c] = id.q[c][k];
                 uf[c] = id.u[c][k];
@@ -815,8 +861,8 @@ impl<'m> StaticOptimization<'m> {
                 a: &amat,
                 g: &[],
                 b: &b,
-                lb: &lb,
-                ub: &ub,
+                lb,
+                ub,
                 w: &w,
                 n_main: nv,
             };
@@ -933,3 +979,14 @@ impl<'m> StaticOptimization<'m> {
         Ok(out)
     }
 }
+
+/// Per-run data shared by the frame chunks of [`StaticOptimization::run`].
+struct Prep {
+    /// (output column, sign) of each optimisation variable.
+    var_of: Vec<(usize, f64)>,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+}
+
+/// Fewest frames per chunk for the two-thread split (below that one thread does all).
+const MIN_FRAMES_PER_CHUNK: usize = 16;
