@@ -25,17 +25,33 @@
 //!    ground contact whose wrench λ* is an unknown (seed 000 eq. 11): flat foot = contact on the
 //!    `foot` with the reaction about the ankle, on the toes = contact on the `toes` about the toe
 //!    joint (Fig. 4), chosen by the heel's rise above its lowest height in that support phase.
-//! 7. **Outputs**: the leg's tables plus flight residuals, computed vs measured ground reaction,
-//!    normalised curves (N/BW, N·m/kg), COM and angular momentum, `summary.json`, SVG plots.
+//! 7. **Muscles** (optional, `[muscles] set = "leg23"`): the hybrid actuation of seed 000, see
+//!    below.
+//! 8. **Outputs**: the leg's tables plus flight residuals, computed vs measured ground reaction,
+//!    normalised curves (N/BW, N·m/kg), COM and angular momentum, `summary.json`, SVG plots; with
+//!    muscles also `muscle_forces.csv`, `muscle_activations.csv`, `joint_reactions_muscles.csv`,
+//!    `muscle_status.csv`, `muscle_geometry.csv` and their plots.
 //!
 //! # Actuation
-//! Net joint torques at all 9 joints (the deterministic variant of seed 000). The hybrid variant
-//! with 23 muscles is not built: the cited muscle data at hand (OpenSim gait10dof18musc) have 9
-//! muscles per leg, and no source for 23 planar lines of action was available here.
+//! Without `[muscles]`: net joint torques at all 9 joints (the deterministic variant of seed 000,
+//! `u′ = [τ₁ … τ₉]`). With `[muscles] set = "leg23"`: seed 000's hybrid `u = [F₁ … F₂₃ τ₅ … τ₉]`
+//! — the hip, knee and ankle torques of every frame (push-off, flight and landing; from eq. 10 in
+//! flight, eq. 11 in support) are shared among the 23 muscle forces of
+//! [`leg23`](myodyn_muscle::leg23) (Delp et al. 1990 via OpenSim gait2392; each force element is
+//! the left + right pair, F_max × 2) by the study's criterion ([`crate::muscles`]: cubic stress,
+//! activation Σaᵖ, seed 000 eq. 12 pseudo-inverse with negative forces removed, or min/max). The
+//! **toe** joint keeps its net torque (no muscle of the set crosses the MTP joint) and so do the
+//! five upper-body joints (lumbar, neck, shoulder, elbow, wrist). The muscle set's pelvis is
+//! body12's `lower_trunk`, turned by [`LOWER_TRUNK_AXIS_IN_PELVIS`](myodyn_muscle::leg23::LOWER_TRUNK_AXIS_IN_PELVIS)
+//! (the lumbar landmark is built perpendicular to VSAC → mid-ASIS, and gait2392's pelvis markers
+//! put that line 3.18° forward of the pelvis y-axis). The joint reactions are then recomputed
+//! with the muscle forces (seed 001 eq. 13: force on the distal segment, ground axes) beside the
+//! torque-model ones of `joint_reactions.csv`.
 
 // Small dense kernels index several arrays with one loop variable.
 #![allow(clippy::needless_range_loop)]
 
+use crate::muscles::{MuscleFrame, MuscleOptions, MuscleRun, MuscleStage, PelvisSeries};
 use crate::output;
 use crate::planar::{Formulation, PlanarResult};
 use anyhow::{anyhow, bail, Context, Result};
@@ -88,6 +104,7 @@ struct JumpFile {
     contact: ContactSection,
     #[serde(default)]
     output: OutputSection,
+    muscles: Option<crate::study::MusclesSection>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -206,6 +223,8 @@ pub struct JumpConfig {
     pub heel_rise_m: f64,
     /// Write plots.
     pub plots: bool,
+    /// `[muscles]`: the hybrid actuation (None = net torques at all joints).
+    pub muscles: Option<MuscleOptions>,
 }
 
 impl JumpConfig {
@@ -224,6 +243,7 @@ impl JumpConfig {
             offset_detect_n: default_offset_detect(),
             heel_rise_m: default_heel_rise(),
             plots: true,
+            muscles: None,
         }
     }
 
@@ -243,6 +263,16 @@ impl JumpConfig {
         c.offset_detect_n = f.forces.offset_detect_n;
         c.heel_rise_m = f.contact.heel_rise_m;
         c.plots = f.output.plots;
+        if let Some(m) = &f.muscles {
+            if m.pelvis.is_some() {
+                bail!("{}: [muscles] pelvis is not used by the jump: the muscle set's pelvis is body12's lower trunk", path.display());
+            }
+            let o = MuscleOptions::from_section(m, path)?;
+            if o.set != "leg23" {
+                bail!("{}: [muscles] set = \"{}\": the jump's body12 needs set = \"leg23\" (its leg carries both legs; leg23 has the bilateral elements)", path.display(), o.set);
+            }
+            c.muscles = Some(o);
+        }
         c.check().map_err(|e| anyhow!("{}: {e}", path.display()))?;
         Ok(c)
     }
@@ -780,6 +810,79 @@ pub struct JumpResult {
     pub body_mass_kg: f64,
     /// Summary (everything `summary.json` holds apart from the generic parts).
     pub summary: serde_json::Map<String, serde_json::Value>,
+    /// The muscle stage (hybrid actuation), if the study asks for it.
+    pub muscles: Option<MuscleRun>,
+}
+
+/// Pelvis angle and angular velocity of the muscle set from body12's lower trunk (segment 0):
+/// `θ_lower_trunk − LOWER_TRUNK_AXIS_IN_PELVIS`, `ω_lower_trunk`.
+pub fn pelvis_from_lower_trunk(kin: &[SegmentKinematics]) -> PelvisSeries {
+    use myodyn_muscle::leg23::{pelvis_angle_from_lower_trunk, LOWER_TRUNK_AXIS_IN_PELVIS};
+    PelvisSeries {
+        angle: kin.iter().map(|k| pelvis_angle_from_lower_trunk(k.p[0][2])).collect(),
+        omega: kin.iter().map(|k| k.pd[0][2]).collect(),
+        info: json!({"source": "body12 lower_trunk", "axis_in_pelvis_rad": LOWER_TRUNK_AXIS_IN_PELVIS,
+            "rule": "pelvis angle = θ_lower_trunk − atan2(0.18, 0.01): the hip → lumbar line is perpendicular to V.Sacral → mid-ASIS, which is (0.18, −0.01) m in gait2392's pelvis frame (R.ASIS/L.ASIS (0.02, 0.03, ±0.128), V.Sacral (−0.16, 0.04, 0), gait2392_Scale_MarkerSet.xml)"}),
+    }
+}
+
+/// The muscle stage of a body12 run: every frame's hip, knee and ankle torques shared among the
+/// bilateral `leg23` muscles (pelvis from the lower trunk), improved reactions.
+///
+/// # Errors
+/// A model without thigh → shank → foot, invalid options, inconsistent data sizes.
+pub fn run_jump_muscles(planar: &PlanarResult, opts: &MuscleOptions, body_mass: f64) -> Result<MuscleRun> {
+    let mut stage = MuscleStage::with_sides(&planar.model, body_mass, opts, true)?;
+    let pelvis = pelvis_from_lower_trunk(&planar.kin);
+    let mut frames: Vec<MuscleFrame> = Vec::with_capacity(planar.time.len());
+    let mut infeasible = 0;
+    for f in 0..planar.time.len() {
+        let mut out = MuscleFrame::default();
+        stage.frame(&planar.kin[f], &planar.loads[f], pelvis.angle[f], pelvis.omega[f], &mut out).with_context(|| format!("[muscles]: frame {} (t = {:.4} s)", f + 1, planar.time[f]))?;
+        if matches!(out.sharing.outcome, myodyn_muscle::Outcome::Infeasible { .. }) && out.geometry_error.is_none() {
+            infeasible += 1;
+        }
+        frames.push(out);
+    }
+    let joints = stage.segments.iter().map(|&s| planar.model.segments[s].joint.clone()).collect();
+    Ok(MuscleRun { options: opts.clone(), muscles: stage.set.muscles.iter().map(|m| m.name.clone()).collect(), joints, segments: stage.segments, time: planar.time.clone(), frames, pelvis, set: stage.set, infeasible, body_mass, bilateral: true })
+}
+
+/// Jump phase of a frame: `"push_off"` (support before take-off), `"flight"`, `"landing"`
+/// (support after landing).
+pub fn jump_phase(r: &JumpResult, f: usize) -> &'static str {
+    match r.states[f] {
+        FrameState::Flight => "flight",
+        FrameState::Support(_) if r.planar.time[f] < r.flight.0 => "push_off",
+        FrameState::Support(_) => "landing",
+    }
+}
+
+/// Facts of the muscle stage for summary.json: the generic ones of [`MuscleRun::summary`] plus
+/// per-phase solved frames, peak muscle forces and the knee/hip/ankle reaction peaks of the
+/// torque model vs the muscle model.
+pub fn jump_muscle_summary(r: &JumpResult, mr: &MuscleRun, plots: bool) -> serde_json::Value {
+    let p = &r.planar;
+    let mut v = mr.summary(p, plots);
+    let mag = |a: [f64; 2]| a[0].hypot(a[1]);
+    let mut phases = serde_json::Map::new();
+    for ph in ["push_off", "flight", "landing"] {
+        let fr: Vec<usize> = (0..p.time.len()).filter(|&f| jump_phase(r, f) == ph).collect();
+        let solved: Vec<usize> = fr.iter().copied().filter(|&f| mr.frames[f].is_solved()).collect();
+        let mut reac = serde_json::Map::new();
+        for (i, jn) in mr.joints.iter().enumerate() {
+            let s = mr.segments[i];
+            let det = solved.iter().map(|&f| mag(p.loads[f].reaction[s])).fold(0.0f64, f64::max);
+            let mus = solved.iter().map(|&f| mag(mr.frames[f].reactions[i])).fold(0.0f64, f64::max);
+            reac.insert(jn.clone(), json!({"torque_model_peak_n": det, "muscle_model_peak_n": mus, "ratio": mus / det}));
+        }
+        let peak: serde_json::Map<String, serde_json::Value> = mr.muscles.iter().enumerate().map(|(j, n)| (n.clone(), json!(solved.iter().map(|&f| mr.frames[f].sharing.forces[j]).fold(0.0f64, f64::max)))).collect();
+        phases.insert(ph.into(), json!({"frames": fr.len(), "solved": solved.len(), "peak_muscle_force_n": peak, "reaction_peaks_on_solved_frames": reac}));
+    }
+    let o = v.as_object_mut().expect("summary is an object");
+    o.insert("by_phase".into(), json!(phases));
+    o.insert("net_torques_kept".into(), json!({"toe": "no muscle of leg23 crosses the MTP joint", "upper_body": ["lumbar", "neck", "shoulder", "elbow", "wrist"]}));
+    v
 }
 
 fn filt(x: &[f64], fs: f64, cfg: &JumpConfig, what: &str) -> Result<Vec<f64>> {
@@ -1096,11 +1199,21 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     s.insert("sagittal_basis".into(), json!({"forward": sp.forward, "up": sp.up, "rule": "up = lab +Z; forward = up × (mean LASI → RASI direction), so that lateral = forward × up points to the subject's right"}));
     s.insert("filter".into(), json!({"cutoff_hz": cfg.cutoff_hz, "order": cfg.order, "applied_to": "projected markers (120 Hz) and plate forces (600 Hz), zero-lag Butterworth (filtfilt); the same cut-off keeps computed and measured forces comparable (Kristianslund et al. 2012, J Biomech 45:666)"}));
     s.insert("ground_height_m".into(), json!(ground_y));
-    s.insert("actuation".into(), json!("net joint torques at the 9 joints (deterministic variant); the 23-muscle hybrid of seed 000 is not built (no cited 23-muscle planar data here)"));
     let time = mk.time.clone();
     let contact: Vec<bool> = states.iter().map(|s| matches!(s, FrameState::Support(_))).collect();
     let planar = PlanarResult { model, formulation: cfg.formulation, time, loads, kin, contact, facts: serde_json::Map::new() };
-    Ok(JumpResult { planar, body, states, grf_measured: grf_m, cop_measured: cop_fr, grf_computed: grf_c, cop_computed: cop_c, phases, flight: (take_off, landing), body_mass_kg: body_mass, summary: s })
+    let muscles = match &cfg.muscles {
+        None => {
+            s.insert("actuation".into(), json!("net joint torques at the 9 joints (the deterministic variant of seed 000); add [muscles] set = \"leg23\" for the hybrid of 23 muscle forces at hip, knee and ankle"));
+            None
+        }
+        Some(o) => {
+            let mr = run_jump_muscles(&planar, o, body_mass)?;
+            s.insert("actuation".into(), json!(format!("hybrid (seed 000 §2): hip, knee and ankle torques shared among the 23 muscle forces of leg23 (bilateral elements, criterion {}); net torques at the toe joint (no muscle crosses the MTP joint) and the 5 upper-body joints", o.criterion_name)));
+            Some(mr)
+        }
+    };
+    Ok(JumpResult { planar, body, states, grf_measured: grf_m, cop_measured: cop_fr, grf_computed: grf_c, cop_computed: cop_c, phases, flight: (take_off, landing), body_mass_kg: body_mass, summary: s, muscles })
 }
 
 /// Segment kinematics (projection: `p` from each segment's two landmarks, 3-point central
@@ -1257,7 +1370,13 @@ pub fn write_jump(r: &JumpResult, dir: &Path, plots: bool, study: &Path) -> Resu
             "ground_reaction": "N on the body (plates summed), CoP along x (m); *_bw in body weights; contact_mode 0 flight, 1 flat foot, 2 toes",
         },
     });
+    if let Some(mr) = &r.muscles {
+        mr.stage(&mut out, p, None, plots)?;
+    }
     let obj = summary.as_object_mut().unwrap();
+    if let Some(mr) = &r.muscles {
+        obj.insert("muscles".into(), jump_muscle_summary(r, mr, plots));
+    }
     for (k, v) in &r.summary {
         obj.insert(k.clone(), v.clone());
     }

@@ -1,9 +1,11 @@
-//! The muscle stage of a planar run (issue 4): `[muscles] set = "leg9"` makes the leg
-//! muscle-driven after inverse dynamics.
+//! The muscle stage of a planar run (issue 4): `[muscles] set = "leg9"` (or `"leg23"`) makes the
+//! leg muscle-driven after inverse dynamics. The same stage drives the lower limb of the body12
+//! jump (issue 6, `crate::jump`, set `"leg23"`, bilateral elements, pelvis from the lower trunk).
 //!
 //! Per frame (seed 001, "Indeterminate inverse dynamics problem" and "Improved determination of
 //! joint reactions"):
-//! 1. **Body poses** of the [`leg9`](myodyn_muscle::leg9) set from the landmarks the inverse
+//! 1. **Body poses** of the [`leg9`](myodyn_muscle::leg9) or [`leg23`](myodyn_muscle::leg23) set
+//!    (both with bodies pelvis, thigh, shank, foot) from the landmarks the inverse
 //!    dynamics used: thigh / shank / foot frames have their origin at the segment's proximal
 //!    landmark and their x-axis along proximal → distal landmark (the ID's segment angle); the
 //!    pelvis (seed 001's moving platform, origin at the hip landmark) is oriented from a marker
@@ -11,7 +13,7 @@
 //!    [`pelvis_angle_from_landmarks`]) or held at a fixed documented angle (default 0 rad = the
 //!    OpenSim model's pelvis at its default, upright orientation).
 //! 2. **Geometry**: muscle–tendon lengths ℓ (m), lengthening velocities ℓ̇ (m/s) and the moment-arm
-//!    matrix R (m, `k = 3` joints × `m = 9` muscles, `r = −∂ℓ/∂φ`, positive when tension turns the
+//!    matrix R (m, `k = 3` joints × `m = 9` or `23` muscles, `r = −∂ℓ/∂φ`, positive when tension turns the
 //!    distal side counter-clockwise).
 //! 3. **Joint equations**: `R F + τ_reserve = τ`, with `τ` the net joint torques of inverse
 //!    dynamics (N·m, moment of the proximal segment on the distal one, CCW positive). This is the
@@ -36,16 +38,25 @@ use crate::study::{MusclesSection, Study};
 use anyhow::{anyhow, bail, Context, Result};
 use myodyn_dynamics::planar::{JointLoads, SegmentKinematics};
 use myodyn_model::PlanarModel;
-use myodyn_muscle::leg9::{FOOT, MODEL_MASS, PELVIS, SHANK, THIGH};
+use myodyn_muscle::leg9::{FOOT, PELVIS, SHANK, THIGH};
 use myodyn_muscle::sharing::{FrameResult, LoadSharing, Reserves};
-use myodyn_muscle::{leg9, pelvis_angle_from_landmarks, BodyPose, BodyVel, Criterion, ForceScaling, Leg9Scale, MuscleError, MuscleSet, Outcome, SharingOptions, DEFAULT_SPECIFIC_TENSION};
+use myodyn_muscle::{leg23, leg9, pelvis_angle_from_landmarks, BodyPose, BodyVel, Criterion, ForceScaling, Leg23Scale, Leg9Scale, MuscleError, MuscleSet, Outcome, SharingOptions, DEFAULT_SPECIFIC_TENSION};
 use myodyn_report::plot::{figure, Panel, Series};
 use myodyn_report::{OutputSet, Table};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
 /// Names of the built-in muscle sets.
-pub const MUSCLE_SETS: &[&str] = &["leg9"];
+pub const MUSCLE_SETS: &[&str] = &["leg9", "leg23"];
+
+/// Source model mass (kg, the reference of force scaling) and a description of a built-in set.
+/// Both sets come from models of mass 75.1646 kg (tests/leg23.rs checks they share the skeleton).
+pub fn set_source(set: &str) -> (f64, &'static str) {
+    match set {
+        "leg23" => (myodyn_muscle::leg23::MODEL_MASS, "Delp et al. 1990 lower-limb data as in OpenSim gait2392_millard2012muscle.osim (opensim-models @84b487c4, CC BY 3.0), 23 right-leg muscles, scaled to the subject (crates/muscle/src/leg23.rs)"),
+        _ => (myodyn_muscle::leg9::MODEL_MASS, "Delp et al. 1990 lower-limb data as in OpenSim gait10dof18musc.osim (CC BY 3.0), 9 right-leg muscles, scaled to the subject (crates/muscle/src/leg9.rs)"),
+    }
+}
 /// Criterion names accepted by `[muscles] criterion` for built-in models.
 pub const CRITERIA: &[&str] = &["cubic-stress", "activation", "pseudo-inverse", "min-max"];
 
@@ -73,7 +84,7 @@ pub enum PelvisSource {
 /// Resolved `[muscles]` options of a built-in-model study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MuscleOptions {
-    /// Muscle set name (`"leg9"`).
+    /// Muscle set name (`"leg9"` or `"leg23"`).
     pub set: String,
     /// Study name of the criterion (`"cubic-stress"`, …).
     pub criterion_name: String,
@@ -202,39 +213,49 @@ pub struct MuscleStage {
 }
 
 /// Indices of `thigh`, `shank`, `foot` in `model`, checked to form a chain.
-fn leg_segments(model: &PlanarModel) -> Result<[usize; 3]> {
-    let find = |n: &str| model.segments.iter().position(|s| s.name == n).ok_or_else(|| anyhow!("[muscles] set = \"leg9\" needs segments named thigh, shank and foot; model '{}' has {}", model.name, model.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")));
+fn leg_segments(model: &PlanarModel, set: &str) -> Result<[usize; 3]> {
+    let find = |n: &str| model.segments.iter().position(|s| s.name == n).ok_or_else(|| anyhow!("[muscles] set = \"{set}\" needs segments named thigh, shank and foot; model '{}' has {}", model.name, model.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")));
     let (t, s, f) = (find("thigh")?, find("shank")?, find("foot")?);
     if model.segments[s].parent != Some(t) || model.segments[f].parent != Some(s) {
-        bail!("[muscles] set = \"leg9\": model '{}' must chain thigh → shank → foot (shank's parent thigh, foot's parent shank)", model.name);
+        bail!("[muscles] set = \"{set}\": model '{}' must chain thigh → shank → foot (shank's parent thigh, foot's parent shank)", model.name);
     }
     if !model.jointed_segments().any(|i| i == t) {
-        bail!("[muscles] set = \"leg9\": model '{}' has no hip torque on the thigh (free root); the muscle stage needs the hip, knee and ankle torques", model.name);
+        bail!("[muscles] set = \"{set}\": model '{}' has no hip torque on the thigh (free root); the muscle stage needs the hip, knee and ankle torques", model.name);
     }
     Ok([t, s, f])
 }
 
 impl MuscleStage {
-    /// Build the stage: the muscle set scaled to the model's segment lengths (m) and the
-    /// subject's whole-body mass `body_mass` (kg; forces × (body_mass / 75.16 kg)^(2/3),
-    /// [`ForceScaling::MassTwoThirds`]; 75.16 kg is the source model's mass).
+    /// Build the stage: the muscle set `opts.set` scaled to the model's segment lengths (m) and
+    /// the subject's whole-body mass `body_mass` (kg; forces × (body_mass / 75.16 kg)^(2/3),
+    /// [`ForceScaling::MassTwoThirds`]; 75.16 kg is the source model's mass), one leg.
     ///
     /// # Errors
     /// A model without a thigh → shank → foot chain, or invalid options.
     pub fn new(model: &PlanarModel, body_mass: f64, opts: &MuscleOptions) -> Result<Self> {
-        let segments = leg_segments(model)?;
+        Self::with_sides(model, body_mass, opts, false)
+    }
+
+    /// As [`MuscleStage::new`]; with `bilateral` each muscle stands for the left + right pair
+    /// (maximal force and PCSA doubled), for models whose leg segments carry both legs (body12).
+    /// `leg9` has no bilateral variant.
+    ///
+    /// # Errors
+    /// As [`MuscleStage::new`]; `bilateral` with `leg9`.
+    pub fn with_sides(model: &PlanarModel, body_mass: f64, opts: &MuscleOptions, bilateral: bool) -> Result<Self> {
+        let segments = leg_segments(model, &opts.set)?;
         if !(body_mass > 0.0 && body_mass.is_finite()) {
             bail!("[muscles]: body mass {body_mass} kg is not a positive mass");
         }
-        let scale = Leg9Scale {
-            thigh: model.segments[segments[0]].length,
-            shank: model.segments[segments[1]].length,
-            foot: model.segments[segments[2]].length,
-            mass_ratio: body_mass / MODEL_MASS,
-            force_scaling: ForceScaling::MassTwoThirds,
-            specific_tension: opts.specific_tension,
-        };
-        let set = leg9(scale).map_err(|e| anyhow!("[muscles] set = \"leg9\": {e}"))?;
+        let (model_mass, _) = set_source(&opts.set);
+        let [thigh, shank, foot] = [0, 1, 2].map(|i| model.segments[segments[i]].length);
+        let set = match opts.set.as_str() {
+            "leg9" if bilateral => bail!("[muscles] set = \"leg9\" has no bilateral variant; use set = \"leg23\" for a model whose leg stands for both legs"),
+            "leg9" => leg9(Leg9Scale { thigh, shank, foot, mass_ratio: body_mass / model_mass, force_scaling: ForceScaling::MassTwoThirds, specific_tension: opts.specific_tension }),
+            "leg23" => leg23(Leg23Scale { thigh, shank, foot, mass_ratio: body_mass / model_mass, force_scaling: ForceScaling::MassTwoThirds, specific_tension: opts.specific_tension, bilateral }),
+            other => bail!("[muscles] set = \"{other}\": unknown muscle set; built-in muscle sets: {}", MUSCLE_SETS.join(", ")),
+        }
+        .map_err(|e| anyhow!("[muscles] set = \"{}\": {e}", opts.set))?;
         let sharing = LoadSharing::new(opts.criterion, SharingOptions::default(), opts.reserves).map_err(|e| anyhow!("[muscles]: {e}"))?;
         Ok(Self { set, sharing, segments, poses: [BodyPose::default(); 4], vels: [BodyVel::default(); 4], coms: [[0.0; 2]; 4], bcol: [0.0; 12] })
     }
@@ -468,6 +489,8 @@ pub struct MuscleRun {
     pub infeasible: usize,
     /// Subject body mass used for force scaling (kg).
     pub body_mass: f64,
+    /// Each muscle stands for the left + right pair (body12).
+    pub bilateral: bool,
 }
 
 /// Status word of a frame.
@@ -502,7 +525,7 @@ pub fn run_muscles(section: &MusclesSection, study: &Study, study_path: &Path, r
         frames.push(out);
     }
     let joints = stage.segments.iter().map(|&s| r.model.segments[s].joint.clone()).collect();
-    Ok(MuscleRun { options, muscles: stage.set.muscles.iter().map(|m| m.name.clone()).collect(), joints, segments: stage.segments, time: r.time.clone(), frames, pelvis, set: stage.set, infeasible, body_mass: study.subject.mass })
+    Ok(MuscleRun { options, muscles: stage.set.muscles.iter().map(|m| m.name.clone()).collect(), joints, segments: stage.segments, time: r.time.clone(), frames, pelvis, set: stage.set, infeasible, body_mass: study.subject.mass, bilateral: false })
 }
 
 fn criterion_json(c: &Criterion) -> serde_json::Value {
@@ -562,8 +585,9 @@ impl MuscleRun {
         json!({
             "set": o.set,
             "muscles": self.muscles,
-            "source": "Delp et al. 1990 lower-limb data as in OpenSim gait10dof18musc.osim (CC BY 3.0), 9 right-leg muscles, scaled to the subject (crates/muscle/src/leg9.rs)",
-            "scaling": {"segment_lengths_m": self.segments.iter().map(|&s| r.model.segments[s].length).collect::<Vec<_>>(), "max_isometric_force": "× (body mass / 75.1646 kg)^(2/3)", "body_mass_kg": study_mass, "specific_tension_pa": o.specific_tension,
+            "source": set_source(&o.set).1,
+            "bilateral": if self.bilateral { json!("each muscle stands for the left + right pair: the right side's geometry, max isometric force and PCSA × 2") } else { json!(false) },
+            "scaling": {"segment_lengths_m": self.segments.iter().map(|&s| r.model.segments[s].length).collect::<Vec<_>>(), "max_isometric_force": format!("× (body mass / {} kg)^(2/3){}", set_source(&o.set).0, if self.bilateral { " × 2 (both sides)" } else { "" }), "body_mass_kg": study_mass, "specific_tension_pa": o.specific_tension,
                 "max_isometric_force_n": self.set.muscles.iter().map(|m| (m.name.clone(), json!(m.hill.max_isometric_force))).collect::<serde_json::Map<_, _>>()},
             "criterion": criterion_json(&o.criterion),
             "reserves": o.reserves.map(|r| json!({"optimal_torque_nm": r.optimal_torque, "weight": r.weight, "max_abs_used_nm": reserve_max})),
@@ -653,22 +677,31 @@ impl MuscleRun {
         out.write_text("muscle_status.csv", &self.status_csv())?;
         if plots {
             let support = phases(&self.time, &r.contact);
-            // two panels (≤ 8 lines each, one colour per line): muscles not crossing the ankle, and those that do
-            let ankle = &self.set.joints[2];
-            let fser = |at_ankle: bool| -> Vec<Series> {
-                forces.columns.iter().zip(&self.set.muscles).filter(|(_, mu)| mu.crosses(ankle) == at_ankle).map(|((n, y), _)| Series { label: n.clone(), x: &self.time, y, dashed: false }).collect()
+            // panels of ≤ 8 lines (one colour per line): for a small set, muscles not crossing the
+            // ankle and those that do; for a larger one, hip only / hip and knee / knee only
+            // (not the ankle) / ankle
+            let [hip, knee, ankle] = [&self.set.joints[0], &self.set.joints[1], &self.set.joints[2]];
+            type Pick<'a> = Box<dyn Fn(&myodyn_muscle::Muscle) -> bool + 'a>;
+            let groups: Vec<(&str, Pick)> = if self.muscles.len() <= 16 {
+                vec![("hip and knee muscles: tendon tension", Box::new(|mu| !mu.crosses(ankle))), ("ankle muscles: tendon tension", Box::new(|mu| mu.crosses(ankle)))]
+            } else {
+                vec![
+                    ("hip muscles (one-joint): tendon tension", Box::new(|mu| mu.crosses(hip) && !mu.crosses(knee))),
+                    ("hip and knee muscles (two-joint): tendon tension", Box::new(|mu| mu.crosses(hip) && mu.crosses(knee))),
+                    ("knee muscles (one-joint): tendon tension", Box::new(|mu| !mu.crosses(hip) && mu.crosses(knee) && !mu.crosses(ankle))),
+                    ("ankle muscles (incl. gastrocnemii): tendon tension", Box::new(|mu| mu.crosses(ankle))),
+                ]
             };
+            let panels: Vec<Panel> = groups
+                .iter()
+                .map(|(title, pick)| Panel {
+                    title: title.to_string(),
+                    y_label: "force (N)".into(),
+                    series: forces.columns.iter().zip(&self.set.muscles).filter(|(_, mu)| pick(mu)).map(|((n, y), _)| Series { label: n.clone(), x: &self.time, y, dashed: false }).collect(),
+                })
+                .collect();
             let p = out.staged_path("muscle_forces.svg");
-            figure(
-                &p,
-                &format!("Muscle forces — {} ({})", self.options.set, self.options.criterion_name),
-                "time (s)",
-                &[
-                    Panel { title: "hip and knee muscles: tendon tension".into(), y_label: "force (N)".into(), series: fser(false) },
-                    Panel { title: "ankle muscles: tendon tension".into(), y_label: "force (N)".into(), series: fser(true) },
-                ],
-                &support,
-            )?;
+            figure(&p, &format!("Muscle forces — {} ({})", self.options.set, self.options.criterion_name), "time (s)", &panels, &support)?;
             let grf: Option<[Vec<f64>; 2]> = ground.map(|g| [0, 1].map(|c| (0..self.time.len()).map(|f| if g.contact[f] { g.force[f][c] } else { f64::NAN }).collect()));
             for (i, jn) in self.joints.iter().enumerate() {
                 let s = self.segments[i];

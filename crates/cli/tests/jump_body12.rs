@@ -358,3 +358,174 @@ fn real_jump_meets_the_issue_figures() {
     assert_eq!(r2.body_mass_kg, 70.0);
     assert!((r2.planar.model.total_mass() - 70.0).abs() < 1e-9);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The hybrid actuation (seed 000 §2): 23 muscles at hip, knee and ankle
+// ---------------------------------------------------------------------------------------------
+
+fn hybrid_options(criterion: myodyn_muscle::Criterion, name: &str) -> myodyn::muscles::MuscleOptions {
+    myodyn::muscles::MuscleOptions { set: "leg23".into(), criterion_name: name.into(), criterion, reserves: None, pelvis: myodyn::muscles::PelvisSource::Fixed { angle: 0.0 }, specific_tension: myodyn_muscle::DEFAULT_SPECIFIC_TENSION }
+}
+
+/// `max_i |Σ_j R_ij F_j − τ_i|` recomputed from the frame's arms and forces against the ID torques.
+fn joint_equation_error(mf: &myodyn::muscles::MuscleFrame, loads: &JointLoads) -> f64 {
+    let m = mf.sharing.forces.len();
+    (0..3).map(|i| ((0..m).map(|j| mf.arms[i * m + j] * mf.sharing.forces[j]).sum::<f64>() - loads.torque[i + 1]).abs()).fold(0.0, f64::max)
+}
+
+/// Exact kinematics of body12 in physiological lower-limb poses (hip 0.2…1.4 rad flexion, knee
+/// 0.3…1.6 rad flexion, ankle −0.2…0.3 rad, OpenSim conventions) on the flat foot: with the ground
+/// wrench unknown, inverse dynamics determines the torques and the reactions for any motion.
+#[test]
+fn synthetic_support_hybrid_meets_the_joint_torques_and_the_free_body_balance_below_the_knee() {
+    use std::f64::consts::FRAC_PI_2 as H;
+    let m = model(RootMode::Free);
+    let [a_th, a_sh, a_ft] = myodyn_muscle::leg23::reference_axis_angles();
+    let mut r = rng(606);
+    let mut kin = Vec::new();
+    let mut pks = Vec::new();
+    for k in 0..24 {
+        let s = k as f64 / 23.0;
+        let lt = H - 0.2 - 0.4 * s;
+        let pel = myodyn_muscle::leg23::pelvis_angle_from_lower_trunk(lt);
+        let (hip, knee, ankle) = (0.2 + 1.2 * s, -0.3 - 1.3 * s, -0.2 + 0.5 * s);
+        let th = hip + pel + a_th;
+        let sh = th - a_th + knee + a_sh;
+        let ft = sh - a_sh + ankle + a_ft;
+        let st = RigidState {
+            root: [[0.0, 0.9], [0.5 * r(), 0.5 * r()], [2.0 * r(), 2.0 * r()]],
+            theta: vec![lt, th, sh, ft, 0.0, H - 0.1 - 0.3 * s, H, -H + 0.4, -H + 0.9, -H + 0.9],
+            omega: (0..10).map(|_| r()).collect(),
+            alpha: (0..10).map(|_| 4.0 * r()).collect(),
+        };
+        let (pk, sk) = kin_of(&m, &st);
+        kin.push(sk);
+        pks.push(pk);
+    }
+    let time: Vec<f64> = (0..kin.len()).map(|k| k as f64 / 120.0).collect();
+    let states = vec![FrameState::Support(ContactMode::FlatFoot); kin.len()];
+    let loads = jump::inverse_dynamics_frames(&m, Formulation::Projection, &kin, &pks, &states, &time).unwrap();
+    let planar = myodyn::planar::PlanarResult { model: m.clone(), formulation: Formulation::Projection, time: time.clone(), loads: loads.clone(), kin: kin.clone(), contact: vec![true; kin.len()], facts: Default::default() };
+    for (crit, name) in [(myodyn_muscle::Criterion::CubicStress { hill: false }, "cubic-stress"), (myodyn_muscle::Criterion::PseudoInverse, "pseudo-inverse")] {
+        let mr = jump::run_jump_muscles(&planar, &hybrid_options(crit, name), m.total_mass()).unwrap();
+        assert_eq!(mr.muscles.len(), 23);
+        assert!(mr.bilateral);
+        for (f, mf) in mr.frames.iter().enumerate() {
+            assert!(mf.is_solved(), "{name} frame {f}: {:?}, torques {:?}", mf.sharing.outcome, mf.torques);
+            // the shared torques are body12's hip, knee and ankle torques (segments 1, 2, 3)
+            assert_eq!(mf.torques, [loads[f].torque[1], loads[f].torque[2], loads[f].torque[3]]);
+            let e = joint_equation_error(mf, &loads[f]);
+            assert!(e < 1e-6, "{name} frame {f}: R F − τ = {e} N·m");
+            assert!(mf.sharing.forces.iter().all(|&x| x >= -1e-9), "{name} frame {f}: negative force");
+            // free body below the knee (shank, foot, toes) from the kinematics and the ground wrench:
+            // Σ m_i (a_i + g ŷ) = λ_knee (on the shank) + Σ muscle forces on shank and foot + ground
+            let mut lhs = [0.0; 2];
+            for i in [2usize, 3, 4] {
+                lhs[0] += m.segments[i].mass * kin[f].pdd[i][0];
+                lhs[1] += m.segments[i].mass * (kin[f].pdd[i][1] + m.gravity);
+            }
+            let ground = [loads[f].contact[0][0], loads[f].contact[0][1]];
+            let mut poses = [myodyn_muscle::BodyPose::default(); 4];
+            for b in 1..4 {
+                poses[b] = myodyn_muscle::BodyPose { origin: kin[f].prox[b], angle: kin[f].p[b][2] };
+            }
+            poses[0] = myodyn_muscle::BodyPose { origin: kin[f].prox[1], angle: mr.pelvis.angle[f] };
+            let coms: Vec<[f64; 2]> = (0..4).map(|b| if b == 0 { poses[0].origin } else { [kin[f].p[b][0], kin[f].p[b][1]] }).collect();
+            let mut musc = [0.0; 2];
+            for (j, mu) in mr.set.muscles.iter().enumerate() {
+                let mut col = [0.0; 12];
+                mu.path.b_column(&poses, &coms, &mut col).unwrap();
+                for b in [2usize, 3] {
+                    musc[0] += mf.sharing.forces[j] * col[3 * b];
+                    musc[1] += mf.sharing.forces[j] * col[3 * b + 1];
+                }
+            }
+            let scale = 1.0 + mf.sharing.forces.iter().sum::<f64>() + ground[1].abs();
+            for c in 0..2 {
+                let bal = lhs[c] - mf.reactions[1][c] - musc[c] - ground[c];
+                assert!(bal.abs() < 1e-9 * scale, "{name} frame {f}: knee free-body imbalance {bal} N");
+                // the torque-model reaction is the same balance without the muscles
+                assert!((lhs[c] - loads[f].reaction[2][c] - ground[c]).abs() < 1e-9 * scale, "{name} frame {f}");
+            }
+        }
+    }
+    // set = "leg9" has no bilateral variant; the jump study accepts leg23 only
+    let e = myodyn::muscles::MuscleStage::with_sides(&m, 70.0, &myodyn::muscles::MuscleOptions { set: "leg9".into(), ..hybrid_options(myodyn_muscle::Criterion::PseudoInverse, "pseudo-inverse") }, true).unwrap_err().to_string();
+    assert!(e.contains("leg9") && e.contains("bilateral"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("s.toml");
+    std::fs::write(&p, "[jump]\nfile = \"x.c3d\"\n[muscles]\nset = \"leg9\"\n").unwrap();
+    let e = jump::JumpConfig::load(&p).unwrap_err().to_string();
+    assert!(e.contains("leg23") && e.contains("s.toml"), "{e}");
+    std::fs::write(&p, "[jump]\nfile = \"x.c3d\"\n[muscles]\nset = \"leg23\"\npelvis = { angle_deg = 3 }\n").unwrap();
+    let e = jump::JumpConfig::load(&p).unwrap_err().to_string();
+    assert!(e.contains("pelvis") && e.contains("lower trunk"), "{e}");
+    std::fs::write(&p, "[jump]\nfile = \"x.c3d\"\n[muscles]\nset = \"leg23\"\ncriterion = \"least-effort\"\n").unwrap();
+    let e = jump::JumpConfig::load(&p).unwrap_err().to_string();
+    assert!(e.contains("least-effort"), "{e}");
+}
+
+#[test]
+fn real_jump_hybrid_actuation() {
+    let Some(_) = jump_file() else { return };
+    let study = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/jump/study.toml"));
+    let cfg = jump::JumpConfig::load(&study).unwrap();
+    let o = cfg.muscles.as_ref().expect("the example turns the muscles on");
+    assert_eq!(o.set, "leg23");
+    let r = jump::analyse_jump(&cfg).unwrap();
+    let mr = r.muscles.as_ref().unwrap();
+    let p = &r.planar;
+    let nf = p.time.len();
+    assert_eq!(mr.frames.len(), nf);
+    let bw = r.body_mass_kg * p.model.gravity;
+    let mut counts = std::collections::BTreeMap::new();
+    let (mut det_knee, mut mus_knee) = (0.0f64, 0.0f64);
+    for f in 0..nf {
+        let mf = &mr.frames[f];
+        let w = myodyn::muscles::status_word(mf);
+        *counts.entry((jump::jump_phase(&r, f), w)).or_insert(0) += 1;
+        if mf.is_solved() {
+            let e = joint_equation_error(mf, &p.loads[f]);
+            assert!(e < 1e-6, "frame {f}: R F − τ = {e} N·m");
+            assert!(mf.reactions[1][0].is_finite());
+            if jump::jump_phase(&r, f) == "push_off" {
+                det_knee = det_knee.max(p.loads[f].reaction[2][0].hypot(p.loads[f].reaction[2][1]));
+                mus_knee = mus_knee.max(mf.reactions[1][0].hypot(mf.reactions[1][1]));
+            }
+        } else {
+            // reported: an infeasible frame carries the torque the muscles cannot give
+            assert_eq!(w, "infeasible", "frame {f}: {w}");
+            match &mf.sharing.outcome {
+                myodyn_muscle::Outcome::Infeasible { residual_torque } => assert!(residual_torque.iter().any(|v| v.abs() > 1e-6), "frame {f}"),
+                o => panic!("frame {f}: {o:?}"),
+            }
+            assert!(mf.reactions[1][0].is_nan());
+        }
+    }
+    println!("hybrid frames by (phase, status): {counts:?}");
+    println!("push-off knee reaction peak: torque model {det_knee:.0} N, muscle model {mus_knee:.0} N ({:.2} BW for both legs)", mus_knee / bw);
+    // flight torques are small: every flight frame is solved
+    assert!(counts.keys().all(|(ph, w)| *ph != "flight" || *w == "solved"));
+    let solved: usize = counts.iter().filter(|((_, w), _)| *w == "solved").map(|(_, n)| n).sum();
+    assert!(solved * 10 >= nf * 7, "{solved} of {nf} solved");
+    // seed 001: with the muscle forces the knee reaction is several times the torque model's (the
+    // muscles spanning the knee pull the segments together); a physical ceiling: below 15 BW per leg
+    assert!(mus_knee > 2.0 * det_knee, "{mus_knee} vs {det_knee}");
+    assert!(mus_knee < 2.0 * 15.0 * bw, "{mus_knee} N");
+    // outputs
+    let dir = tempfile::tempdir().unwrap();
+    let files = jump::write_jump(&r, dir.path(), true, &study).unwrap();
+    for f in ["muscle_forces.csv", "joint_reactions_muscles.csv", "muscle_status.csv", "muscle_forces.svg", "joint_reactions_muscles_knee.svg", "joint_reactions.csv"] {
+        assert!(files.iter().any(|p| p.ends_with(f)), "{f} missing");
+    }
+    let sj: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+    assert!(sj["actuation"].as_str().unwrap().starts_with("hybrid"));
+    let ms = &sj["muscles"];
+    assert_eq!(ms["frames"]["solved"].as_u64().unwrap() as usize, solved);
+    let po = &ms["by_phase"]["push_off"];
+    assert!(po["peak_muscle_force_n"]["vas_lat"].as_f64().unwrap() > 0.0);
+    let k = &po["reaction_peaks_on_solved_frames"]["knee"];
+    assert!((k["muscle_model_peak_n"].as_f64().unwrap() - mus_knee).abs() < 1e-6 * mus_knee);
+    let forces = std::fs::read_to_string(dir.path().join("muscle_forces.csv")).unwrap();
+    assert!(forces.lines().next().unwrap().contains("per_long") && forces.lines().count() == nf + 1);
+}

@@ -2,7 +2,8 @@
 //!
 //! Muscle-driven analysis for planar models: muscle path geometry and the control-distribution
 //! matrix `B` (seed 000 §3), the built-in 9-muscle leg set [`leg9`](leg9::leg9) (Delp 1990 data
-//! via OpenSim's gait10dof18musc), a four-element Hill-type muscle (seed 003), and load sharing
+//! via OpenSim's gait10dof18musc), the 23-muscle set [`leg23`](leg23::leg23) for body12's lower limb
+//! (seed 000 §2; Delp 1990 via OpenSim's gait2392), a four-element Hill-type muscle (seed 003), and load sharing
 //! (seed 000 eq. 12 pseudo-inverse, Crowninshield & Brand 1981 cubic stress as in seed 001
 //! eqs. 11–12, OpenSim-style Σaᵖ with Hill force–length–velocity as in seed 003 eq. 3, and
 //! AnyBody-style min/max), with an independent LP feasibility check for failed frames.
@@ -17,12 +18,14 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod hill;
+pub mod leg23;
 pub mod leg9;
 pub mod path;
 pub mod set;
 pub mod sharing;
 
 pub use hill::{HillParams, PassiveJointTorque};
+pub use leg23::{leg23, Leg23Scale};
 pub use leg9::{leg9, pelvis_angle_from_landmarks, ForceScaling, Leg9Scale};
 pub use path::{BodyPose, BodyVel, MusclePath, PathKinematics, PathPoint};
 pub use set::{Joint, Muscle, MuscleSet, DEFAULT_SPECIFIC_TENSION};
