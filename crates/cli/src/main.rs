@@ -115,6 +115,10 @@ enum Cmd {
 }
 
 fn main() {
+    // `run` of an OpenSim study has parallel sections of 0.5–3 ms; the worker thread that runs
+    // them needs 1–4 ms to be scheduled the first time on the machines measured, so it is
+    // started before anything else (it spins only while a session is open: see myodyn-par).
+    let _parallel = (std::env::args().nth(1).as_deref() == Some("run")).then(myodyn_par::Session::start);
     let cli = Cli::parse();
     if let Err(e) = real_main(cli) {
         eprintln!("error: {e:#}");

@@ -22,7 +22,7 @@
 use crate::study::{Cutoff, Study};
 use anyhow::{anyhow, bail, Context, Result};
 use myodyn_osim::{
-    run_id, run_ik, ActuatorSet, CoordinateTable, ExternalLoads, IdOptions, IdResult, IkOptions, IkTasks,
+    process_coordinates, run_id_processed, run_ik, ActuatorSet, CoordinateTable, ExternalLoads, IdResult, IkOptions, IkTasks,
     OsimModel, Processing, SoOptions, StaticOptimization,
 };
 use myodyn_report::{OutputSet, Table};
@@ -180,16 +180,18 @@ fn stage_tables(out: &mut OutputSet, texts: &[(String, String, String)]) -> Resu
 
 /// Runs an OpenSim study and writes its outputs into `out` (all or nothing).
 pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
+    // The run's parallel sections (reading, static optimization, formatting) are 0.5–3 ms
+    // each: a spinning worker for the run's duration makes them parallel (see myodyn-par).
+    let _parallel = myodyn_par::Session::start();
     let t_start = std::time::Instant::now();
     let osim = study.model.osim.as_ref().ok_or_else(|| anyhow!("{}: not an OpenSim study ([model] osim missing)", study_path.display()))?;
-    // The model (XML) and the data files (.mot/.sto text) are read on two threads at once.
+    // The model (XML) and the data files (.mot/.sto text) are read in parallel.
     let coord_file = study.coordinates.as_ref().map(|c| c.file.clone());
     let grf_file = study.forces.as_ref().map(|f| f.file.clone());
-    let (model, (mut pre_coords, mut pre_grf)) = std::thread::scope(|s| {
-        let h = s.spawn(|| (coord_file.as_deref().map(myodyn_mocap::sto::read), grf_file.as_deref().map(myodyn_mocap::sto::read)));
-        let m = OsimModel::from_file(osim);
-        (m, h.join().expect("the file-reading thread does not panic"))
-    });
+    let (model, (mut pre_coords, mut pre_grf)) = myodyn_par::join(
+        || OsimModel::from_file(osim),
+        || (coord_file.as_deref().map(myodyn_mocap::sto::read), grf_file.as_deref().map(myodyn_mocap::sto::read)),
+    );
     let model = model.map_err(|e| anyhow!("{e}"))?;
     let mut timings = serde_json::Map::new();
     let mut lap = std::time::Instant::now();
@@ -258,20 +260,28 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
             "what": "2nd-order Butterworth forward and backward (zero lag), central differences"}),
     };
     mark(if ik_tables.is_some() { "read_markers_and_ik" } else { "read_coordinates" }, &mut timings);
-    let loads = match &study.forces {
-        Some(f) => {
+    if coords.values.len() != model.coordinates.len() {
+        bail!("{}: {} coordinate columns for a model with {}", coords.source, coords.values.len(), model.coordinates.len());
+    }
+    // The loads are bound to the model (splines of every column) while the coordinates are
+    // filtered and differentiated.
+    let (loads, processed) = myodyn_par::join(
+        || -> Result<Option<ExternalLoads>> {
+            let Some(f) = &study.forces else { return Ok(None) };
             let xml = f.loads.as_ref().ok_or_else(|| anyhow!("[forces] loads is required with [model] osim"))?;
             let data = pre_grf.take().expect("read above when [forces] is given").map_err(|e| anyhow!("{e}"))?;
             let l = ExternalLoads::from_file_with_data(xml, &f.file, data, &model).map_err(|e| anyhow!("{e}"))?;
             facts["external_loads"] = json!({"setup": xml.display().to_string(), "data": f.file.display().to_string(),
                 "forces": l.forces.iter().map(|x| json!({"name": x.name, "body": model.bodies[x.body].name})).collect::<Vec<_>>(),
                 "filter": "none (interpolating cubic splines at the coordinate times, as OpenSim)"});
-            Some(l)
-        }
-        None => None,
-    };
-    mark("read_external_loads", &mut timings);
-    let mut id = run_id(&model, &coords, loads.as_ref(), &IdOptions { processing }).map_err(|e| anyhow!("inverse dynamics: {e}"))?;
+            Ok(Some(l))
+        },
+        || process_coordinates(&coords, processing),
+    );
+    let loads = loads?;
+    mark("read_external_loads_and_process_coordinates", &mut timings);
+    let (time, q, u, udot) = processed.map_err(|e| anyhow!("inverse dynamics: {e}"))?;
+    let mut id = run_id_processed(&model, time, q, u, udot, loads.as_ref()).map_err(|e| anyhow!("inverse dynamics: {e}"))?;
     if let (Some(w), None) = (&study.time, &ik_tables) {
         let (a, b) = (w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY));
         let keep: Vec<usize> = (0..id.time.len()).filter(|&i| id.time[i] >= a - 1e-9 && id.time[i] <= b + 1e-9).collect();
@@ -280,8 +290,8 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
         }
         crop(&mut id, &keep);
     }
-    mark("filter_and_inverse_dynamics", &mut timings);
-    // ID tables are formatted on a second thread while static optimization runs on this one.
+    mark("inverse_dynamics", &mut timings);
+    // ID tables (formatted after static optimization, beside its tables).
     let mut id_tables: Vec<(&str, Table)> = Vec::new();
     let mut jm = Table::new("joint_moments", id.time.clone());
     for (l, c) in id.labels.iter().zip(&id.columns) {
@@ -303,38 +313,37 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     if let Some((t, _)) = &ik_tables {
         id_tables.push(("ik", t.clone()));
     }
-    let (so_result, id_texts) = std::thread::scope(|sc| {
-        let h = sc.spawn(|| format_tables(&id_tables));
-        let so = (|| -> Result<Option<(myodyn_osim::SoResult, Vec<(String, String, String)>)>> {
-            let Some(m) = &study.muscles else { return Ok(None) };
-            let acts = match &m.actuators {
-                Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
-                None => ActuatorSet::default(),
-            };
-            let so = StaticOptimization::new(&model, &acts);
-            let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| anyhow!("{e}"))?;
-            facts["static_optimization"] = json!({"criterion": "minimise Σ aᵖ (OpenSim StaticOptimization), rigid tendon, active fibre force only",
-                "exponent": m.exponent, "actuators": m.actuators.as_ref().map(|p| p.display().to_string()),
-                "n_muscles": r.n_muscles, "n_actuators": r.labels.len() - r.n_muscles,
-                "frames_solved": id.time.len() - r.failures.len(), "failures": r.failures.iter().map(|(k, m)| json!({"frame": k, "message": m})).collect::<Vec<_>>(),
-                "warnings": so.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()});
-            mark("static_optimization_and_joint_reactions", &mut timings);
-            let mut mf = Table::new("muscle_forces", r.time.clone());
-            let mut ac = Table::new("activations", r.time.clone());
-            for (k, l) in r.labels.iter().enumerate() {
-                mf.push(l.clone(), r.forces[k].clone());
-                ac.push(l.clone(), r.activations[k].clone());
-            }
-            let mut jrm = Table::new("joint_reactions_muscles", r.time.clone());
-            for (l, c) in r.reaction_labels.iter().zip(&r.reactions) {
-                jrm.push(l.clone(), c.clone());
-            }
-            let texts = format_tables(&[("muscle_forces", mf), ("activations", ac), ("joint_reactions_muscles", jrm)])?;
-            Ok(Some((r, texts)))
-        })();
-        (so, h.join().expect("the formatting thread does not panic"))
-    });
-    let so_result = so_result?;
+    // Static optimization (its frames split over two threads inside), then the tables
+    // formatted on two threads (ID tables | SO tables).
+    let so_result = (|| -> Result<Option<(myodyn_osim::SoResult, Vec<(&str, Table)>)>> {
+        let Some(m) = &study.muscles else { return Ok(None) };
+        let acts = match &m.actuators {
+            Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
+            None => ActuatorSet::default(),
+        };
+        let so = StaticOptimization::new(&model, &acts);
+        let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| anyhow!("{e}"))?;
+        facts["static_optimization"] = json!({"criterion": "minimise Σ aᵖ (OpenSim StaticOptimization), rigid tendon, active fibre force only",
+            "exponent": m.exponent, "actuators": m.actuators.as_ref().map(|p| p.display().to_string()),
+            "n_muscles": r.n_muscles, "n_actuators": r.labels.len() - r.n_muscles,
+            "frames_solved": id.time.len() - r.failures.len(), "failures": r.failures.iter().map(|(k, m)| json!({"frame": k, "message": m})).collect::<Vec<_>>(),
+            "warnings": so.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>()});
+        mark("static_optimization_and_joint_reactions", &mut timings);
+        let mut mf = Table::new("muscle_forces", r.time.clone());
+        let mut ac = Table::new("activations", r.time.clone());
+        for (k, l) in r.labels.iter().enumerate() {
+            mf.push(l.clone(), r.forces[k].clone());
+            ac.push(l.clone(), r.activations[k].clone());
+        }
+        let mut jrm = Table::new("joint_reactions_muscles", r.time.clone());
+        for (l, c) in r.reaction_labels.iter().zip(&r.reactions) {
+            jrm.push(l.clone(), c.clone());
+        }
+        Ok(Some((r, vec![("muscle_forces", mf), ("activations", ac), ("joint_reactions_muscles", jrm)])))
+    })()?;
+    let (so_texts, id_texts) = myodyn_par::join(|| so_result.as_ref().map(|(_, t)| format_tables(t)).transpose(), || format_tables(&id_tables));
+    let so_texts = so_texts?;
+    let so_result = so_result.map(|(r, _)| (r, so_texts.unwrap_or_default()));
     let id_texts = id_texts?;
     let analysis_s = t_start.elapsed().as_secs_f64();
     facts["analysis_time_s"] = json!(analysis_s);

@@ -279,8 +279,31 @@ pub fn run_id(
         });
     }
     let (time, q, u, udot) = process_coordinates(coords, opts.processing)?;
+    run_id_processed(model, time, q, u, udot, loads)
+}
+
+/// Inverse dynamics on already processed coordinates (`time`, and `q`, `u`, `u̇` as
+/// `[coordinate][frame]`, SI), e.g. from [`process_coordinates`] run beside the reading of the
+/// loads. The frames are computed in two fixed halves (in parallel inside a `myodyn_par`
+/// session), so the result does not depend on whether they ran in parallel.
+pub fn run_id_processed(
+    model: &OsimModel,
+    time: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    u: Vec<Vec<f64>>,
+    udot: Vec<Vec<f64>>,
+    loads: Option<&ExternalLoads>,
+) -> Result<IdResult> {
     let nc = model.coordinates.len();
     let nf = time.len();
+    for (what, v) in [("q", &q), ("u", &u), ("udot", &udot)] {
+        if v.len() != nc || v.iter().any(|c| c.len() != nf) {
+            return Err(OsimError::Data {
+                source_name: format!("inverse dynamics of model '{}'", model.name),
+                message: format!("{what}: expected {nc} coordinates × {nf} frames"),
+            });
+        }
+    }
     let labels: Vec<String> = model
         .coordinates
         .iter()
@@ -298,43 +321,52 @@ pub fn run_id(
             ));
         }
     }
-    let mut columns = vec![vec![0.0; nf]; nc];
-    let mut reactions = vec![vec![0.0; nf]; 6 * model.joints.len()];
-    let mut dynm = Dynamics::new(model);
-    let zero = nalgebra::Vector3::zeros();
-    let mut applied = vec![
-        AppliedLoad {
-            body: 0,
-            force: zero,
-            point: zero,
-            torque: zero
-        };
-        loads.map_or(0, |l| l.len())
-    ];
-    let mut qf = vec![0.0; nc];
-    let mut uf = vec![0.0; nc];
-    let mut af = vec![0.0; nc];
-    let mut tau = vec![0.0; nc];
-    for k in 0..nf {
-        for c in 0..nc {
-            qf[c] = q[c][k];
-            uf[c] = u[c][k];
-            af[c] = udot[c][k];
-        }
-        dynm.kinematics(&qf, &uf, &af);
-        if let Some(l) = loads {
-            l.evaluate(time[k], &dynm, &mut applied);
-        }
-        dynm.inverse_dynamics(&applied, &mut tau);
-        for c in 0..nc {
-            columns[c][k] = tau[c];
-        }
-        for (j, js) in dynm.joints.iter().enumerate() {
-            for a in 0..3 {
-                reactions[6 * j + a][k] = js.force[a];
-                reactions[6 * j + 3 + a][k] = js.moment[a];
+    let frames = |range: std::ops::Range<usize>| {
+        let n = range.len();
+        let mut columns = vec![Vec::with_capacity(n); nc];
+        let mut reactions = vec![Vec::with_capacity(n); 6 * model.joints.len()];
+        let mut dynm = Dynamics::new(model);
+        let zero = nalgebra::Vector3::zeros();
+        let mut applied = vec![
+            AppliedLoad {
+                body: 0,
+                force: zero,
+                point: zero,
+                torque: zero
+            };
+            loads.map_or(0, |l| l.len())
+        ];
+        let mut qf = vec![0.0; nc];
+        let mut uf = vec![0.0; nc];
+        let mut af = vec![0.0; nc];
+        let mut tau = vec![0.0; nc];
+        for k in range {
+            for c in 0..nc {
+                qf[c] = q[c][k];
+                uf[c] = u[c][k];
+                af[c] = udot[c][k];
+            }
+            dynm.kinematics(&qf, &uf, &af);
+            if let Some(l) = loads {
+                l.evaluate(time[k], &dynm, &mut applied);
+            }
+            dynm.inverse_dynamics(&applied, &mut tau);
+            for c in 0..nc {
+                columns[c].push(tau[c]);
+            }
+            for (j, js) in dynm.joints.iter().enumerate() {
+                for a in 0..3 {
+                    reactions[6 * j + a].push(js.force[a]);
+                    reactions[6 * j + 3 + a].push(js.moment[a]);
+                }
             }
         }
+        (columns, reactions)
+    };
+    let mid = nf / 2;
+    let ((mut columns, mut reactions), (c2, r2)) = myodyn_par::join(|| frames(0..mid), || frames(mid..nf));
+    for (a, b) in columns.iter_mut().zip(c2).chain(reactions.iter_mut().zip(r2)) {
+        a.extend_from_slice(&b);
     }
     Ok(IdResult {
         time,

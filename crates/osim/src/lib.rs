@@ -30,7 +30,7 @@ pub mod spline;
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
 pub use function::{CubicSpline, Function};
-pub use id::{run_id, CoordinateTable, IdOptions, IdResult, Processing};
+pub use id::{process_coordinates, run_id, run_id_processed, CoordinateTable, IdOptions, IdResult, Processing};
 pub use ik::{run_ik, CoordinateTask, IkOptions, IkResult, IkTasks, MarkerTask};
 pub use loads::{ExternalForce, ExternalLoads};
 pub use model::{

@@ -658,14 +658,13 @@ impl<'m> StaticOptimization<'m> {
         }
         let prep = Prep { var_of, lb, ub };
         // The frames are independent (each solve is warm-started from the previous frame of its
-        // own chunk): two chunks, solved on two threads. The split is fixed, so the result does
-        // not depend on the machine.
+        // own chunk): two chunks, solved in parallel by `myodyn_par::join` inside a session (else
+        // one after the other). The split is fixed, so the result does not depend on that.
         let mid = if nf >= 2 * MIN_FRAMES_PER_CHUNK { nf / 2 } else { nf };
-        let (first, second) = std::thread::scope(|sc| {
-            let h = (mid < nf).then(|| sc.spawn(|| self.solve_frames(id, loads, opts, &prep, mid..nf)));
-            let first = self.solve_frames(id, loads, opts, &prep, 0..mid);
-            (first, h.map(|h| h.join().expect("the static-optimization thread does not panic")))
-        });
+        let (first, second) = myodyn_par::join(
+            || self.solve_frames(id, loads, opts, &prep, 0..mid),
+            || (mid < nf).then(|| self.solve_frames(id, loads, opts, &prep, mid..nf)),
+        );
         let mut out = first?;
         if let Some(second) = second {
             let s2 = second?;
