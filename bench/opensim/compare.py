@@ -10,8 +10,10 @@ Usage, from the repository root (creates the private venv .venv-tools with opens
 numpy on first use, builds the release binary unless --binary is given):
     python3 bench/opensim/compare.py [--data ../shared/data/opensim-gait10dof18musc]
                                      [--binary target/release/myodyn] [--repeat 5]
-Prints per-tool times, myodyn's wall time (whole process: read, filter, ID, SO, JR, write),
-the speed-up against the sum of OpenSim's tools, and the differences.
+Prints per-tool times (OpenSim's tool.run(), inside this Python process), myodyn's time inside
+its process (read, filter, ID, SO, JR, every output written: the like-for-like figure) and its
+whole-process wall time (adding exec/exit, ~1 ms on the machines measured: /bin/true is timed
+for scale), the speed-ups against the sum of OpenSim's tools, and the differences.
 """
 import argparse, json, os, shutil, subprocess, sys, tempfile, time
 
@@ -115,13 +117,20 @@ if binary is None:
     binary = os.path.join(tdir, "release", "myodyn")
 study = os.path.join(ROOT, "examples", "opensim_gait", "study.toml")
 out = os.path.join(work, "myodyn_out")
-walls = []
+walls, inside, floor = [], [], []
 for _ in range(max(1, args.repeat)):
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.perf_counter()
-    subprocess.run([binary, "run", study, "--out", out], check=True, capture_output=True)
+    p = subprocess.run([binary, "run", study, "--out", out], check=True, capture_output=True, text=True)
     walls.append(time.perf_counter() - t0)
+    # "…, analysis A ms, with the outputs written T ms": T is the run inside the process (read,
+    # filter, ID, SO, JR and every output written), like OpenSim's tool.run() times above.
+    inside.append(float(p.stdout.split("with the outputs written ")[1].split(" ms")[0]) / 1e3)
+    t0 = time.perf_counter()
+    subprocess.run(["/bin/true"], check=True, capture_output=True)
+    floor.append(time.perf_counter() - t0)
 t_my = float(np.median(walls))
+t_in = float(np.median(inside))
 summary = json.load(open(os.path.join(out, "summary.json")))
 
 
@@ -132,10 +141,13 @@ def csv(path):
 
 print(f"OpenSim {osim.__version__}: ID {t_id:.3f} s, StaticOptimization {t_so:.3f} s, JointReaction {t_jr:.3f} s; "
       f"sum {t_id + t_so + t_jr:.3f} s")
-print(f"myodyn run (whole process, median of {len(walls)}): {t_my * 1e3:.1f} ms, fastest {min(walls) * 1e3:.1f} ms "
-      f"(analysis inside the last run: {summary['analysis_time_s'] * 1e3:.1f} ms)")
-print(f"speed-up vs the sum of OpenSim's tools: {(t_id + t_so + t_jr) / t_my:.0f}x (median), "
-      f"{(t_id + t_so + t_jr) / min(walls):.0f}x (fastest); load average {os.getloadavg()[0]:.1f}")
+t_os = t_id + t_so + t_jr
+print(f"myodyn run, median of {len(walls)} runs:")
+print(f"  inside the process (read, filter, ID, SO, JR, all outputs written; like tool.run()): "
+      f"{t_in * 1e3:.1f} ms (fastest {min(inside) * 1e3:.1f}) -> {t_os / t_in:.0f}x")
+print(f"  whole process as seen from here (adds exec and exit): {t_my * 1e3:.1f} ms (fastest "
+      f"{min(walls) * 1e3:.1f}) -> {t_os / t_my:.0f}x; for scale, /bin/true takes {np.median(floor) * 1e3:.1f} ms")
+print(f"  load average {os.getloadavg()[0]:.1f}")
 
 oid = table(f"{work}/id.sto")
 mid = csv(os.path.join(out, "joint_moments.csv"))

@@ -101,12 +101,20 @@ pub struct OsimRun {
     pub so_failures: Vec<(usize, String)>,
     /// Wall time of the analysis (reading, IK, filtering, ID, SO, JR; not writing), s.
     pub analysis_s: f64,
+    /// Wall time of the whole run inside the process (analysis and writing every output), s.
+    pub total_s: f64,
 }
 
 impl OsimRun {
     /// Console report.
     pub fn report(&self) -> String {
-        let mut s = format!("{} frames, OpenSim model {}, analysis {:.1} ms\n", self.frames, self.model, self.analysis_s * 1e3);
+        let mut s = format!(
+            "{} frames, OpenSim model {}, analysis {:.1} ms, with the outputs written {:.1} ms\n",
+            self.frames,
+            self.model,
+            self.analysis_s * 1e3,
+            self.total_s * 1e3
+        );
         if !self.so_failures.is_empty() {
             s.push_str(&format!("  WARNING: static optimization failed in {} frames (see summary.json)\n", self.so_failures.len()));
         }
@@ -164,16 +172,13 @@ fn format_table(stem: &str, t: &Table) -> Result<(String, String)> {
     Ok((csv, sto))
 }
 
-/// Formats a list of `(stem, table)` into `(stem, csv, sto)`.
-fn format_tables(tables: &[(&str, Table)]) -> Result<Vec<(String, String, String)>> {
-    tables.iter().map(|(stem, t)| format_table(stem, t).map(|(c, s)| (stem.to_string(), c, s))).collect()
-}
-
-/// Stages formatted tables as `<stem>.csv` and `<stem>.sto`.
-fn stage_tables(out: &mut OutputSet, texts: &[(String, String, String)]) -> Result<()> {
-    for (stem, csv, sto) in texts {
-        out.write_text(&format!("{stem}.csv"), csv)?;
-        out.write_text(&format!("{stem}.sto"), sto)?;
+/// Formats each `(stem, table)` and writes its csv and sto to the given (staged, final) paths.
+fn write_tables(tables: &[(&str, Table)], paths: &[[(PathBuf, PathBuf); 2]]) -> Result<()> {
+    for ((stem, t), [csv_p, sto_p]) in tables.iter().zip(paths) {
+        let (csv, sto) = format_table(stem, t)?;
+        for ((staged, fin), text) in [(csv_p, csv), (sto_p, sto)] {
+            std::fs::write(staged, text).with_context(|| format!("writing {}", fin.display()))?;
+        }
     }
     Ok(())
 }
@@ -341,25 +346,29 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
         }
         Ok(Some((r, vec![("muscle_forces", mf), ("activations", ac), ("joint_reactions_muscles", jrm)])))
     })()?;
-    let (so_texts, id_texts) = myodyn_par::join(|| so_result.as_ref().map(|(_, t)| format_tables(t)).transpose(), || format_tables(&id_tables));
-    let so_texts = so_texts?;
-    let so_result = so_result.map(|(r, _)| (r, so_texts.unwrap_or_default()));
-    let id_texts = id_texts?;
     let analysis_s = t_start.elapsed().as_secs_f64();
     facts["analysis_time_s"] = json!(analysis_s);
     facts["timings_s"] = json!(timings);
 
-    // Outputs, staged then committed together.
+    // Outputs, staged then committed together; the tables are formatted and written to the
+    // staging folder on two threads (SO tables | ID tables).
     let mut outset = OutputSet::new(out)?;
-    stage_tables(&mut outset, &id_texts)?;
+    let mut paths = |tables: &[(&str, Table)]| -> Vec<[(PathBuf, PathBuf); 2]> {
+        tables.iter().map(|(stem, _)| {
+            let (c, s) = (format!("{stem}.csv"), format!("{stem}.sto"));
+            [(outset.staged_path(&c), outset.final_path(&c)), (outset.staged_path(&s), outset.final_path(&s))]
+        }).collect()
+    };
+    let id_paths = paths(&id_tables);
+    let so_tables: &[(&str, Table)] = so_result.as_ref().map_or(&[], |(_, t)| t.as_slice());
+    let so_paths = paths(so_tables);
+    let (so_written, id_written) = myodyn_par::join(|| write_tables(so_tables, &so_paths), || write_tables(&id_tables, &id_paths));
+    id_written?;
+    so_written?;
     if let Some((_, e)) = &ik_tables {
         outset.write_csv("ik_marker_errors.csv", e)?;
     }
-    let mut so_failures = Vec::new();
-    if let Some((r, texts)) = &so_result {
-        stage_tables(&mut outset, texts)?;
-        so_failures = r.failures.clone();
-    }
+    let so_failures = so_result.as_ref().map(|(r, _)| r.failures.clone()).unwrap_or_default();
     let jm = &id_tables[0].1;
     let mut peaks = serde_json::Map::new();
     for (n, v) in jm.columns.iter() {
@@ -383,5 +392,5 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     obj.insert("files".into(), json!(files));
     outset.write_json("summary.json", &facts)?;
     let files = outset.commit().with_context(|| format!("writing results into {}", out.display()))?;
-    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, analysis_s })
+    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, analysis_s, total_s: t_start.elapsed().as_secs_f64() })
 }
