@@ -7,7 +7,9 @@
 //!    most [`MAX_GAP_FRAMES`] filled by a cubic spline → **sagittal projection** with `up` = lab +Z
 //!    and `forward` = up × (mean LASI → RASI direction) (the pelvis's facing direction; a
 //!    vertical jump has no progression to find it from) → zero-lag Butterworth
-//!    low-pass → landmarks by the rules of [`LANDMARK_RULES`].
+//!    low-pass → landmarks by the rules of [`LANDMARK_RULES`], from one side's markers
+//!    (`[jump] side`; `auto` rejects a side whose toe marker goes below the floor or whose
+//!    shank–foot angle stays fixed while the knee flexes: [`FootCheck`]).
 //! 2. **Plates**: forces from the FORCE_PLATFORM group (type 4, calibration matrix; the unit
 //!    labels of the channels are not used), at the analog rate. The flight offset (≈ 25 N summed)
 //!    is removed: a provisional flight is found where the summed vertical force is below
@@ -71,9 +73,10 @@ use std::path::{Path, PathBuf};
 pub const MAX_GAP_FRAMES: usize = 12;
 
 /// How each landmark of `body12` comes from the markers (documented in the summary too).
-pub const LANDMARK_RULES: [(&str, &str); 12] = [
+pub const LANDMARK_RULES: [(&str, &str); 13] = [
     ("hip", "right hip joint centre by Harrington et al. (2007, J Biomech 40:595) from RASI, LASI and the sacral marker VSAC (pelvis frame: x forward from VSAC to mid-ASIS, z to the right); then projected"),
     ("lumbar", "hip + L_lt · (unit vector mid-ASIS − VSAC turned 90° up): a point of the pelvis on its long axis; L_lt = de Leva's OMPH–MIDH length scaled by stature"),
+    ("side", "the markers named R… below are the right side's; with side = \"left\" (or \"auto\" choosing it) the left side's (LKNE 'L.Knee', LANK 'L.Ankle', L.TO, LHEE, LSHO, LELB, LWRI) and the left hip joint centre"),
     ("knee", "RKNE 'R.Knee' (the lateral marker, not 'R.Knee.Medial')"),
     ("ankle", "RANK 'R.Ankle' (the lateral malleolus, not 'R.Ankle.Medial')"),
     ("mtp", "R.TO 'R.Toe' (Helen Hayes: on the 2nd metatarsal head)"),
@@ -113,6 +116,11 @@ struct JumpSection {
     file: PathBuf,
     #[serde(default = "default_formulation")]
     formulation: String,
+    #[serde(default = "default_side")]
+    side: String,
+}
+fn default_side() -> String {
+    "auto".into()
 }
 fn default_formulation() -> String {
     "projection".into()
@@ -225,6 +233,43 @@ pub struct JumpConfig {
     pub plots: bool,
     /// `[muscles]`: the hybrid actuation (None = net torques at all joints).
     pub muscles: Option<MuscleOptions>,
+    /// Which side's leg and arm markers give the model's limbs.
+    pub side: SidePick,
+}
+
+/// `[jump] side`: the side whose markers give body12's (bilateral) leg and arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SidePick {
+    /// The right side's markers.
+    Right,
+    /// The left side's markers.
+    Left,
+    /// The right side unless its foot markers fail the plausibility checks of
+    /// [`FootCheck`] and the left side's pass (the default).
+    Auto,
+}
+
+/// Plausibility of one side's foot markers over the trial (reported in `summary.json`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootCheck {
+    /// Lowest height (m) of the toe marker above the lab floor (z = 0, the plates' surface).
+    pub toe_min_height_m: f64,
+    /// Range (rad) of the sagittal shank–foot angle (knee → ankle vs ankle → toe) over the trial.
+    pub ankle_angle_range_rad: f64,
+    /// Range (rad) of the sagittal knee angle (hip → knee vs knee → ankle) over the trial.
+    pub knee_angle_range_rad: f64,
+}
+
+impl FootCheck {
+    /// Lowest toe-marker height accepted (m): a marker on the foot cannot go below the floor.
+    pub const MIN_TOE_HEIGHT_M: f64 = -0.005;
+    /// A jump that flexes the knee by more than 0.5 rad moves the ankle by far more than this.
+    pub const MIN_ANKLE_RANGE_RAD: f64 = 0.1;
+    /// True if the foot markers can be on a foot.
+    pub fn plausible(&self) -> bool {
+        self.toe_min_height_m >= Self::MIN_TOE_HEIGHT_M
+            && !(self.knee_angle_range_rad > 0.5 && self.ankle_angle_range_rad < Self::MIN_ANKLE_RANGE_RAD)
+    }
 }
 
 impl JumpConfig {
@@ -244,6 +289,7 @@ impl JumpConfig {
             heel_rise_m: default_heel_rise(),
             plots: true,
             muscles: None,
+            side: SidePick::Auto,
         }
     }
 
@@ -254,6 +300,12 @@ impl JumpConfig {
         let base = path.parent().unwrap_or(Path::new("."));
         let mut c = Self::for_file(base.join(&f.jump.file));
         c.formulation = Formulation::parse(&f.jump.formulation).map_err(|e| anyhow!("{}: [jump] {e}", path.display()))?;
+        c.side = match f.jump.side.as_str() {
+            "right" => SidePick::Right,
+            "left" => SidePick::Left,
+            "auto" => SidePick::Auto,
+            o => bail!("{}: [jump] side = \"{o}\": expected \"right\", \"left\" or \"auto\"", path.display()),
+        };
         c.mass_kg = f.subject.mass_kg;
         c.height_m = f.subject.height_m;
         c.cutoff_hz = f.processing.cutoff_hz;
@@ -734,7 +786,7 @@ struct Markers {
 
 fn load_markers(c: &C3d) -> Result<Markers> {
     let ms = c.to_marker_set().map_err(|e| anyhow!("{e}"))?;
-    let wanted: [(&str, &str, Option<&str>); 14] = [
+    let wanted: [(&str, &str, Option<&str>); 18] = [
         ("THEA", "THEA", None),
         ("RSHO", "RSHO", None),
         ("LSHO", "LSHO", None),
@@ -749,6 +801,10 @@ fn load_markers(c: &C3d) -> Result<Markers> {
         ("R.TO", "R.TO", None),
         ("LHEE", "LHEE", None),
         ("L.TO", "L.TO", None),
+        ("LKNE", "LKNE", Some("L.Knee")),
+        ("LANK", "LANK", Some("L.Ankle")),
+        ("LELB", "LELB", None),
+        ("LWRI", "LWRI", None),
     ];
     let mut traj = Vec::new();
     let mut filled = Vec::new();
@@ -923,8 +979,9 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     let names: Vec<String> = mk.traj.iter().map(|(n, _)| n.clone()).collect();
     let mut pts3: Vec<Vec<[f64; 3]>> = mk.traj.iter().map(|(_, v)| v.clone()).collect();
     // hip joint centre (3D, before projecting)
-    let hjc: Vec<[f64; 3]> = (0..nf).map(|f| harrington_hjc(mk.get("RASI")[f], mk.get("LASI")[f], mk.get("VSAC")[f], true)).collect();
-    pts3.push(hjc);
+    for right in [true, false] {
+        pts3.push((0..nf).map(|f| harrington_hjc(mk.get("RASI")[f], mk.get("LASI")[f], mk.get("VSAC")[f], right)).collect());
+    }
     let sp = myodyn_kinematics::sagittal_projection_with_basis(&pts3, fwd, up).map_err(|e| anyhow!("{src}: sagittal projection: {e}"))?;
     // --- filter every projected trajectory
     let mut p2: Vec<Vec<[f64; 2]>> = Vec::with_capacity(sp.points.len());
@@ -937,14 +994,61 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     }
     let idx = |n: &str| names.iter().position(|k| k == n).unwrap();
     let m2 = |n: &str| &p2[idx(n)];
-    let hip = &p2[names.len()];
+    // --- side: body12's leg and arm come from one side's markers (the model's limbs stand for
+    // both sides). `auto` checks that the foot markers can be on a foot.
+    let foot_check = |right: bool| -> FootCheck {
+        let (kn, an, to) = if right { ("RKNE", "RANK", "R.TO") } else { ("LKNE", "LANK", "L.TO") };
+        let hip = &p2[names.len() + usize::from(!right)];
+        let ang = |a: [f64; 2], b: [f64; 2]| (b[1] - a[1]).atan2(b[0] - a[0]);
+        let rel = |x: f64| x.sin().atan2(x.cos());
+        let range = |v: Vec<f64>| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let (k, a, t) = (m2(kn), m2(an), m2(to));
+        FootCheck {
+            toe_min_height_m: mk.get(to).iter().map(|p| p[2]).fold(f64::INFINITY, f64::min),
+            ankle_angle_range_rad: range((0..nf).map(|f| rel(ang(a[f], t[f]) - ang(k[f], a[f]))).collect()),
+            knee_angle_range_rad: range((0..nf).map(|f| rel(ang(k[f], a[f]) - ang(hip[f], k[f]))).collect()),
+        }
+    };
+    let (check_r, check_l) = (foot_check(true), foot_check(false));
+    let right = match cfg.side {
+        SidePick::Right => true,
+        SidePick::Left => false,
+        SidePick::Auto => check_r.plausible() || !check_l.plausible(),
+    };
+    let side_json = {
+        let c = |x: &FootCheck| json!({"toe_min_height_m": x.toe_min_height_m, "ankle_angle_range_rad": x.ankle_angle_range_rad,
+            "knee_angle_range_rad": x.knee_angle_range_rad, "plausible": x.plausible()});
+        json!({"requested": format!("{:?}", cfg.side).to_lowercase(), "used": if right { "right" } else { "left" },
+            "checks": {"right": c(&check_r), "left": c(&check_l)},
+            "rule": format!("a side's foot markers are implausible if its toe marker goes below {} m (the floor is z = 0) or the knee moves by more than 0.5 rad while the shank–foot angle moves by less than {} rad; auto uses the right side unless its markers are implausible and the left side's are not",
+                FootCheck::MIN_TOE_HEIGHT_M, FootCheck::MIN_ANKLE_RANGE_RAD)})
+    };
+    if !(if right { check_r } else { check_l }).plausible() {
+        eprintln!("warning: {src}: the {} foot markers fail the plausibility checks (summary.json → side); the ankle and toe results are not trustworthy", if right { "right" } else { "left" });
+    }
+    let sd = |n: &'static str| -> &'static str {
+        if right {
+            return n;
+        }
+        match n {
+            "RKNE" => "LKNE",
+            "RANK" => "LANK",
+            "R.TO" => "L.TO",
+            "RHEE" => "LHEE",
+            "RSHO" => "LSHO",
+            "RELB" => "LELB",
+            "RWRI" => "LWRI",
+            other => other,
+        }
+    };
+    let hip = &p2[names.len() + usize::from(!right)];
     // --- stature: given, or from the measured hip–knee, knee–ankle and hip–neck lengths against
     // de Leva's thigh, shank and MIDH–CERV lengths
     let dist = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
     let mean = |v: &dyn Fn(usize) -> f64| (0..nf).map(v).sum::<f64>() / nf as f64;
     let neck: Vec<[f64; 2]> = (0..nf).map(|f| [(m2("RSHO")[f][0] + m2("LSHO")[f][0]) / 2.0, (m2("RSHO")[f][1] + m2("LSHO")[f][1]) / 2.0]).collect();
-    let l_thigh = mean(&|f| dist(hip[f], m2("RKNE")[f]));
-    let l_shank = mean(&|f| dist(m2("RKNE")[f], m2("RANK")[f]));
+    let l_thigh = mean(&|f| dist(hip[f], m2(sd("RKNE"))[f]));
+    let l_shank = mean(&|f| dist(m2(sd("RKNE"))[f], m2(sd("RANK"))[f]));
     let l_trunk = mean(&|f| dist(hip[f], neck[f]));
     let dl = myodyn_model::anthropometry::de_leva_male::LENGTH_M;
     let (height, height_source) = match cfg.height_m {
@@ -965,7 +1069,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
             [hip[f][0] - l_lt * d[1] / n, hip[f][1] + l_lt * d[0] / n]
         })
         .collect();
-    let shoulder_marker = m2("RSHO").clone();
+    let shoulder_marker = m2(sd("RSHO")).clone();
     let xi_sh = {
         let mut s = [0.0; 2];
         for f in 0..nf {
@@ -977,9 +1081,9 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     };
     let shoulder: Vec<[f64; 2]> = (0..nf).map(|f| local_to_ground(pel[f], neck[f], xi_sh)).collect();
     let sh_dev = rms((0..nf).map(|f| dist(shoulder[f], shoulder_marker[f])));
-    let mtp = m2("R.TO").clone();
+    let mtp = m2(sd("R.TO")).clone();
     let toe_tip: Vec<[f64; 2]> = mtp.iter().map(|p| [p[0] + l_toes, p[1]]).collect();
-    let (elb, wri) = (m2("RELB").clone(), m2("RWRI").clone());
+    let (elb, wri) = (m2(sd("RELB")).clone(), m2(sd("RWRI")).clone());
     let hand_end: Vec<[f64; 2]> = (0..nf)
         .map(|f| {
             let d = [wri[f][0] - elb[f][0], wri[f][1] - elb[f][1]];
@@ -987,7 +1091,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
             [wri[f][0] + l_hand * d[0] / n, wri[f][1] + l_hand * d[1] / n]
         })
         .collect();
-    let lm: Vec<Vec<[f64; 2]>> = vec![hip.clone(), pel, m2("RKNE").clone(), m2("RANK").clone(), mtp, toe_tip, neck, m2("THEA").clone(), shoulder, elb, wri, hand_end];
+    let lm: Vec<Vec<[f64; 2]>> = vec![hip.clone(), pel, m2(sd("RKNE")).clone(), m2(sd("RANK")).clone(), mtp, toe_tip, neck, m2("THEA").clone(), shoulder, elb, wri, hand_end];
     debug_assert_eq!(lm.len(), BODY12_LANDMARKS.len());
     // --- spec with the data's lengths and the shoulder's place
     let mut spec: PlanarSpec = body12_spec();
@@ -1091,7 +1195,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     let body = body_motion(&model, &kin);
     // --- frame states
     let mut states = vec![FrameState::Flight; nf];
-    let heel: Vec<f64> = m2("RHEE").iter().map(|p| p[1]).collect();
+    let heel: Vec<f64> = m2(sd("RHEE")).iter().map(|p| p[1]).collect();
     for ph in phases.iter().filter(|p| p.kind == PhaseKind::Support) {
         // frames in [start, end), the last frame included when the phase runs to the end
         let fr: Vec<usize> = (0..nf).filter(|&f| mk.time[f] >= ph.start_s && (mk.time[f] < ph.end_s || (f == nf - 1 && ph.end_s >= mk.time[nf - 1]))).collect();
@@ -1190,9 +1294,10 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     let n_toes = states.iter().filter(|s| **s == FrameState::Support(ContactMode::Toes)).count();
     let n_flat = states.iter().filter(|s| **s == FrameState::Support(ContactMode::FlatFoot)).count();
     s.insert("contact_modes".into(), json!({"flat_foot_frames": n_flat, "toes_frames": n_toes, "heel_rise_m": cfg.heel_rise_m,
-        "rule": "support frames with the heel marker RHEE more than heel_rise_m above its lowest height in that support phase are 'on the toes' (contact on the toes about the toe joint), the others 'flat foot' (contact on the foot about the ankle)"}));
+        "rule": "support frames with the heel marker (RHEE, or LHEE for the left side) more than heel_rise_m above its lowest height in that support phase are 'on the toes' (contact on the toes about the toe joint), the others 'flat foot' (contact on the foot about the ankle)"}));
     s.insert("formulations".into(), json!({"used": cfg.formulation.name(), "max_abs_torque_difference_to_the_other_nm": tau_diff, "relative": tau_diff / tau_scale,
         "note": "the marker landmarks are not an exactly rigid motion, so the natural (point accelerations) and projection (segment accelerations) formulations differ by the data's non-rigidity; on rigid motions they agree to 1e-9 (tests)"}));
+    s.insert("side".into(), side_json);
     s.insert("landmark_rules".into(), json!(LANDMARK_RULES.iter().map(|(k, v)| (k.to_string(), json!(v))).collect::<serde_json::Map<_, _>>()));
     s.insert("markers_filled".into(), json!(mk.filled));
     s.insert("shoulder_attach".into(), json!({"xi_eta": xi_sh, "rsho_rms_distance_m": sh_dev}));

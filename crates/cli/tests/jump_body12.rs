@@ -280,6 +280,9 @@ fn phases_parabola_and_config_errors() {
     std::fs::write(&p, "[jump]\nfile = \"x.c3d\"\nfromulation = \"natural\"\n").unwrap();
     let e = jump::JumpConfig::load(&p).unwrap_err().to_string();
     assert!(e.contains("fromulation"), "{e}");
+    std::fs::write(&p, "[jump]\nfile = \"x.c3d\"\nside = \"both\"\n").unwrap();
+    let e = jump::JumpConfig::load(&p).unwrap_err().to_string();
+    assert!(e.contains("side") && e.contains("\"left\""), "{e}");
     std::fs::write(&p, "[jump]\nfile = \"absent.c3d\"\n").unwrap();
     let cfg = jump::JumpConfig::load(&p).unwrap();
     let e = format!("{:#}", jump::analyse_jump(&cfg).unwrap_err());
@@ -350,6 +353,22 @@ fn real_jump_meets_the_issue_figures() {
     for k in ["body_mass_kg", "body_mass_source", "flight_gravity_mps2", "flight_angular_momentum_drift", "phases", "grf_rms_error_n"] {
         assert!(!sj[k].is_null(), "summary.json lacks {k}");
     }
+    // the right foot's markers of this trial are not on a foot (R.TO goes 20 mm below the
+    // floor; the shank–foot angle hardly moves while the knee flexes by 1.8 rad): auto takes the
+    // left side, whose foot markers pass
+    let side = &s["side"];
+    assert_eq!(side["used"], "left", "{side}");
+    assert_eq!(side["checks"]["right"]["plausible"], false);
+    assert_eq!(side["checks"]["left"]["plausible"], true);
+    assert!(side["checks"]["right"]["toe_min_height_m"].as_f64().unwrap() < -0.005);
+    assert!(side["checks"]["left"]["ankle_angle_range_rad"].as_f64().unwrap() > 0.5);
+    // forced to the right side, the analysis still runs (with a warning) and says so
+    let mut cfg_r = cfg.clone();
+    cfg_r.side = jump::SidePick::Right;
+    cfg_r.plots = false;
+    cfg_r.muscles = None;
+    let rr = jump::analyse_jump(&cfg_r).unwrap();
+    assert_eq!(rr.summary["side"]["used"], "right");
     // a given mass is used as given
     let mut cfg2 = cfg.clone();
     cfg2.mass_kg = Some(70.0);
