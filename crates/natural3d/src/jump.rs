@@ -192,6 +192,32 @@ pub struct JumpResult {
     pub sign_notes: Vec<String>,
     /// Source file.
     pub source: PathBuf,
+    /// Plausibility of the foot markers, right then left.
+    pub foot_checks: [FootMarkerCheck; 2],
+}
+
+/// Whether one side's heel/toe markers can be on a foot (a marker that goes below the floor, or
+/// a shank–foot angle that stays fixed while the knee flexes, cannot). In
+/// `vertical_jump_sample_jump2.c3d` the right side fails: R.TO reaches ~20 mm below the floor and
+/// RHEE/R.TO move with the shank, so that trial's right ankle angles and right-foot orientation
+/// are not trustworthy (its ankle torque still uses the measured centre of pressure).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootMarkerCheck {
+    /// Lowest height of the toe marker above the floor (ground Y = 0), m.
+    pub toe_min_height_m: f64,
+    /// Range over the trial of the 3D angle between shank (knee → ankle centre) and foot
+    /// (ankle centre → toe marker), rad.
+    pub ankle_angle_range_rad: f64,
+    /// Range of the 3D angle between thigh (hip → knee centre) and shank, rad.
+    pub knee_angle_range_rad: f64,
+}
+
+impl FootMarkerCheck {
+    /// True unless the toe marker goes below −5 mm or the knee moves by more than 0.5 rad while
+    /// the shank–foot angle moves by less than 0.1 rad.
+    pub fn plausible(&self) -> bool {
+        self.toe_min_height_m >= -0.005 && !(self.knee_angle_range_rad > 0.5 && self.ankle_angle_range_rad < 0.1)
+    }
 }
 
 fn g2m(p: [f64; 3]) -> Vector3<f64> {
@@ -363,6 +389,26 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
                 .collect::<Result<Vec<Vec<Vector3<f64>>>>>()?,
         );
     }
+    // ---- plausibility of the foot markers ----
+    let foot_checks: [FootMarkerCheck; 2] = std::array::from_fn(|s| {
+        let l = &legs[s];
+        let angle = |a: Vector3<f64>, b: Vector3<f64>| a.angle(&b);
+        let (mut amin, mut amax, mut kmin, mut kmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let mut toe_min = f64::INFINITY;
+        for f in 0..nf {
+            let (rp, o, w) = pelvis_frame(pel[0][f], pel[1][f], pel[2][f]);
+            let hip = o + rp * hjc_local(w)[s];
+            let (knee, ankle, toe) = (0.5 * (l[0][f] + l[1][f]), 0.5 * (l[2][f] + l[3][f]), l[5][f]);
+            let a = angle(ankle - knee, toe - ankle);
+            let k = angle(knee - hip, ankle - knee);
+            amin = amin.min(a);
+            amax = amax.max(a);
+            kmin = kmin.min(k);
+            kmax = kmax.max(k);
+            toe_min = toe_min.min(toe.y);
+        }
+        FootMarkerCheck { toe_min_height_m: toe_min, ankle_angle_range_rad: amax - amin, knee_angle_range_rad: kmax - kmin }
+    });
     // ---- raw landmarks ----
     let mut lm = vec![vec![[0.0; 3]; nf]; N];
     let put = |lm: &mut Vec<Vec<[f64; 3]>>, i: usize, f: usize, p: Vector3<f64>| {
@@ -919,7 +965,13 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
         height_estimate_m: height,
         sign_notes,
         source: c.source.clone(),
+        foot_checks,
     })
+}
+
+fn foot_check_json(c: &FootMarkerCheck) -> serde_json::Value {
+    serde_json::json!({"toe_min_height_m": c.toe_min_height_m, "ankle_angle_range_rad": c.ankle_angle_range_rad,
+        "knee_angle_range_rad": c.knee_angle_range_rad, "plausible": c.plausible()})
 }
 
 /// Sum over frames of |column| for the columns whose name ends with `suffix` (e.g.
@@ -1015,6 +1067,11 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
         "sagittal_share_of_sum_abs_moments": sag / all.max(1e-300),
         "peak_abs_moment_n_m_per_kg": peaks,
         "sign_conventions": r.sign_notes,
+        "foot_marker_checks": {
+            "right": foot_check_json(&r.foot_checks[0]),
+            "left": foot_check_json(&r.foot_checks[1]),
+            "rule": "implausible if the toe marker goes below −0.005 m (floor Y = 0) or the knee angle moves by more than 0.5 rad while the shank–foot angle moves by less than 0.1 rad; a side that fails has untrustworthy ankle angles and foot orientation (its ankle torque still uses the measured centre of pressure)",
+        },
     });
     let p = dir.join("summary.json");
     std::fs::write(

@@ -32,6 +32,12 @@ fn jump_full_body_torques() {
     );
     assert_eq!(r.model.n_dof, 44);
     assert_eq!(r.model.bodies.len(), 16);
+    // the right heel/toe markers of this trial move with the shank (the toe goes below the
+    // floor); the left ones are on a foot
+    let [fr, fl] = r.foot_checks;
+    println!("foot checks: right {fr:?}, left {fl:?}");
+    assert!(!fr.plausible() && fr.toe_min_height_m < -0.005, "{fr:?}");
+    assert!(fl.plausible() && fl.ankle_angle_range_rad > 0.3, "{fl:?}");
     assert!(
         r.length_variation_before > 1e-3,
         "{}",
