@@ -78,6 +78,14 @@ enum Cmd {
     /// A jump with the whole-body model body12 (seed 000): push-off, flight and landing from a
     /// C3D file with force plates — body mass from the data, flight residuals and COM parabola,
     /// computed vs measured ground reaction, joint moments (see examples/jump/study.toml).
+    ///
+    /// Study sections: [jump] file, formulation ("projection" | "natural"), side ("auto" |
+    /// "right" | "left": whose markers make the bilateral leg and arm; auto rejects a foot whose
+    /// markers cannot be on a foot); [subject] mass_kg, height_m (estimated when absent);
+    /// [processing] cutoff_hz, order; [forces] threshold_n, remove_flight_offset,
+    /// offset_detect_n; [contact] heel_rise_m; [muscles] set = "leg23", criterion
+    /// ("cubic-stress" | "activation" | "pseudo-inverse" | "min-max"), reserves: the seed-000
+    /// hybrid of 23 muscles at hip, knee and ankle with net torques elsewhere; [output] plots.
     Jump {
         /// The jump study file (TOML).
         study: PathBuf,
