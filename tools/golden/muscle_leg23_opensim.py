@@ -13,19 +13,20 @@ Usage (from the repository root):
     .venv-tools/bin/python tools/golden/muscle_leg23_opensim.py \
         /tmp/gait2392_millard2012muscle.osim 84b487c4e3245359a64381e01f01b9cf4772d457 \
         crates/muscle/tests/golden/leg23_opensim.csv
-It also prints the joint-centre positions and the total mass used by crates/muscle/src/leg23.rs.
+It also prints the joint-centre positions and the total mass used by crates/muscle/src/leg23.rs
+(loading, printing and grid writing are shared with muscle_leg9_opensim.py: _osim_planar.py).
 """
 import hashlib
-import itertools
 import sys
 
 import opensim as osim
+
+from _osim_planar import load, write_grid
 
 MUSCLES = ["glut_max1_r", "glut_max2_r", "glut_max3_r", "iliacus_r", "psoas_r", "add_long_r",
            "add_mag3_r", "semimem_r", "semiten_r", "bifemlh_r", "rect_fem_r", "sar_r", "grac_r",
            "bifemsh_r", "vas_med_r", "vas_int_r", "vas_lat_r", "med_gas_r", "lat_gas_r",
            "soleus_r", "tib_ant_r", "tib_post_r", "per_long_r"]
-COORDS = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
 HIP = [-0.2, 0.5, 1.2, 1.7]
 KNEE = [-1.8, -0.9, 0.0]
 ANKLE = [-0.5, 0.0, 0.4]
@@ -33,37 +34,11 @@ ANKLE = [-0.5, 0.0, 0.4]
 
 def main(model_path, commit, out_path):
     sha = hashlib.sha256(open(model_path, "rb").read()).hexdigest()
-    model = osim.Model(model_path)
-    state = model.initSystem()
-    bodies = model.getBodySet()
-
-    def station(src, dst):
-        v = bodies.get(src).findStationLocationInAnotherFrame(state, osim.Vec3(0, 0, 0),
-                                                              bodies.get(dst))
-        return [v.get(0), v.get(1), v.get(2)]
-
-    for src, dst in [("femur_r", "pelvis"), ("tibia_r", "femur_r"), ("talus_r", "tibia_r"),
-                     ("calcn_r", "talus_r"), ("toes_r", "calcn_r")]:
-        print(f"{src} origin in {dst}: {station(src, dst)!r}")
-    print(f"total mass: {model.getTotalMass(state)!r}")
-
-    cs = model.getCoordinateSet()
-    with open(out_path, "w") as f:
-        f.write(f"# tool: OpenSim {osim.__version__} (python bindings); model: opensim-org/opensim-models "
-                f"Models/Gait2392_Simbody/gait2392_millard2012muscle.osim at commit {commit}, sha256 {sha}\n")
-        f.write(f"# command: python3 tools/golden/muscle_leg23_opensim.py <copy of the .osim> {commit} {out_path}\n")
-        f.write("# units: angles rad, lengths m; moment arms from Muscle::computeMomentArm\n")
-        f.write("muscle,hip,knee,ankle,length,r_hip,r_knee,r_ankle\n")
-        for hip, knee, ankle in itertools.product(HIP, KNEE, ANKLE):
-            for name, val in zip(COORDS, (hip, knee, ankle)):
-                cs.get(name).setValue(state, val)
-            model.realizePosition(state)
-            for m in MUSCLES:
-                mus = model.getMuscles().get(m)
-                length = mus.getLength(state)
-                arms = [mus.computeMomentArm(state, cs.get(c)) for c in COORDS]
-                f.write(f"{m},{hip},{knee},{ankle},{length:.12g},"
-                        + ",".join(f"{a:.12g}" for a in arms) + "\n")
+    model, state = load(model_path)
+    header = [f"# tool: OpenSim {osim.__version__} (python bindings); model: opensim-org/opensim-models "
+              f"Models/Gait2392_Simbody/gait2392_millard2012muscle.osim at commit {commit}, sha256 {sha}",
+              f"# command: python3 tools/golden/muscle_leg23_opensim.py <copy of the .osim> {commit} {out_path}"]
+    write_grid(model, state, out_path, header, MUSCLES, HIP, KNEE, ANKLE)
 
 
 if __name__ == "__main__":

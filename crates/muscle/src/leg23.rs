@@ -28,8 +28,8 @@
 //! torque (as do the five upper-body joints).
 //!
 //! # Frames
-//! As [`leg9`](crate::leg9): OpenSim body frames (X anterior, Y up, Z right) seen from the right,
-//! OpenSim (X, Y) = our (x forward, y up), Z dropped. Bodies: [`PELVIS`]=0, [`THIGH`]=1,
+//! As [`leg9`](mod@crate::leg9): OpenSim body frames (X anterior, Y up, Z right) seen from the
+//! right, OpenSim (X, Y) = our (x forward, y up), Z dropped. Bodies: [`PELVIS`]=0, [`THIGH`]=1,
 //! [`SHANK`]=2, [`FOOT`]=3.
 //! * pelvis: origin at the right hip joint centre, axes = the OpenSim pelvis axes;
 //! * thigh: origin hip centre, x-axis hip → knee centre;
@@ -84,20 +84,14 @@
 //! tendon slack lengths scale by the ratio of scaled to unscaled muscle–tendon length at the
 //! reference pose (OpenSim's Scale tool). Max isometric force: [`ForceScaling`].
 
-use crate::hill::HillParams;
-use crate::leg9::ForceScaling;
-use crate::path::{BodyPose, MusclePath, PathPoint};
-use crate::set::{Joint, Muscle, MuscleSet, DEFAULT_SPECIFIC_TENSION};
+use crate::path::BodyPose;
+use crate::planar_set::{self, Dims, ForceScaling, OsimBody::*, RawMuscle, PAT_X};
+use crate::set::{MuscleSet, DEFAULT_SPECIFIC_TENSION};
 use crate::MuscleError;
 
-/// Body index of the pelvis.
-pub const PELVIS: usize = 0;
-/// Body index of the thigh.
-pub const THIGH: usize = 1;
-/// Body index of the shank.
-pub const SHANK: usize = 2;
-/// Body index of the foot.
-pub const FOOT: usize = 3;
+pub use crate::planar_set::{
+    model_segment_lengths, reference_axis_angles, FOOT, PELVIS, SHANK, THIGH,
+};
 
 /// Number of muscles in the set.
 pub const N_MUSCLES: usize = 23;
@@ -132,33 +126,7 @@ pub fn pelvis_angle_from_lower_trunk(theta_lower_trunk: f64) -> f64 {
     theta_lower_trunk - LOWER_TRUNK_AXIS_IN_PELVIS
 }
 
-/// Hip joint centre in the OpenSim pelvis frame (m).
-const HIP_IN_PELVIS: [f64; 2] = [-0.0707, -0.0661];
-/// Knee centre in femur_r at knee angle 0 (m).
-const KNEE_IN_FEMUR: [f64; 2] = [-0.004_499_856_517_536_011, -0.395_820_696_448_350_33];
-/// Ankle centre in tibia_r (m).
-const ANKLE_IN_TIBIA: [f64; 2] = [0.0, -0.43];
-/// calcn_r origin in talus_r (m).
-const CALCN_IN_TALUS: [f64; 2] = [-0.04877, -0.04195];
-/// MTP joint centre in calcn_r (m).
-const MTP_IN_CALCN: [f64; 2] = [0.1788, -0.002];
-
-#[derive(Clone, Copy)]
-enum OsimBody {
-    Pelvis,
-    Femur,
-    Tibia,
-    Calcn,
-}
-
-/// Knee-angle abscissae of the patellar moving-point splines (rad), as in the file (the same for
-/// the four muscles).
-#[allow(clippy::approx_constant)]
-const PAT_X: [f64; 17] = [
-    -2.0944, -1.99997, -1.5708, -1.45752, -1.39626, -1.0472, -0.698132, -0.526391, -0.349066,
-    -0.174533, 0.0, 0.00017453, 0.00034907, 0.0279253, 0.0872665, 0.174533, 2.0944,
-];
-
+// Patellar spline ordinates (m, tibia frame) over the shared knee-angle knots.
 #[rustfmt::skip]
 const RF_PX: [f64; 17] = [0.0155805, 0.0179938, 0.0275081, 0.0296564, 0.0307615, 0.0365695, 0.0422074, 0.0450902, 0.048391, 0.0534299, 0.0617576, 0.0617669, 0.0617762, 0.0633083, 0.066994, 0.0733035, 0.0573481];
 #[rustfmt::skip]
@@ -176,262 +144,39 @@ const VL_PX: [f64; 17] = [0.0142897, 0.016703, 0.0262145, 0.0283623, 0.0294674, 
 #[rustfmt::skip]
 const VL_PY: [f64; 17] = [0.0215318, 0.0218815, 0.0232362, 0.0234019, 0.0234371, 0.0230439, 0.0223842, 0.0220151, 0.0216359, 0.0210971, 0.0195864, 0.0195842, 0.019582, 0.01919, 0.018008, 0.0151073, -0.0653421];
 
-/// Raw data of one muscle, as in the .osim file.
-struct RawMuscle {
-    name: &'static str,
-    osim_name: &'static str,
-    f_max: f64,
-    l_opt: f64,
-    l_ts: f64,
-    alpha: f64,
-    points: &'static [(OsimBody, [f64; 2])],
-    /// Patellar moving point (x and y spline ordinates over [`PAT_X`]) appended last, if any.
-    patella: Option<(&'static [f64; 17], &'static [f64; 17])>,
-}
-
-use OsimBody::*;
-
+/// The 23 muscles as in the file: name, OpenSim name, [F_max (N), l_opt (m), l_ts (m),
+/// α_opt (rad)], fixed points (body, X, Y) in file order (kept conditional points included),
+/// patellar moving point.
 #[rustfmt::skip]
 const RAW: [RawMuscle; N_MUSCLES] = [
-    RawMuscle {
-        name: "glut_max1",
-        osim_name: "glut_max1_r",
-        f_max: 573.0,
-        l_opt: 0.142,
-        l_ts: 0.125,
-        alpha: 0.08726646,
-        points: &[(Pelvis, [-0.1195, 0.0612]), (Pelvis, [-0.1291, 0.0012]), (Femur, [-0.0457, -0.0248]), (Femur, [-0.0277, -0.0566])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "glut_max2",
-        osim_name: "glut_max2_r",
-        f_max: 819.0,
-        l_opt: 0.147,
-        l_ts: 0.127,
-        alpha: 0.0,
-        points: &[(Pelvis, [-0.1349, 0.0176]), (Pelvis, [-0.1376, -0.052]), (Femur, [-0.0426, -0.053]), (Femur, [-0.0156, -0.1016])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "glut_max3",
-        osim_name: "glut_max3_r",
-        f_max: 552.0,
-        l_opt: 0.144,
-        l_ts: 0.145,
-        alpha: 0.08726646,
-        points: &[(Pelvis, [-0.1556, -0.0314]), (Pelvis, [-0.1529, -0.1052]), (Femur, [-0.0299, -0.1041]), (Femur, [-0.006, -0.1419])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "iliacus",
-        osim_name: "iliacus_r",
-        f_max: 1073.0,
-        l_opt: 0.1,
-        l_ts: 0.1,
-        alpha: 0.12217305,
-        points: &[(Pelvis, [-0.0674, 0.0365]), (Pelvis, [-0.0258, -0.055]), (Femur, [0.0017, -0.0543]), (Femur, [-0.0193, -0.0621])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "psoas",
-        osim_name: "psoas_r",
-        f_max: 1113.0,
-        l_opt: 0.1,
-        l_ts: 0.16,
-        alpha: 0.13962634,
-        points: &[(Pelvis, [-0.0647, 0.0887]), (Pelvis, [-0.0238, -0.057]), (Femur, [0.0016, -0.0507]), (Femur, [-0.0188, -0.0597])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "add_long",
-        osim_name: "add_long_r",
-        f_max: 627.0,
-        l_opt: 0.138,
-        l_ts: 0.11,
-        alpha: 0.10471976,
-        points: &[(Pelvis, [-0.0316, -0.0836]), (Femur, [0.005, -0.2111])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "add_mag3",
-        osim_name: "add_mag3_r",
-        f_max: 488.0,
-        l_opt: 0.131,
-        l_ts: 0.249,
-        alpha: 0.08726646,
-        points: &[(Pelvis, [-0.11108, -0.11413]), (Femur, [0.007, -0.3837])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "semimem",
-        osim_name: "semimem_r",
-        f_max: 1288.0,
-        l_opt: 0.08,
-        l_ts: 0.359,
-        alpha: 0.26179939,
-        points: &[(Pelvis, [-0.1192, -0.09747]), (Tibia, [-0.0348, -0.03519]), (Tibia, [-0.027, -0.04771])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "semiten",
-        osim_name: "semiten_r",
-        f_max: 410.0,
-        l_opt: 0.201,
-        l_ts: 0.2555,
-        alpha: 0.08726646,
-        points: &[(Pelvis, [-0.12635, -0.10988]), (Tibia, [-0.04203, -0.02859]), (Tibia, [-0.03322, -0.05282]), (Tibia, [-0.0113, -0.0746]), (Tibia, [0.0027, -0.0956])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "bifemlh",
-        osim_name: "bifemlh_r",
-        f_max: 896.0,
-        l_opt: 0.109,
-        l_ts: 0.326,
-        alpha: 0.0,
-        points: &[(Pelvis, [-0.12596, -0.10257]), (Tibia, [-0.0301, -0.036]), (Tibia, [-0.0234, -0.0563])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "rect_fem",
-        osim_name: "rect_fem_r",
-        f_max: 1169.0,
-        l_opt: 0.114,
-        l_ts: 0.31,
-        alpha: 0.08726646,
-        points: &[(Pelvis, [-0.0295, -0.0311])],
-        patella: Some((&RF_PX, &RF_PY)),
-    },
-    RawMuscle {
-        name: "sar",
-        osim_name: "sar_r",
-        f_max: 156.0,
-        l_opt: 0.52,
-        l_ts: 0.1,
-        alpha: 0.0,
-        points: &[(Pelvis, [-0.0153, -0.0013]), (Femur, [-0.003, -0.3568]), (Tibia, [-0.0056, -0.0419]), (Tibia, [0.006, -0.0589]), (Tibia, [0.0243, -0.084])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "grac",
-        osim_name: "grac_r",
-        f_max: 162.0,
-        l_opt: 0.352,
-        l_ts: 0.126,
-        alpha: 0.05235988,
-        points: &[(Pelvis, [-0.07401, -0.1187]), (Tibia, [-0.02657, -0.0319]), (Tibia, [-0.01943, -0.05153]), (Tibia, [0.006, -0.0836])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "bifemsh",
-        osim_name: "bifemsh_r",
-        f_max: 804.0,
-        l_opt: 0.173,
-        l_ts: 0.089,
-        alpha: 0.40142573,
-        points: &[(Femur, [0.005, -0.2111]), (Tibia, [-0.0301, -0.036]), (Tibia, [-0.0234, -0.0563])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "vas_med",
-        osim_name: "vas_med_r",
-        f_max: 1294.0,
-        l_opt: 0.089,
-        l_ts: 0.126,
-        alpha: 0.08726646,
-        points: &[(Femur, [0.014, -0.2099]), (Femur, [0.0356, -0.2769])],
-        patella: Some((&VM_PX, &VM_PY)),
-    },
-    RawMuscle {
-        name: "vas_int",
-        osim_name: "vas_int_r",
-        f_max: 1365.0,
-        l_opt: 0.087,
-        l_ts: 0.136,
-        alpha: 0.05235988,
-        points: &[(Femur, [0.029, -0.1924]), (Femur, [0.0335, -0.2084])],
-        patella: Some((&VI_PX, &VI_PY)),
-    },
-    RawMuscle {
-        name: "vas_lat",
-        osim_name: "vas_lat_r",
-        f_max: 1871.0,
-        l_opt: 0.084,
-        l_ts: 0.157,
-        alpha: 0.08726646,
-        points: &[(Femur, [0.0048, -0.1854]), (Femur, [0.0269, -0.2591])],
-        patella: Some((&VL_PX, &VL_PY)),
-    },
-    RawMuscle {
-        name: "med_gas",
-        osim_name: "med_gas_r",
-        f_max: 1558.0,
-        l_opt: 0.06,
-        l_ts: 0.39,
-        alpha: 0.29670597,
-        points: &[(Femur, [-0.019, -0.3929]), (Calcn, [0.0, 0.031])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "lat_gas",
-        osim_name: "lat_gas_r",
-        f_max: 683.0,
-        l_opt: 0.064,
-        l_ts: 0.38,
-        alpha: 0.13962634,
-        points: &[(Femur, [-0.022, -0.3946]), (Calcn, [0.0, 0.031])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "soleus",
-        osim_name: "soleus_r",
-        f_max: 3549.0,
-        l_opt: 0.05,
-        l_ts: 0.25,
-        alpha: 0.43633231,
-        points: &[(Tibia, [-0.0024, -0.1533]), (Calcn, [0.0, 0.031])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "tib_ant",
-        osim_name: "tib_ant_r",
-        f_max: 905.0,
-        l_opt: 0.098,
-        l_ts: 0.223,
-        alpha: 0.08726646,
-        points: &[(Tibia, [0.0179, -0.1624]), (Tibia, [0.0329, -0.3951]), (Calcn, [0.1166, 0.0178])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "tib_post",
-        osim_name: "tib_post_r",
-        f_max: 1588.0,
-        l_opt: 0.031,
-        l_ts: 0.31,
-        alpha: 0.20943951,
-        points: &[(Tibia, [-0.0094, -0.1348]), (Tibia, [-0.0144, -0.4051]), (Calcn, [0.0417, 0.0334]), (Calcn, [0.0772, 0.0159])],
-        patella: None,
-    },
-    RawMuscle {
-        name: "per_long",
-        osim_name: "per_long_r",
-        f_max: 943.0,
-        l_opt: 0.049,
-        l_ts: 0.345,
-        alpha: 0.17453293,
-        points: &[(Tibia, [0.0005, -0.1568]), (Tibia, [-0.0207, -0.4205]), (Tibia, [-0.0162, -0.4319]), (Calcn, [0.0438, 0.023]), (Calcn, [0.0681, 0.0106]), (Calcn, [0.0852, 0.0069]), (Calcn, [0.1203, 0.0085])],
-        patella: None,
-    },
+    RawMuscle::new("glut_max1", "glut_max1_r", [573.0, 0.142, 0.125, 0.08726646], &[(Pelvis, [-0.1195, 0.0612]), (Pelvis, [-0.1291, 0.0012]), (Femur, [-0.0457, -0.0248]), (Femur, [-0.0277, -0.0566])], None),
+    RawMuscle::new("glut_max2", "glut_max2_r", [819.0, 0.147, 0.127, 0.0], &[(Pelvis, [-0.1349, 0.0176]), (Pelvis, [-0.1376, -0.052]), (Femur, [-0.0426, -0.053]), (Femur, [-0.0156, -0.1016])], None),
+    RawMuscle::new("glut_max3", "glut_max3_r", [552.0, 0.144, 0.145, 0.08726646], &[(Pelvis, [-0.1556, -0.0314]), (Pelvis, [-0.1529, -0.1052]), (Femur, [-0.0299, -0.1041]), (Femur, [-0.006, -0.1419])], None),
+    RawMuscle::new("iliacus", "iliacus_r", [1073.0, 0.1, 0.1, 0.12217305], &[(Pelvis, [-0.0674, 0.0365]), (Pelvis, [-0.0258, -0.055]), (Femur, [0.0017, -0.0543]), (Femur, [-0.0193, -0.0621])], None),
+    RawMuscle::new("psoas", "psoas_r", [1113.0, 0.1, 0.16, 0.13962634], &[(Pelvis, [-0.0647, 0.0887]), (Pelvis, [-0.0238, -0.057]), (Femur, [0.0016, -0.0507]), (Femur, [-0.0188, -0.0597])], None),
+    RawMuscle::new("add_long", "add_long_r", [627.0, 0.138, 0.11, 0.10471976], &[(Pelvis, [-0.0316, -0.0836]), (Femur, [0.005, -0.2111])], None),
+    RawMuscle::new("add_mag3", "add_mag3_r", [488.0, 0.131, 0.249, 0.08726646], &[(Pelvis, [-0.11108, -0.11413]), (Femur, [0.007, -0.3837])], None),
+    RawMuscle::new("semimem", "semimem_r", [1288.0, 0.08, 0.359, 0.26179939], &[(Pelvis, [-0.1192, -0.09747]), (Tibia, [-0.0348, -0.03519]), (Tibia, [-0.027, -0.04771])], None),
+    RawMuscle::new("semiten", "semiten_r", [410.0, 0.201, 0.2555, 0.08726646], &[(Pelvis, [-0.12635, -0.10988]), (Tibia, [-0.04203, -0.02859]), (Tibia, [-0.03322, -0.05282]), (Tibia, [-0.0113, -0.0746]), (Tibia, [0.0027, -0.0956])], None),
+    RawMuscle::new("bifemlh", "bifemlh_r", [896.0, 0.109, 0.326, 0.0], &[(Pelvis, [-0.12596, -0.10257]), (Tibia, [-0.0301, -0.036]), (Tibia, [-0.0234, -0.0563])], None),
+    RawMuscle::new("rect_fem", "rect_fem_r", [1169.0, 0.114, 0.31, 0.08726646], &[(Pelvis, [-0.0295, -0.0311])], Some((&RF_PX, &RF_PY))),
+    RawMuscle::new("sar", "sar_r", [156.0, 0.52, 0.1, 0.0], &[(Pelvis, [-0.0153, -0.0013]), (Femur, [-0.003, -0.3568]), (Tibia, [-0.0056, -0.0419]), (Tibia, [0.006, -0.0589]), (Tibia, [0.0243, -0.084])], None),
+    RawMuscle::new("grac", "grac_r", [162.0, 0.352, 0.126, 0.05235988], &[(Pelvis, [-0.07401, -0.1187]), (Tibia, [-0.02657, -0.0319]), (Tibia, [-0.01943, -0.05153]), (Tibia, [0.006, -0.0836])], None),
+    RawMuscle::new("bifemsh", "bifemsh_r", [804.0, 0.173, 0.089, 0.40142573], &[(Femur, [0.005, -0.2111]), (Tibia, [-0.0301, -0.036]), (Tibia, [-0.0234, -0.0563])], None),
+    RawMuscle::new("vas_med", "vas_med_r", [1294.0, 0.089, 0.126, 0.08726646], &[(Femur, [0.014, -0.2099]), (Femur, [0.0356, -0.2769])], Some((&VM_PX, &VM_PY))),
+    RawMuscle::new("vas_int", "vas_int_r", [1365.0, 0.087, 0.136, 0.05235988], &[(Femur, [0.029, -0.1924]), (Femur, [0.0335, -0.2084])], Some((&VI_PX, &VI_PY))),
+    RawMuscle::new("vas_lat", "vas_lat_r", [1871.0, 0.084, 0.157, 0.08726646], &[(Femur, [0.0048, -0.1854]), (Femur, [0.0269, -0.2591])], Some((&VL_PX, &VL_PY))),
+    RawMuscle::new("med_gas", "med_gas_r", [1558.0, 0.06, 0.39, 0.29670597], &[(Femur, [-0.019, -0.3929]), (Calcn, [0.0, 0.031])], None),
+    RawMuscle::new("lat_gas", "lat_gas_r", [683.0, 0.064, 0.38, 0.13962634], &[(Femur, [-0.022, -0.3946]), (Calcn, [0.0, 0.031])], None),
+    RawMuscle::new("soleus", "soleus_r", [3549.0, 0.05, 0.25, 0.43633231], &[(Tibia, [-0.0024, -0.1533]), (Calcn, [0.0, 0.031])], None),
+    RawMuscle::new("tib_ant", "tib_ant_r", [905.0, 0.098, 0.223, 0.08726646], &[(Tibia, [0.0179, -0.1624]), (Tibia, [0.0329, -0.3951]), (Calcn, [0.1166, 0.0178])], None),
+    RawMuscle::new("tib_post", "tib_post_r", [1588.0, 0.031, 0.31, 0.20943951], &[(Tibia, [-0.0094, -0.1348]), (Tibia, [-0.0144, -0.4051]), (Calcn, [0.0417, 0.0334]), (Calcn, [0.0772, 0.0159])], None),
+    RawMuscle::new("per_long", "per_long_r", [943.0, 0.049, 0.345, 0.17453293], &[(Tibia, [0.0005, -0.1568]), (Tibia, [-0.0207, -0.4205]), (Tibia, [-0.0162, -0.4319]), (Calcn, [0.0438, 0.023]), (Calcn, [0.0681, 0.0106]), (Calcn, [0.0852, 0.0069]), (Calcn, [0.1203, 0.0085])], None),
 ];
 
 /// Names of the 23 muscles, in column order, and the OpenSim names they come from.
 pub fn leg23_names() -> [(&'static str, &'static str); N_MUSCLES] {
-    let mut out = [("", ""); N_MUSCLES];
-    for (o, r) in out.iter_mut().zip(RAW.iter()) {
-        *o = (r.name, r.osim_name);
-    }
-    out
+    planar_set::names(&RAW)
 }
 
 /// Subject dimensions for [`leg23`].
@@ -453,15 +198,6 @@ pub struct Leg23Scale {
     pub bilateral: bool,
 }
 
-/// Model segment lengths (m): thigh, shank, foot (ankle → MTP).
-pub fn model_segment_lengths() -> [f64; 3] {
-    [
-        norm(KNEE_IN_FEMUR),
-        norm(ANKLE_IN_TIBIA),
-        norm(mtp_in_talus()),
-    ]
-}
-
 impl Leg23Scale {
     /// The unscaled, one-sided model (segment lengths of the source model, mass ratio 1).
     pub fn model() -> Self {
@@ -478,86 +214,6 @@ impl Leg23Scale {
     }
 }
 
-fn mtp_in_talus() -> [f64; 2] {
-    [
-        CALCN_IN_TALUS[0] + MTP_IN_CALCN[0],
-        CALCN_IN_TALUS[1] + MTP_IN_CALCN[1],
-    ]
-}
-
-fn norm(v: [f64; 2]) -> f64 {
-    v[0].hypot(v[1])
-}
-
-/// Coordinates of `p` in a frame with origin `o` and x-axis along `axis` (unit not required).
-fn to_segment(p: [f64; 2], o: [f64; 2], axis: [f64; 2]) -> [f64; 2] {
-    let l = norm(axis);
-    let u = [axis[0] / l, axis[1] / l];
-    let d = [p[0] - o[0], p[1] - o[1]];
-    [d[0] * u[0] + d[1] * u[1], -d[0] * u[1] + d[1] * u[0]]
-}
-
-/// Angle (rad) of each segment's x-axis relative to its OpenSim body frame:
-/// `[thigh in femur, shank in tibia, foot in talus/calcn]`.
-pub fn reference_axis_angles() -> [f64; 3] {
-    let mtp = mtp_in_talus();
-    [
-        KNEE_IN_FEMUR[1].atan2(KNEE_IN_FEMUR[0]),
-        ANKLE_IN_TIBIA[1].atan2(ANKLE_IN_TIBIA[0]),
-        mtp[1].atan2(mtp[0]),
-    ]
-}
-
-/// Linear interpolation of a patellar spline at `q` (OpenSim uses a cubic SimmSpline; around the
-/// effective angle the knots are 0.17–0.35 rad apart and the two differ by < 0.1 mm).
-fn interp(xs: &[f64; 17], ys: &[f64; 17], q: f64) -> f64 {
-    let i = xs.iter().position(|&x| x >= q).unwrap_or(16).clamp(1, 16);
-    let t = (q - xs[i - 1]) / (xs[i] - xs[i - 1]);
-    ys[i - 1] + t * (ys[i] - ys[i - 1])
-}
-
-/// Unscaled points of raw muscle `r` in our segment frames.
-fn segment_points(r: &RawMuscle) -> Vec<PathPoint> {
-    let mtp = mtp_in_talus();
-    let mut pts: Vec<PathPoint> = r
-        .points
-        .iter()
-        .map(|&(b, p)| match b {
-            Pelvis => PathPoint {
-                body: PELVIS,
-                local: [p[0] - HIP_IN_PELVIS[0], p[1] - HIP_IN_PELVIS[1]],
-            },
-            Femur => PathPoint {
-                body: THIGH,
-                local: to_segment(p, [0.0, 0.0], KNEE_IN_FEMUR),
-            },
-            Tibia => PathPoint {
-                body: SHANK,
-                local: to_segment(p, [0.0, 0.0], ANKLE_IN_TIBIA),
-            },
-            Calcn => PathPoint {
-                body: FOOT,
-                local: to_segment(
-                    [p[0] + CALCN_IN_TALUS[0], p[1] + CALCN_IN_TALUS[1]],
-                    [0.0, 0.0],
-                    mtp,
-                ),
-            },
-        })
-        .collect();
-    if let Some((px, py)) = r.patella {
-        let p = [
-            interp(&PAT_X, px, EFFECTIVE_KNEE_ANGLE),
-            interp(&PAT_X, py, EFFECTIVE_KNEE_ANGLE),
-        ];
-        pts.push(PathPoint {
-            body: SHANK,
-            local: to_segment(p, [0.0, 0.0], ANKLE_IN_TIBIA),
-        });
-    }
-    pts
-}
-
 /// Poses of `[pelvis, thigh, shank, foot]` for OpenSim-convention joint angles (rad): hip
 /// flexion positive, knee angle negative in flexion, ankle dorsiflexion positive; pelvis frame
 /// origin (the hip centre) at `hip_position` (m) with angle `pelvis_angle` (rad). Segment lengths
@@ -570,29 +226,15 @@ pub fn leg23_poses(
     knee: f64,
     ankle: f64,
 ) -> [BodyPose; 4] {
-    let [a_th, a_sh, a_ft] = reference_axis_angles();
-    let femur = pelvis_angle + hip;
-    let tibia = femur + knee;
-    let calcn = tibia + ankle;
-    let pelvis = BodyPose {
-        origin: hip_position,
-        angle: pelvis_angle,
-    };
-    let thigh = BodyPose {
-        origin: hip_position,
-        angle: femur + a_th,
-    };
-    let knee_pos = thigh.point([scale.thigh, 0.0]);
-    let shank = BodyPose {
-        origin: knee_pos,
-        angle: tibia + a_sh,
-    };
-    let ankle_pos = shank.point([scale.shank, 0.0]);
-    let foot = BodyPose {
-        origin: ankle_pos,
-        angle: calcn + a_ft,
-    };
-    [pelvis, thigh, shank, foot]
+    planar_set::poses(
+        scale.thigh,
+        scale.shank,
+        hip_position,
+        pelvis_angle,
+        hip,
+        knee,
+        ankle,
+    )
 }
 
 /// Build the 23-muscle set scaled to a subject. Bodies `[pelvis, thigh, shank, foot]`; joints
@@ -602,118 +244,23 @@ pub fn leg23_poses(
 /// # Errors
 /// [`MuscleError::InvalidParameter`] for non-positive or non-finite scale values.
 pub fn leg23(scale: Leg23Scale) -> Result<MuscleSet, MuscleError> {
-    for (field, v) in [
-        ("thigh", scale.thigh),
-        ("shank", scale.shank),
-        ("foot", scale.foot),
-        ("mass_ratio", scale.mass_ratio),
-        ("specific_tension", scale.specific_tension),
-    ] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(MuscleError::InvalidParameter {
-                muscle: "leg23 scale".into(),
-                field,
-                value: v,
-            });
-        }
-    }
-    let model = model_segment_lengths();
-    let ratio = [
-        scale.thigh / model[0],
-        scale.thigh / model[0],
-        scale.shank / model[1],
-        scale.foot / model[2],
-    ];
-    let unit = Leg23Scale::model();
-    let ref_model = leg23_poses(&unit, [0.0, 0.0], 0.0, 0.0, 0.0, 0.0);
-    let ref_subject = leg23_poses(&scale, [0.0, 0.0], 0.0, 0.0, 0.0, 0.0);
-    let sides = if scale.bilateral { 2.0 } else { 1.0 };
-    let f_scale = sides
-        * match scale.force_scaling {
-            ForceScaling::Unscaled => 1.0,
-            ForceScaling::MassTwoThirds => scale.mass_ratio.powf(2.0 / 3.0),
-        };
-    let mut muscles = Vec::with_capacity(N_MUSCLES);
-    for r in RAW.iter() {
-        let pts = segment_points(r);
-        let path0 = MusclePath::new(r.name, pts.clone())?;
-        let scaled: Vec<PathPoint> = pts
-            .iter()
-            .map(|p| PathPoint {
-                body: p.body,
-                local: [p.local[0] * ratio[p.body], p.local[1] * ratio[p.body]],
-            })
-            .collect();
-        let path = MusclePath::new(r.name, scaled)?;
-        let l0 = path0.length(&ref_model).map_err(|e| e.in_muscle(r.name))?;
-        let l1 = path.length(&ref_subject).map_err(|e| e.in_muscle(r.name))?;
-        let lr = l1 / l0;
-        let f_max = r.f_max * f_scale;
-        let hill = HillParams::new(f_max, r.l_opt * lr, r.l_ts * lr, r.alpha);
-        hill.validate(r.name)?;
-        let pcsa = f_max / scale.specific_tension;
-        muscles.push(Muscle {
-            name: r.name.to_string(),
-            path,
-            hill,
-            pcsa,
-            sigma_min: 0.0,
-            sigma_max: f_max / pcsa,
-        });
-    }
-    Ok(MuscleSet {
-        body_names: ["pelvis", "thigh", "shank", "foot"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        joints: vec![
-            Joint {
-                name: "hip".into(),
-                centre_body: THIGH,
-                proximal: PELVIS,
-                distal: vec![THIGH, SHANK, FOOT],
-            },
-            Joint {
-                name: "knee".into(),
-                centre_body: SHANK,
-                proximal: THIGH,
-                distal: vec![SHANK, FOOT],
-            },
-            Joint {
-                name: "ankle".into(),
-                centre_body: FOOT,
-                proximal: SHANK,
-                distal: vec![FOOT],
-            },
-        ],
-        muscles,
-    })
+    let dims = Dims {
+        thigh: scale.thigh,
+        shank: scale.shank,
+        foot: scale.foot,
+        mass_ratio: scale.mass_ratio,
+        force_scaling: scale.force_scaling,
+        specific_tension: scale.specific_tension,
+        sides: if scale.bilateral { 2.0 } else { 1.0 },
+    };
+    planar_set::build("leg23 scale", &RAW, EFFECTIVE_KNEE_ANGLE, &dims)
 }
 
 #[doc(hidden)]
 /// Raw table access for the transcription test: (osim name, [F_max, l_opt, l_ts, α_opt], fixed
 /// points (osim body name, x, y) in file order, excluding dropped conditional points).
 pub fn raw_table() -> Vec<crate::leg9::RawRow> {
-    RAW.iter()
-        .map(|r| {
-            (
-                r.osim_name,
-                [r.f_max, r.l_opt, r.l_ts, r.alpha],
-                r.points
-                    .iter()
-                    .map(|&(b, p)| {
-                        let n = match b {
-                            Pelvis => "pelvis",
-                            Femur => "femur_r",
-                            Tibia => "tibia_r",
-                            Calcn => "calcn_r",
-                        };
-                        (n, p)
-                    })
-                    .collect(),
-            )
-        })
-        .collect()
+    planar_set::raw_rows(&RAW)
 }
 
 /// Patellar spline ordinates `(x, y)` (m, tibia frame) of a muscle with a moving point, for the

@@ -21,6 +21,7 @@ pub mod hill;
 pub mod leg23;
 pub mod leg9;
 pub mod path;
+mod planar_set;
 pub mod set;
 pub mod sharing;
 

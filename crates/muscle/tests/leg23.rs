@@ -14,10 +14,6 @@ fn model_set() -> MuscleSet {
     build(Leg23Scale::model()).unwrap()
 }
 
-fn parse_floats(s: &str) -> Vec<f64> {
-    s.split_whitespace().map(|t| t.parse().unwrap()).collect()
-}
-
 /// The model file is not in shared/data: `MYODYN_GAIT2392_OSIM=/tmp/gait2392_millard2012muscle.osim`
 /// (a copy of opensim-models' `Models/Gait2392_Simbody/gait2392_millard2012muscle.osim`).
 #[test]
@@ -28,12 +24,6 @@ fn table_matches_osim_file() {
     };
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let doc = roxmltree::Document::parse(&text).unwrap();
-    let child = |n: roxmltree::Node, tag: &str| -> Option<String> {
-        n.children()
-            .find(|c| c.has_tag_name(tag))
-            .and_then(|c| c.text())
-            .map(|s| s.trim().to_string())
-    };
     let n_cond = doc
         .descendants()
         .filter(|n| {
@@ -44,21 +34,8 @@ fn table_matches_osim_file() {
     assert_eq!(n_cond, 3);
     let table = raw_table();
     assert_eq!(table.len(), 23);
-    for (name, [f_max, l_opt, l_ts, alpha], points) in table {
-        let m = doc
-            .descendants()
-            .find(|n| {
-                n.has_tag_name("Millard2012EquilibriumMuscle") && n.attribute("name") == Some(name)
-            })
-            .unwrap_or_else(|| panic!("{name} not in file"));
-        let get = |tag: &str| child(m, tag).unwrap().parse::<f64>().unwrap();
-        assert_eq!(get("max_isometric_force"), f_max, "{name}");
-        assert_eq!(get("optimal_fiber_length"), l_opt, "{name}");
-        assert_eq!(get("tendon_slack_length"), l_ts, "{name}");
-        assert!(
-            (get("pennation_angle_at_optimal") - alpha).abs() < 1e-8,
-            "{name}"
-        );
+    for (name, params, points) in table {
+        let m = common::osim_muscle(&doc, name, params);
         let mut kept = vec![];
         let mut moving = 0;
         for p in m.descendants().filter(|n| {
@@ -76,8 +53,8 @@ fn table_matches_osim_file() {
                         .descendants()
                         .find(|c| c.has_tag_name("SimmSpline"))
                         .unwrap();
-                    let xs = parse_floats(&child(sp, "x").unwrap());
-                    let ys = parse_floats(&child(sp, "y").unwrap());
+                    let xs = common::parse_floats(&common::xml_child(sp, "x").unwrap());
+                    let ys = common::parse_floats(&common::xml_child(sp, "y").unwrap());
                     assert_eq!(
                         &xs[..],
                         &leg23::raw_patella_knots()[..],
@@ -92,22 +69,14 @@ fn table_matches_osim_file() {
             {
                 continue;
             }
-            let frame = child(p, "socket_parent_frame")
-                .unwrap()
-                .replace("/bodyset/", "");
-            let loc = parse_floats(&child(p, "location").unwrap());
-            kept.push((frame, [loc[0], loc[1]]));
+            kept.push(common::osim_point(p));
         }
         assert_eq!(
             moving,
             usize::from(leg23::raw_patella(name).is_some()),
             "{name}"
         );
-        assert_eq!(kept.len(), points.len(), "{name}: {kept:?}");
-        for ((f, l), (b, q)) in kept.iter().zip(&points) {
-            assert_eq!(f, b, "{name}");
-            assert!(l[0] == q[0] && l[1] == q[1], "{name}: {l:?} vs {q:?}");
-        }
+        common::assert_points_equal(name, &kept, &points);
     }
 }
 
@@ -116,8 +85,6 @@ fn moment_arm_signs_at_a_standing_pose() {
     let set = model_set();
     assert_eq!(set.len(), 23);
     let poses = leg23_poses(&Leg23Scale::model(), [0.0, 0.9], 0.0, 0.0, -0.3, 0.0);
-    let mut arms = vec![0.0; 3 * M];
-    set.moment_arms(&poses, &mut arms).unwrap();
     // (muscle, hip, knee, ankle); +1 = CCW = hip flexion / knee extension / dorsiflexion,
     // 0 = does not cross, 2 = crosses with either sign (adductors: the hip-flexion moment arm
     // changes sign with the hip angle; sartorius and gracilis near the knee's neutral pose).
@@ -146,18 +113,7 @@ fn moment_arm_signs_at_a_standing_pose() {
         ("tib_post", 0, 0, -1),
         ("per_long", 0, 0, -1),
     ];
-    for (name, h, k, a) in expect {
-        let j = set.index_of(name).unwrap_or_else(|| panic!("{name}"));
-        for (i, s) in [h, k, a].into_iter().enumerate() {
-            let r = arms[i * M + j];
-            match s {
-                0 => assert_eq!(r, 0.0, "{name} joint {i}"),
-                1 => assert!(r > 0.002 && r < 0.12, "{name} joint {i}: {r}"),
-                -1 => assert!(r < -0.002 && r > -0.12, "{name} joint {i}: {r}"),
-                _ => assert!(r != 0.0 && r.abs() < 0.12, "{name} joint {i}: {r}"),
-            }
-        }
-    }
+    common::assert_moment_arm_signs(&set, &poses, &expect, 0.002);
 }
 
 #[test]
@@ -170,38 +126,17 @@ fn leg23_moment_arms_vs_finite_differences_of_joint_angles() {
         bilateral: true,
         ..Leg23Scale::model()
     };
-    let set = build(scale).unwrap();
-    let mut worst: f64 = 0.0;
-    for &(h, k, a) in &[
-        (0.0, 0.0, 0.0),
-        (0.5, -1.2, 0.2),
-        (-0.3, -0.6, -0.3),
-        (1.4, -1.9, 0.4),
-        (0.2, -0.1, -0.7),
-    ] {
-        let poses = leg23_poses(&scale, [0.1, 0.9], 0.1, h, k, a);
-        let mut arms = vec![0.0; 3 * M];
-        set.moment_arms(&poses, &mut arms).unwrap();
-        let d = 1e-6;
-        for (i, dq) in [[d, 0.0, 0.0], [0.0, d, 0.0], [0.0, 0.0, d]]
-            .iter()
-            .enumerate()
-        {
-            let pp = leg23_poses(&scale, [0.1, 0.9], 0.1, h + dq[0], k + dq[1], a + dq[2]);
-            let pm = leg23_poses(&scale, [0.1, 0.9], 0.1, h - dq[0], k - dq[1], a - dq[2]);
-            for (j, m) in set.muscles.iter().enumerate() {
-                let fd = -(m.path.length(&pp).unwrap() - m.path.length(&pm).unwrap()) / (2.0 * d);
-                let e = (fd - arms[i * M + j]).abs();
-                worst = worst.max(e);
-                assert!(
-                    e < 1e-7,
-                    "{} joint {i}: {} vs fd {fd}",
-                    m.name,
-                    arms[i * M + j]
-                );
-            }
-        }
-    }
+    let worst = common::assert_moment_arms_match_fd(
+        &build(scale).unwrap(),
+        |h, k, a| leg23_poses(&scale, [0.1, 0.9], 0.1, h, k, a),
+        &[
+            (0.0, 0.0, 0.0),
+            (0.5, -1.2, 0.2),
+            (-0.3, -0.6, -0.3),
+            (1.4, -1.9, 0.4),
+            (0.2, -0.1, -0.7),
+        ],
+    );
     println!("leg23 worst moment-arm FD error {worst:e} m");
 }
 
@@ -247,21 +182,7 @@ fn b_columns_virtual_power_and_joint_projection() {
         for (j, mu) in set.muscles.iter().enumerate() {
             let mut col = [0.0; 12];
             mu.path.b_column(&poses, &coms, &mut col).unwrap();
-            let power = |vels: &[BodyVel]| -> f64 {
-                (0..4)
-                    .map(|i| {
-                        let d = [
-                            coms[i][0] - poses[i].origin[0],
-                            coms[i][1] - poses[i].origin[1],
-                        ];
-                        let vc = [
-                            vels[i].origin[0] - vels[i].omega * d[1],
-                            vels[i].origin[1] + vels[i].omega * d[0],
-                        ];
-                        col[3 * i] * vc[0] + col[3 * i + 1] * vc[1] + col[3 * i + 2] * vels[i].omega
-                    })
-                    .sum()
-            };
+            let power = |vels: &[BodyVel]| common::virtual_power(&col, &poses, &coms, vels);
             let kin = mu.path.kinematics(&poses, &vels).unwrap();
             assert!(
                 (power(&vels) + kin.velocity).abs() < 1e-12 * (1.0 + kin.velocity.abs()),
@@ -303,59 +224,12 @@ fn leg23_vs_opensim_golden() {
         "/tests/golden/leg23_opensim.csv"
     );
     let text = std::fs::read_to_string(path).expect("golden file is in the repo");
-    let set = model_set();
     let scale = Leg23Scale::model();
     let names = leg23::leg23_names();
-    let mut worst = vec![[0.0f64; 3]; M];
-    let mut sq = [[0.0f64; 2]; 3]; // per joint: Σ Δr², count (muscles crossing it)
-    let mut worst_len = [0.0f64; M];
-    let mut rows = 0;
-    for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let j = names
-            .iter()
-            .position(|n| n.1 == f[0])
-            .unwrap_or_else(|| panic!("{}", f[0]));
-        let v: Vec<f64> = f[1..].iter().map(|s| s.parse().unwrap()).collect();
-        let poses = leg23_poses(&scale, [0.0, 0.0], 0.0, v[0], v[1], v[2]);
-        let mut arms = vec![0.0; 3 * M];
-        set.moment_arms(&poses, &mut arms).unwrap();
-        for i in 0..3 {
-            let d = arms[i * M + j] - v[4 + i];
-            // a muscle crosses a joint here exactly when OpenSim gives it a moment arm
-            assert_eq!(
-                set.muscles[j].crosses(&set.joints[i]),
-                v[4 + i].abs() > 1e-9,
-                "{} joint {i}: {}",
-                names[j].0,
-                v[4 + i]
-            );
-            if v[4 + i].abs() > 1e-9 {
-                sq[i][0] += d * d;
-                sq[i][1] += 1.0;
-            }
-            worst[j][i] = worst[j][i].max(d.abs());
-        }
-        let l = set.muscles[j].path.length(&poses).unwrap();
-        worst_len[j] = worst_len[j].max(((l - v[3]) / v[3]).abs());
-        rows += 1;
-    }
-    assert_eq!(rows, 36 * M);
-    for j in 0..M {
-        println!(
-            "{:<10} max |Δr| hip {:.4} knee {:.4} ankle {:.4} m; max rel. length diff {:.3}",
-            names[j].0, worst[j][0], worst[j][1], worst[j][2], worst_len[j]
-        );
-    }
-    for (i, jn) in ["hip", "knee", "ankle"].iter().enumerate() {
-        let max = (0..M).map(|j| worst[j][i]).fold(0.0, f64::max);
-        println!(
-            "{jn}: RMS |Δr| {:.4} m over {} muscle-poses, max {:.4} m",
-            (sq[i][0] / sq[i][1]).sqrt(),
-            sq[i][1],
-            max
-        );
-    }
+    let fit = common::golden_fit(&model_set(), &names, &text, |h, k, a| {
+        leg23_poses(&scale, [0.0, 0.0], 0.0, h, k, a)
+    });
+    assert_eq!(fit.rows, 36 * M);
     // Tolerances (documented in leg23.rs): planar projection (OpenSim's z components and
     // the out-of-plane parts of the hip rotation axes dropped), a pin knee (OpenSim's knee
     // translates by a few mm), the patellar moving points frozen at one knee angle and the
@@ -363,10 +237,10 @@ fn leg23_vs_opensim_golden() {
     for j in 0..M {
         for i in 0..3 {
             assert!(
-                worst[j][i] < 0.025,
+                fit.worst[j][i] < 0.025,
                 "{} joint {i}: {}",
                 names[j].0,
-                worst[j][i]
+                fit.worst[j][i]
             );
         }
         // glut_max3 and add_long span 3–4 cm mediolaterally over short sagittal distances: the
@@ -376,14 +250,15 @@ fn leg23_vs_opensim_golden() {
         } else {
             0.12
         };
-        assert!(worst_len[j] < tol_len, "{}: {}", names[j].0, worst_len[j]);
+        assert!(
+            fit.worst_len[j] < tol_len,
+            "{}: {}",
+            names[j].0,
+            fit.worst_len[j]
+        );
     }
     // the per-joint RMS figures reported in leg23.rs
-    assert!(
-        (sq[0][0] / sq[0][1]).sqrt() < 0.006
-            && (sq[1][0] / sq[1][1]).sqrt() < 0.01
-            && (sq[2][0] / sq[2][1]).sqrt() < 0.004
-    );
+    assert!(fit.rms[0].0 < 0.006 && fit.rms[1].0 < 0.01 && fit.rms[2].0 < 0.004);
 }
 
 #[test]
@@ -403,11 +278,8 @@ fn scaling_bilateral_and_errors() {
         ..s
     })
     .unwrap();
-    for ((x, y), z) in a.muscles.iter().zip(&b.muscles).zip(&two.muscles) {
-        assert!((y.hill.max_isometric_force / x.hill.max_isometric_force - 1.21).abs() < 1e-12);
-        assert!((y.hill.optimal_fibre_length / x.hill.optimal_fibre_length - 1.1).abs() < 1e-12);
-        assert!((y.hill.tendon_slack_length / x.hill.tendon_slack_length - 1.1).abs() < 1e-12);
-        assert!((y.pcsa * 6e5 - y.hill.max_isometric_force).abs() < 1e-9);
+    common::assert_scaled(&a, &b, 1.21, 1.1);
+    for (y, z) in b.muscles.iter().zip(&two.muscles) {
         // the pair: twice the force and area, the same geometry and stress limit
         assert_eq!(z.hill.max_isometric_force, 2.0 * y.hill.max_isometric_force);
         assert_eq!(z.pcsa, 2.0 * y.pcsa);
