@@ -84,18 +84,7 @@ fn b_column_virtual_power_and_velocity() {
         let mut col = [0.0; 12];
         path.b_column(&poses, &coms, &mut col).unwrap();
         // Virtual power with COM velocities v_C = v_O + ω × (C − O).
-        let mut power = 0.0;
-        for i in 0..4 {
-            let d = [
-                coms[i][0] - poses[i].origin[0],
-                coms[i][1] - poses[i].origin[1],
-            ];
-            let vc = [
-                vels[i].origin[0] - vels[i].omega * d[1],
-                vels[i].origin[1] + vels[i].omega * d[0],
-            ];
-            power += col[3 * i] * vc[0] + col[3 * i + 1] * vc[1] + col[3 * i + 2] * vels[i].omega;
-        }
+        let power = common::virtual_power(&col, &poses, &coms, &vels);
         assert!(
             (power + kin.velocity).abs() < 1e-12 * (1.0 + kin.velocity.abs()),
             "{power} vs {}",
