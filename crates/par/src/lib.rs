@@ -119,6 +119,21 @@ impl Drop for WaitFor<'_> {
     }
 }
 
+/// `a` then `b` on this thread; as in the parallel case, `b` runs even if `a` panics, and the
+/// panic reaches the caller after both.
+fn sequential<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
+where
+    A: FnOnce() -> RA,
+    B: FnOnce() -> RB,
+{
+    let ra = catch_unwind(AssertUnwindSafe(a));
+    let rb = catch_unwind(AssertUnwindSafe(b));
+    match (ra, rb) {
+        (Ok(ra), Ok(rb)) => (ra, rb),
+        (Err(p), _) | (_, Err(p)) => resume_unwind(p),
+    }
+}
+
 /// Runs `a` on this thread and `b` on the worker (inside a session and when the worker is
 /// free), or `a` then `b` on this thread; returns both results. If the worker has not picked
 /// `b` up by the time `a` is done, this thread runs `b` itself.
@@ -128,11 +143,11 @@ where
     B: FnOnce() -> RB + Send,
     RB: Send,
 {
-    let Some(w) = WORKER.get().copied() else { return (a(), b()) };
+    let Some(w) = WORKER.get().copied() else { return sequential(a, b) };
     if w.sessions.load(Ordering::Acquire) == 0 {
-        return (a(), b());
+        return sequential(a, b);
     }
-    let Ok(owner) = w.owner.try_lock() else { return (a(), b()) };
+    let Ok(owner) = w.owner.try_lock() else { return sequential(a, b) };
     let done = AtomicBool::new(false);
     let mut out: Option<std::thread::Result<RB>> = None;
     {

@@ -46,6 +46,17 @@ fn closures_borrow_and_mutate_the_callers_data() {
 }
 
 #[test]
+fn outside_a_session_a_panic_also_waits_for_the_other_side() {
+    // (no Session here; other tests may hold one, so this may run either way: the same rule)
+    let flag = std::sync::atomic::AtomicBool::new(false);
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        join(|| panic!("left"), || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+    }));
+    assert!(r.is_err());
+    assert!(flag.load(std::sync::atomic::Ordering::SeqCst));
+}
+
+#[test]
 fn nested_joins_run_and_give_the_same_results() {
     let _s = Session::start();
     let (a, (b, c)) = join(|| work(1000), || join(|| work(2000), || work(3000)));
