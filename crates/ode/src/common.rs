@@ -267,3 +267,36 @@ pub(crate) fn select_initial_step<S: OdeSystem>(
     };
     Ok((100.0 * h0).min(h1).min(interval).min(h_max))
 }
+
+/// An [`OdeError::InvalidOption`] for option `name` with value `v`.
+pub(crate) fn bad_option(name: &str, v: f64, expected: &str) -> OdeError {
+    OdeError::InvalidOption {
+        name: name.into(),
+        value: format!("{v}"),
+        expected: expected.into(),
+    }
+}
+
+/// Validates the options common to both methods: the scalar ones of [`validate_common`] and
+/// the step-size controller's safety factor ∈ (0, 1], fac_min ∈ (0, 1), finite fac_max > 1.
+pub(crate) fn validate_controller(
+    rtol: f64,
+    h0: Option<f64>,
+    h_max: f64,
+    max_steps: usize,
+    safety: f64,
+    fac_min: f64,
+    fac_max: f64,
+) -> Result<(), OdeError> {
+    validate_common(rtol, h0, h_max, max_steps)?;
+    if !(safety > 0.0 && safety <= 1.0) {
+        return Err(bad_option("safety", safety, "a value in (0, 1]"));
+    }
+    if !(fac_min > 0.0 && fac_min < 1.0) {
+        return Err(bad_option("fac_min", fac_min, "a value in (0, 1)"));
+    }
+    if !(fac_max > 1.0 && fac_max.is_finite()) {
+        return Err(bad_option("fac_max", fac_max, "a finite value > 1"));
+    }
+    Ok(())
+}

@@ -9,11 +9,12 @@
 //! `solve_ivp(method="RK45")` exactly, so that step sequences coincide.
 
 use crate::common::{
-    call_rhs, check_finite, min_step, rms_norm_err, select_initial_step, validate_common,
-    validate_start, Stats, Tolerance,
+    bad_option, call_rhs, check_finite, min_step, rms_norm_err, validate_controller, Stats,
+    Tolerance,
 };
 use crate::driver::{drive, Solution, SolveConfig, Stepper};
 use crate::error::OdeError;
+use crate::stepcore::{core_accessors, StepCore};
 use crate::system::OdeSystem;
 
 /// Nodes c_i of the Dormand–Prince tableau.
@@ -153,23 +154,17 @@ impl Dopri5Options {
     }
 
     fn validate(&self) -> Result<(), OdeError> {
-        validate_common(self.rtol, self.h0, self.h_max, self.max_steps)?;
-        let bad = |name: &str, v: f64, exp: &str| OdeError::InvalidOption {
-            name: name.into(),
-            value: format!("{v}"),
-            expected: exp.into(),
-        };
-        if !(self.safety > 0.0 && self.safety <= 1.0) {
-            return Err(bad("safety", self.safety, "a value in (0, 1]"));
-        }
-        if !(self.fac_min > 0.0 && self.fac_min < 1.0) {
-            return Err(bad("fac_min", self.fac_min, "a value in (0, 1)"));
-        }
-        if !(self.fac_max > 1.0 && self.fac_max.is_finite()) {
-            return Err(bad("fac_max", self.fac_max, "a finite value > 1"));
-        }
+        validate_controller(
+            self.rtol,
+            self.h0,
+            self.h_max,
+            self.max_steps,
+            self.safety,
+            self.fac_min,
+            self.fac_max,
+        )?;
         if !(0.0..=0.2).contains(&self.beta) {
-            return Err(bad("beta", self.beta, "a value in [0, 0.2]"));
+            return Err(bad_option("beta", self.beta, "a value in [0, 0.2]"));
         }
         Ok(())
     }
@@ -188,27 +183,12 @@ impl Dopri5Options {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
-    n: usize,
+    core: StepCore,
     opts: Dopri5Options,
-    atol: Vec<f64>,
-    t: f64,
-    t_old: f64,
-    t_bound: f64,
-    dir: f64,
-    h_abs: f64,
-    h_prev: f64,
     err_prev: f64,
-    y: Vec<f64>,
-    y_old: Vec<f64>,
-    y_new: Vec<f64>,
-    f: Vec<f64>,
     ytmp: Vec<f64>,
     err: Vec<f64>,
     k: Vec<f64>,
-    stats: Stats,
-    initialised: bool,
-    finished: bool,
-    has_step: bool,
 }
 
 impl Dopri5 {
@@ -217,27 +197,12 @@ impl Dopri5 {
         opts.validate()?;
         let atol = opts.atol.expand(n)?;
         Ok(Dopri5 {
-            n,
+            core: StepCore::new(n, atol),
             opts,
-            atol,
-            t: 0.0,
-            t_old: 0.0,
-            t_bound: 0.0,
-            dir: 1.0,
-            h_abs: 0.0,
-            h_prev: 0.0,
             err_prev: 1e-4,
-            y: vec![0.0; n],
-            y_old: vec![0.0; n],
-            y_new: vec![0.0; n],
-            f: vec![0.0; n],
             ytmp: vec![0.0; n],
             err: vec![0.0; n],
             k: vec![0.0; 7 * n],
-            stats: Stats::default(),
-            initialised: false,
-            finished: false,
-            has_step: false,
         })
     }
 
@@ -251,67 +216,39 @@ impl Dopri5 {
         y0: &[f64],
         t_end: f64,
     ) -> Result<(), OdeError> {
-        self.initialised = false;
-        if sys.dim() != self.n {
-            return Err(OdeError::DimensionMismatch {
-                what: "system (OdeSystem::dim)".into(),
-                expected: self.n,
-                got: sys.dim(),
-            });
-        }
-        validate_start(self.n, t0, y0, t_end)?;
-        self.stats = Stats::default();
-        self.t = t0;
-        self.t_old = t0;
-        self.t_bound = t_end;
-        self.dir = if t_end >= t0 { 1.0 } else { -1.0 };
-        self.y.copy_from_slice(y0);
-        self.y_old.copy_from_slice(y0);
         self.err_prev = 1e-4;
-        self.has_step = false;
-        call_rhs(sys, t0, &self.y, &mut self.f, &mut self.stats, || {
-            "initial derivative".into()
-        })?;
-        check_finite("rhs at the initial state", t0, &self.f)?;
-        self.h_abs = match self.opts.h0 {
-            Some(h) => h.min(self.opts.h_max).min((t_end - t0).abs()),
-            None => select_initial_step(
-                sys,
-                t0,
-                &self.y,
-                &self.f,
-                t_end,
-                self.opts.h_max,
-                self.dir,
-                4.0,
-                self.opts.rtol,
-                &self.atol,
-                &mut self.ytmp,
-                &mut self.y_new,
-                &mut self.stats,
-            )?,
-        };
-        self.finished = t0 == t_end;
-        self.initialised = true;
-        Ok(())
+        let o = &self.opts;
+        self.core.init(
+            sys,
+            t0,
+            y0,
+            t_end,
+            o.h0,
+            o.h_max,
+            4.0,
+            o.rtol,
+            &mut self.ytmp,
+            None,
+        )
     }
 
     /// The step size magnitude proposed for the next step (s).
     pub fn next_step_size(&self) -> f64 {
-        self.h_abs
+        self.core.h_abs
     }
 
     /// The derivative f(t, y) at the current point (the FSAL stage), length n.
     pub fn derivative(&self) -> &[f64] {
-        &self.f
+        &self.core.f
     }
 
     /// Computes the stages of a step of size h from (t, y) into `k`, `y_new`; returns the
     /// error norm (NaN/∞ if a stage was not finite).
     fn attempt<S: OdeSystem>(&mut self, sys: &mut S, h: f64) -> Result<f64, OdeError> {
-        let n = self.n;
-        let t = self.t;
-        self.k[..n].copy_from_slice(&self.f);
+        let c = &mut self.core;
+        let n = c.n;
+        let t = c.t;
+        self.k[..n].copy_from_slice(&c.f);
         for s in 1..6 {
             let (done, rest) = self.k.split_at_mut(s * n);
             for i in 0..n {
@@ -319,15 +256,15 @@ impl Dopri5 {
                 for (j, a) in A[s][..s].iter().enumerate() {
                     acc += a * done[j * n + i];
                 }
-                self.ytmp[i] = self.y[i] + h * acc;
+                self.ytmp[i] = c.y[i] + h * acc;
             }
-            let steps = self.stats.accepted_steps;
+            let steps = c.stats.accepted_steps;
             call_rhs(
                 sys,
                 t + C[s] * h,
                 &self.ytmp,
                 &mut rest[..n],
-                &mut self.stats,
+                &mut c.stats,
                 || format!("stage {} of step {}", s + 1, steps + 1),
             )?;
         }
@@ -336,19 +273,14 @@ impl Dopri5 {
             for (j, b) in B.iter().enumerate() {
                 acc += b * self.k[j * n + i];
             }
-            self.y_new[i] = self.y[i] + h * acc;
+            c.y_new[i] = c.y[i] + h * acc;
         }
-        let steps = self.stats.accepted_steps;
+        let steps = c.stats.accepted_steps;
         let (head, k7) = self.k.split_at_mut(6 * n);
         let _ = head;
-        call_rhs(
-            sys,
-            t + h,
-            &self.y_new,
-            &mut k7[..n],
-            &mut self.stats,
-            || format!("stage 7 (FSAL) of step {}", steps + 1),
-        )?;
+        call_rhs(sys, t + h, &c.y_new, &mut k7[..n], &mut c.stats, || {
+            format!("stage 7 (FSAL) of step {}", steps + 1)
+        })?;
         for i in 0..n {
             let mut acc = 0.0;
             for (j, e) in E.iter().enumerate() {
@@ -356,8 +288,8 @@ impl Dopri5 {
             }
             self.err[i] = h * acc;
         }
-        let norm = rms_norm_err(&self.err, &self.y, &self.y_new, self.opts.rtol, &self.atol);
-        if norm.is_finite() && self.y_new.iter().all(|v| v.is_finite()) {
+        let norm = rms_norm_err(&self.err, &c.y, &c.y_new, self.opts.rtol, &c.atol);
+        if norm.is_finite() && c.y_new.iter().all(|v| v.is_finite()) {
             Ok(norm)
         } else {
             Ok(f64::INFINITY)
@@ -366,82 +298,46 @@ impl Dopri5 {
 }
 
 impl Stepper for Dopri5 {
-    fn dim(&self) -> usize {
-        self.n
-    }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn t_old(&self) -> f64 {
-        self.t_old
-    }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn finished(&self) -> bool {
-        self.finished
-    }
+    core_accessors!();
 
     fn step<S: OdeSystem>(&mut self, sys: &mut S) -> Result<bool, OdeError> {
-        if !self.initialised {
-            return Err(OdeError::NotInitialised);
-        }
-        if self.finished {
-            return Ok(true);
+        if let Some(done) = self.core.step_guard() {
+            return done;
         }
         let o = &self.opts;
         let (safety, fac_min, fac_max, beta) = (o.safety, o.fac_min, o.fac_max, o.beta);
         let expo = 0.2 - 0.75 * beta;
-        let t = self.t;
-        let hmin = min_step(t, self.dir);
-        let mut h_abs = if self.h_abs > self.opts.h_max {
+        let t = self.core.t;
+        let hmin = min_step(t, self.core.dir);
+        let mut h_abs = if self.core.h_abs > self.opts.h_max {
             self.opts.h_max
-        } else if self.h_abs < hmin {
+        } else if self.core.h_abs < hmin {
             hmin
         } else {
-            self.h_abs
+            self.core.h_abs
         };
         let mut rejected = false;
         let mut nonfinite = false;
         loop {
-            if h_abs < hmin {
-                if nonfinite {
-                    // Report the offending component rather than a bare step-size failure.
-                    let (what, v) = match self.k.iter().position(|v| !v.is_finite()) {
-                        Some(p) => ("rhs (trial stage)", self.k[p]),
-                        None => ("trial state", f64::NAN),
-                    };
-                    let comp = self
-                        .k
-                        .iter()
-                        .position(|v| !v.is_finite())
-                        .map_or(0, |p| p % self.n);
-                    return Err(OdeError::NonFinite {
-                        what: what.into(),
-                        t,
-                        component: comp,
-                        value: v,
-                    });
-                }
-                return Err(OdeError::StepTooSmall {
+            if nonfinite && h_abs < hmin {
+                // Report the offending component rather than a bare step-size failure.
+                let (what, v) = match self.k.iter().position(|v| !v.is_finite()) {
+                    Some(p) => ("rhs (trial stage)", self.k[p]),
+                    None => ("trial state", f64::NAN),
+                };
+                let comp = self
+                    .k
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .map_or(0, |p| p % self.core.n);
+                return Err(OdeError::NonFinite {
+                    what: what.into(),
                     t,
-                    h: h_abs,
-                    h_min: hmin,
+                    component: comp,
+                    value: v,
                 });
             }
-            if self.stats.accepted_steps + self.stats.rejected_steps >= self.opts.max_steps {
-                return Err(OdeError::MaxSteps {
-                    t,
-                    t_end: self.t_bound,
-                    max_steps: self.opts.max_steps,
-                });
-            }
-            let mut t_new = t + h_abs * self.dir;
-            if self.dir * (t_new - self.t_bound) > 0.0 {
-                t_new = self.t_bound;
-            }
-            let h = t_new - t;
-            h_abs = h.abs();
+            let (t_new, h) = self.core.trial(&mut h_abs, hmin, self.opts.max_steps)?;
             let err = self.attempt(sys, h)?;
             if err < 1.0 {
                 let mut factor = if err == 0.0 {
@@ -456,18 +352,9 @@ impl Stepper for Dopri5 {
                     self.err_prev = err.max(1e-4);
                 }
                 h_abs *= factor;
-                // Accept: rotate buffers.
-                std::mem::swap(&mut self.y_old, &mut self.y);
-                std::mem::swap(&mut self.y, &mut self.y_new);
-                self.f.copy_from_slice(&self.k[6 * self.n..]);
-                self.t_old = t;
-                self.t = t_new;
-                self.h_prev = h;
-                self.h_abs = h_abs;
-                self.stats.accepted_steps += 1;
-                self.has_step = true;
-                self.finished = self.dir * (self.t - self.t_bound) >= 0.0;
-                return Ok(self.finished);
+                let finished = self.core.accept(t_new, h, h_abs);
+                self.core.f.copy_from_slice(&self.k[6 * self.core.n..]);
+                return Ok(finished);
             }
             nonfinite = !err.is_finite();
             let f = if nonfinite {
@@ -477,18 +364,19 @@ impl Stepper for Dopri5 {
             };
             h_abs *= f;
             rejected = true;
-            self.stats.rejected_steps += 1;
+            self.core.stats.rejected_steps += 1;
         }
     }
 
     fn dense_eval(&self, t: f64, out: &mut [f64]) {
-        let n = self.n;
-        if !self.has_step || self.h_prev == 0.0 {
-            out.copy_from_slice(&self.y);
+        let c = &self.core;
+        if c.dense_is_constant() {
+            out.copy_from_slice(&c.y);
             return;
         }
-        let h = self.h_prev;
-        let x = (t - self.t_old) / h;
+        let n = c.n;
+        let h = c.h_prev;
+        let x = (t - c.t_old) / h;
         let xp = [x, x * x, x * x * x, x * x * x * x];
         let mut w = [0.0; 7];
         for (j, row) in P.iter().enumerate() {
@@ -499,48 +387,35 @@ impl Stepper for Dopri5 {
             for (j, wj) in w.iter().enumerate() {
                 acc += wj * self.k[j * n + i];
             }
-            *o = self.y_old[i] + acc;
+            *o = c.y_old[i] + acc;
         }
     }
 
     fn dense_coefficients(&self, c: &mut [f64]) -> f64 {
-        let n = self.n;
-        c[..n].copy_from_slice(if self.has_step { &self.y_old } else { &self.y });
+        let core = &self.core;
+        let n = core.n;
+        c[..n].copy_from_slice(if core.has_step { &core.y_old } else { &core.y });
         for kk in 0..4 {
             for i in 0..n {
                 let mut acc = 0.0;
-                if self.has_step {
+                if core.has_step {
                     for (j, row) in P.iter().enumerate() {
                         acc += row[kk] * self.k[j * n + i];
                     }
                 }
-                c[(kk + 1) * n + i] = self.h_prev * acc;
+                c[(kk + 1) * n + i] = core.h_prev * acc;
             }
         }
-        self.h_prev
+        core.h_prev
     }
 
     fn set_state<S: OdeSystem>(&mut self, sys: &mut S, y_new: &[f64]) -> Result<(), OdeError> {
-        if !self.initialised {
-            return Err(OdeError::NotInitialised);
-        }
-        if y_new.len() != self.n {
-            return Err(OdeError::DimensionMismatch {
-                what: "y_new".into(),
-                expected: self.n,
-                got: y_new.len(),
-            });
-        }
-        check_finite("y_new", self.t, y_new)?;
-        self.y.copy_from_slice(y_new);
-        call_rhs(sys, self.t, &self.y, &mut self.f, &mut self.stats, || {
+        let c = &mut self.core;
+        c.replace_state(y_new)?;
+        call_rhs(sys, c.t, &c.y, &mut c.f, &mut c.stats, || {
             "derivative refresh after set_state".into()
         })?;
-        check_finite("rhs after set_state", self.t, &self.f)
-    }
-
-    fn stats(&self) -> Stats {
-        self.stats
+        check_finite("rhs after set_state", c.t, &c.f)
     }
 }
 

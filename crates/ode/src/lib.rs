@@ -42,6 +42,7 @@ mod driver;
 mod error;
 mod linalg;
 mod rodas4;
+mod stepcore;
 mod system;
 
 pub use common::{Stats, Tolerance};

@@ -17,12 +17,12 @@
 //! (Gustafsson) controller of Hairer's RODAS, eq. IV.8.21, enabled by default.
 
 use crate::common::{
-    call_rhs, check_finite, min_step, rms_norm_err, select_initial_step, validate_common,
-    validate_start, Stats, Tolerance,
+    call_rhs, check_finite, min_step, rms_norm_err, validate_controller, Stats, Tolerance,
 };
 use crate::driver::{drive, Solution, SolveConfig, Stepper};
 use crate::error::OdeError;
 use crate::linalg::{lu_factor, lu_solve};
+use crate::stepcore::{core_accessors, StepCore};
 use crate::system::OdeSystem;
 
 const GAMMA: f64 = 0.25;
@@ -162,22 +162,15 @@ impl Rodas4Options {
     }
 
     fn validate(&self) -> Result<(), OdeError> {
-        validate_common(self.rtol, self.h0, self.h_max, self.max_steps)?;
-        let bad = |name: &str, v: f64, exp: &str| OdeError::InvalidOption {
-            name: name.into(),
-            value: format!("{v}"),
-            expected: exp.into(),
-        };
-        if !(self.safety > 0.0 && self.safety <= 1.0) {
-            return Err(bad("safety", self.safety, "a value in (0, 1]"));
-        }
-        if !(self.fac_min > 0.0 && self.fac_min < 1.0) {
-            return Err(bad("fac_min", self.fac_min, "a value in (0, 1)"));
-        }
-        if !(self.fac_max > 1.0 && self.fac_max.is_finite()) {
-            return Err(bad("fac_max", self.fac_max, "a finite value > 1"));
-        }
-        Ok(())
+        validate_controller(
+            self.rtol,
+            self.h0,
+            self.h_max,
+            self.max_steps,
+            self.safety,
+            self.fac_min,
+            self.fac_max,
+        )
     }
 }
 
@@ -185,21 +178,10 @@ impl Rodas4Options {
 /// [`Rodas4::new`]; `step` does not allocate.
 #[derive(Debug, Clone)]
 pub struct Rodas4 {
-    n: usize,
+    core: StepCore,
     opts: Rodas4Options,
-    atol: Vec<f64>,
-    t: f64,
-    t_old: f64,
-    t_bound: f64,
-    dir: f64,
-    h_abs: f64,
-    h_prev: f64,
     h_acc: f64,
     err_acc: f64,
-    y: Vec<f64>,
-    y_old: Vec<f64>,
-    y_new: Vec<f64>,
-    f: Vec<f64>,
     f_current: bool,
     jac: Vec<f64>,
     dfdt: Vec<f64>,
@@ -212,10 +194,6 @@ pub struct Rodas4 {
     cont3: Vec<f64>,
     cont4: Vec<f64>,
     y_end: Vec<f64>,
-    stats: Stats,
-    initialised: bool,
-    finished: bool,
-    has_step: bool,
 }
 
 impl Rodas4 {
@@ -224,21 +202,10 @@ impl Rodas4 {
         opts.validate()?;
         let atol = opts.atol.expand(n)?;
         Ok(Rodas4 {
-            n,
+            core: StepCore::new(n, atol),
             opts,
-            atol,
-            t: 0.0,
-            t_old: 0.0,
-            t_bound: 0.0,
-            dir: 1.0,
-            h_abs: 0.0,
-            h_prev: 0.0,
             h_acc: 0.0,
             err_acc: 1e-2,
-            y: vec![0.0; n],
-            y_old: vec![0.0; n],
-            y_new: vec![0.0; n],
-            f: vec![0.0; n],
             f_current: false,
             jac: vec![0.0; n * n],
             dfdt: vec![0.0; n],
@@ -251,10 +218,6 @@ impl Rodas4 {
             cont3: vec![0.0; n],
             cont4: vec![0.0; n],
             y_end: vec![0.0; n],
-            stats: Stats::default(),
-            initialised: false,
-            finished: false,
-            has_step: false,
         })
     }
 
@@ -266,84 +229,59 @@ impl Rodas4 {
         y0: &[f64],
         t_end: f64,
     ) -> Result<(), OdeError> {
-        self.initialised = false;
-        if sys.dim() != self.n {
-            return Err(OdeError::DimensionMismatch {
-                what: "system (OdeSystem::dim)".into(),
-                expected: self.n,
-                got: sys.dim(),
-            });
-        }
-        validate_start(self.n, t0, y0, t_end)?;
-        self.stats = Stats::default();
-        self.t = t0;
-        self.t_old = t0;
-        self.t_bound = t_end;
-        self.dir = if t_end >= t0 { 1.0 } else { -1.0 };
-        self.y.copy_from_slice(y0);
-        self.y_old.copy_from_slice(y0);
-        self.has_step = false;
         self.h_acc = 0.0;
         self.err_acc = 1e-2;
-        call_rhs(sys, t0, &self.y, &mut self.f, &mut self.stats, || {
-            "initial derivative".into()
-        })?;
-        check_finite("rhs at the initial state", t0, &self.f)?;
-        self.f_current = true;
+        self.f_current = false;
         self.jac_current = false;
-        self.h_abs = match self.opts.h0 {
-            Some(h) => h.min(self.opts.h_max).min((t_end - t0).abs()),
-            None => select_initial_step(
-                sys,
-                t0,
-                &self.y,
-                &self.f,
-                t_end,
-                self.opts.h_max,
-                self.dir,
-                3.0,
-                self.opts.rtol,
-                &self.atol,
-                &mut self.u,
-                &mut self.tmp,
-                &mut self.stats,
-            )?,
-        };
-        self.finished = t0 == t_end;
-        self.initialised = true;
+        let o = &self.opts;
+        self.core.init(
+            sys,
+            t0,
+            y0,
+            t_end,
+            o.h0,
+            o.h_max,
+            3.0,
+            o.rtol,
+            &mut self.u,
+            Some(&mut self.tmp),
+        )?;
+        // f(t0, y0) has been evaluated by the initialisation.
+        self.f_current = true;
         Ok(())
     }
 
     /// The step size magnitude proposed for the next step (s).
     pub fn next_step_size(&self) -> f64 {
-        self.h_abs
+        self.core.h_abs
     }
 
     /// Evaluates ∂f/∂y and ∂f/∂t at (t, y): analytic if the system provides them, otherwise
     /// forward differences with increments √(ε · max(1e-5, |y_j|)) (as Hairer's codes).
     fn jacobian<S: OdeSystem>(&mut self, sys: &mut S) -> Result<(), OdeError> {
-        let n = self.n;
-        let t = self.t;
-        self.stats.jacobian_evaluations += 1;
+        let c = &mut self.core;
+        let n = c.n;
+        let t = c.t;
+        c.stats.jacobian_evaluations += 1;
         let analytic = sys
-            .jacobian(t, &self.y, &mut self.jac, &mut self.dfdt)
+            .jacobian(t, &c.y, &mut self.jac, &mut self.dfdt)
             .map_err(|source| OdeError::Rhs {
                 t,
                 context: "jacobian".into(),
                 source,
             })?;
         if !analytic {
-            self.u.copy_from_slice(&self.y);
+            self.u.copy_from_slice(&c.y);
             for j in 0..n {
-                let yj = self.y[j];
+                let yj = c.y[j];
                 let delta = (f64::EPSILON * yj.abs().max(1e-5)).sqrt();
                 self.u[j] = yj + delta;
                 let delta = self.u[j] - yj;
-                call_rhs(sys, t, &self.u, &mut self.tmp, &mut self.stats, || {
+                call_rhs(sys, t, &self.u, &mut self.tmp, &mut c.stats, || {
                     format!("finite-difference Jacobian, column {j}")
                 })?;
                 for i in 0..n {
-                    self.jac[i * n + j] = (self.tmp[i] - self.f[i]) / delta;
+                    self.jac[i * n + j] = (self.tmp[i] - c.f[i]) / delta;
                 }
                 self.u[j] = yj;
             }
@@ -353,11 +291,11 @@ impl Rodas4 {
                 let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
                 let t1 = t + delta;
                 let delta = t1 - t;
-                call_rhs(sys, t1, &self.y, &mut self.tmp, &mut self.stats, || {
+                call_rhs(sys, t1, &c.y, &mut self.tmp, &mut c.stats, || {
                     "finite-difference df/dt".into()
                 })?;
                 for i in 0..n {
-                    self.dfdt[i] = (self.tmp[i] - self.f[i]) / delta;
+                    self.dfdt[i] = (self.tmp[i] - c.f[i]) / delta;
                 }
             }
         }
@@ -374,8 +312,9 @@ impl Rodas4 {
         sys: &mut S,
         h: f64,
     ) -> Result<Result<f64, usize>, OdeError> {
-        let n = self.n;
-        let t = self.t;
+        let c = &mut self.core;
+        let n = c.n;
+        let t = c.t;
         let inv = 1.0 / (GAMMA * h);
         for i in 0..n {
             for j in 0..n {
@@ -383,17 +322,17 @@ impl Rodas4 {
             }
             self.w[i * n + i] += inv;
         }
-        self.stats.lu_decompositions += 1;
+        c.stats.lu_decompositions += 1;
         if let Err(col) = lu_factor(&mut self.w, n, &mut self.piv) {
             return Ok(Err(col));
         }
-        let steps = self.stats.accepted_steps;
+        let steps = c.stats.accepted_steps;
         for s in 0..6 {
             let (done, rest) = self.k.split_at_mut(s * n);
             let ks = &mut rest[..n];
             // Stage argument and function value.
             if s == 0 {
-                ks.copy_from_slice(&self.f);
+                ks.copy_from_slice(&c.f);
             } else {
                 if s < 5 {
                     for i in 0..n {
@@ -401,7 +340,7 @@ impl Rodas4 {
                         for j in 0..s {
                             acc += A[s][j] * done[j * n + i];
                         }
-                        self.u[i] = self.y[i] + acc;
+                        self.u[i] = c.y[i] + acc;
                     }
                 } else {
                     // Stage 6: u = (stage-5 argument) + k5.
@@ -409,7 +348,7 @@ impl Rodas4 {
                         self.u[i] += done[4 * n + i];
                     }
                 }
-                call_rhs(sys, t + CN[s] * h, &self.u, ks, &mut self.stats, || {
+                call_rhs(sys, t + CN[s] * h, &self.u, ks, &mut c.stats, || {
                     format!("stage {} of step {}", s + 1, steps + 1)
                 })?;
             }
@@ -423,12 +362,12 @@ impl Rodas4 {
             lu_solve(&self.w, n, &self.piv, ks);
         }
         for i in 0..n {
-            self.y_new[i] = self.u[i] + self.k[5 * n + i];
+            c.y_new[i] = self.u[i] + self.k[5 * n + i];
         }
         let err = &self.k[5 * n..];
-        let norm = rms_norm_err(err, &self.y, &self.y_new, self.opts.rtol, &self.atol);
+        let norm = rms_norm_err(err, &c.y, &c.y_new, self.opts.rtol, &c.atol);
         Ok(Ok(
-            if norm.is_finite() && self.y_new.iter().all(|v| v.is_finite()) {
+            if norm.is_finite() && c.y_new.iter().all(|v| v.is_finite()) {
                 norm
             } else {
                 f64::INFINITY
@@ -438,71 +377,36 @@ impl Rodas4 {
 }
 
 impl Stepper for Rodas4 {
-    fn dim(&self) -> usize {
-        self.n
-    }
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn t_old(&self) -> f64 {
-        self.t_old
-    }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn finished(&self) -> bool {
-        self.finished
-    }
+    core_accessors!();
 
     fn step<S: OdeSystem>(&mut self, sys: &mut S) -> Result<bool, OdeError> {
-        if !self.initialised {
-            return Err(OdeError::NotInitialised);
+        if let Some(done) = self.core.step_guard() {
+            return done;
         }
-        if self.finished {
-            return Ok(true);
-        }
-        let t = self.t;
+        let t = self.core.t;
         if !self.f_current {
-            call_rhs(sys, t, &self.y, &mut self.f, &mut self.stats, || {
+            let c = &mut self.core;
+            call_rhs(sys, t, &c.y, &mut c.f, &mut c.stats, || {
                 "derivative at step start".into()
             })?;
-            check_finite("rhs at an accepted state", t, &self.f)?;
+            check_finite("rhs at an accepted state", t, &c.f)?;
             self.f_current = true;
         }
         if !self.jac_current {
             self.jacobian(sys)?;
         }
         let (safety, fac_min, fac_max) = (self.opts.safety, self.opts.fac_min, self.opts.fac_max);
-        let hmin = min_step(t, self.dir);
-        let mut h_abs = self.h_abs.min(self.opts.h_max).max(hmin);
+        let hmin = min_step(t, self.core.dir);
+        let mut h_abs = self.core.h_abs.min(self.opts.h_max).max(hmin);
         let mut rejected = false;
         let mut singular = 0usize;
         loop {
-            if h_abs < hmin {
-                return Err(OdeError::StepTooSmall {
-                    t,
-                    h: h_abs,
-                    h_min: hmin,
-                });
-            }
-            if self.stats.accepted_steps + self.stats.rejected_steps >= self.opts.max_steps {
-                return Err(OdeError::MaxSteps {
-                    t,
-                    t_end: self.t_bound,
-                    max_steps: self.opts.max_steps,
-                });
-            }
-            let mut t_new = t + h_abs * self.dir;
-            if self.dir * (t_new - self.t_bound) > 0.0 {
-                t_new = self.t_bound;
-            }
-            let h = t_new - t;
-            h_abs = h.abs();
+            let (t_new, h) = self.core.trial(&mut h_abs, hmin, self.opts.max_steps)?;
             let err = match self.attempt(sys, h)? {
                 Ok(e) => e,
                 Err(column) => {
                     singular += 1;
-                    self.stats.rejected_steps += 1;
+                    self.core.stats.rejected_steps += 1;
                     if singular > 5 {
                         return Err(OdeError::SingularMatrix { t, h, column });
                     }
@@ -514,7 +418,7 @@ impl Stepper for Rodas4 {
             // fac = 1/(h_new/h), bounded so that h_new/h ∈ [fac_min, fac_max].
             let mut fac = (err.powf(0.25) / safety).clamp(1.0 / fac_max, 1.0 / fac_min);
             if err <= 1.0 {
-                if self.opts.predictive && self.stats.accepted_steps > 0 {
+                if self.opts.predictive && self.core.stats.accepted_steps > 0 {
                     let facgus = ((self.h_acc / h_abs) * (err * err / self.err_acc).powf(0.25)
                         / safety)
                         .clamp(1.0 / fac_max, 1.0 / fac_min);
@@ -527,7 +431,7 @@ impl Stepper for Rodas4 {
                     h_next = h_next.min(h_abs);
                 }
                 // Accept.
-                let n = self.n;
+                let n = self.core.n;
                 for i in 0..n {
                     let mut c3 = 0.0;
                     let mut c4 = 0.0;
@@ -538,24 +442,16 @@ impl Stepper for Rodas4 {
                     self.cont3[i] = c3;
                     self.cont4[i] = c4;
                 }
-                std::mem::swap(&mut self.y_old, &mut self.y);
-                std::mem::swap(&mut self.y, &mut self.y_new);
-                self.y_end.copy_from_slice(&self.y);
-                self.t_old = t;
-                self.t = t_new;
-                self.h_prev = h;
-                self.h_abs = h_next;
+                let finished = self.core.accept(t_new, h, h_next);
+                self.y_end.copy_from_slice(&self.core.y);
                 self.f_current = false;
                 self.jac_current = false;
-                self.has_step = true;
-                self.stats.accepted_steps += 1;
-                self.finished = self.dir * (self.t - self.t_bound) >= 0.0;
-                return Ok(self.finished);
+                return Ok(finished);
             }
-            self.stats.rejected_steps += 1;
+            self.core.stats.rejected_steps += 1;
             h_abs = if !err.is_finite() {
                 h_abs * fac_min
-            } else if self.stats.accepted_steps == 0 && !rejected {
+            } else if self.core.stats.accepted_steps == 0 && !rejected {
                 // First step rejected: the initial guess was poor (Hairer's RODAS: h ← h/10).
                 h_abs * 0.1
             } else {
@@ -566,59 +462,45 @@ impl Stepper for Rodas4 {
     }
 
     fn dense_eval(&self, t: f64, out: &mut [f64]) {
-        if !self.has_step || self.h_prev == 0.0 {
-            out.copy_from_slice(&self.y);
+        let c = &self.core;
+        if c.dense_is_constant() {
+            out.copy_from_slice(&c.y);
             return;
         }
-        let s = (t - self.t_old) / self.h_prev;
+        let s = (t - c.t_old) / c.h_prev;
         let s1 = 1.0 - s;
         for (i, o) in out.iter_mut().enumerate() {
-            *o =
-                s1 * self.y_old[i] + s * (self.y_end[i] + s1 * (self.cont3[i] + s * self.cont4[i]));
+            *o = s1 * c.y_old[i] + s * (self.y_end[i] + s1 * (self.cont3[i] + s * self.cont4[i]));
         }
     }
 
     fn dense_coefficients(&self, c: &mut [f64]) -> f64 {
-        let n = self.n;
-        if !self.has_step {
-            c[..n].copy_from_slice(&self.y);
+        let core = &self.core;
+        let n = core.n;
+        if !core.has_step {
+            c[..n].copy_from_slice(&core.y);
             c[n..5 * n].iter_mut().for_each(|v| *v = 0.0);
             return 0.0;
         }
         // (1-s) y0 + s y1 + s(1-s) c3 + s²(1-s) c4
         //   = y0 + s (y1 - y0 + c3) + s² (c4 - c3) - s³ c4.
         for i in 0..n {
-            c[i] = self.y_old[i];
-            c[n + i] = self.y_end[i] - self.y_old[i] + self.cont3[i];
+            c[i] = core.y_old[i];
+            c[n + i] = self.y_end[i] - core.y_old[i] + self.cont3[i];
             c[2 * n + i] = self.cont4[i] - self.cont3[i];
             c[3 * n + i] = -self.cont4[i];
             c[4 * n + i] = 0.0;
         }
-        self.h_prev
+        core.h_prev
     }
 
     fn set_state<S: OdeSystem>(&mut self, sys: &mut S, y_new: &[f64]) -> Result<(), OdeError> {
         let _ = sys;
-        if !self.initialised {
-            return Err(OdeError::NotInitialised);
-        }
-        if y_new.len() != self.n {
-            return Err(OdeError::DimensionMismatch {
-                what: "y_new".into(),
-                expected: self.n,
-                got: y_new.len(),
-            });
-        }
-        check_finite("y_new", self.t, y_new)?;
-        self.y.copy_from_slice(y_new);
+        self.core.replace_state(y_new)?;
         // f and the Jacobian are re-evaluated at the start of the next step.
         self.f_current = false;
         self.jac_current = false;
         Ok(())
-    }
-
-    fn stats(&self) -> Stats {
-        self.stats
     }
 }
 
