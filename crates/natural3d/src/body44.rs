@@ -84,8 +84,12 @@
 use crate::anthropometry::{self as al, SegmentParameters};
 use crate::error::{Natural3dError, Result};
 use crate::inverse::{inverse_dynamics, Data, ExternalLoad};
-use crate::kinematics::{body_motions, natural_from_motions, BodyMotion};
 use crate::model::{BodyKind, BodySpec, Inertia, JointSpec, Model};
+use crate::pipeline::{
+    clean_marker_column, frame_xz, frame_yz, lowpass_xyz, peak_moments_per_kg,
+    push_residual_columns, record_joint, record_residual, spread, unwrap_and_differentiate,
+    write_summary, write_tables, FrameKinematics, Tables,
+};
 use crate::rot::Sequence;
 use myodyn_mocap::MarkerSet;
 use nalgebra::{Matrix3, Vector3};
@@ -652,14 +656,6 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::from(a)
 }
 
-fn frame3(a: Vector3<f64>, b: Vector3<f64>, c: Vector3<f64>) -> Matrix3<f64> {
-    // orthonormal frame from three points: x along a→b, z normal to the plane, y = z × x
-    let x = (b - a).normalize();
-    let z = x.cross(&(c - a)).normalize();
-    let y = z.cross(&x);
-    Matrix3::from_columns(&[x, y, z])
-}
-
 struct Traj<'a> {
     ms: &'a MarkerSet,
     data: Vec<Vec<[f64; 3]>>,
@@ -706,31 +702,16 @@ fn prepared<'a>(
                 cols[a][f] = p[a];
             }
         }
-        for a in 0..3 {
-            if let Some(bad) = cols[a].iter().position(|v| !v.is_finite()) {
-                // fill interior gaps by cubic splines; a gap at an end is an error
-                // gaps of up to 0.25 s
-                let max_gap = (0.25 * ms.rate_hz).ceil() as usize;
-                let filled = myodyn_signal::fill_gaps_spline(&cols[a], max_gap);
-                match filled {
-                    Ok(v) if v.values.iter().all(|x| x.is_finite()) => cols[a] = v.values,
-                    _ => {
-                        return Err(Natural3dError::Marker {
-                            file: ms.source.clone(),
-                            marker: l.into(),
-                            frame: bad,
-                            reason: "missing sample that cannot be interpolated".into(),
-                        })
-                    }
-                }
-            }
-            if let Some((fc, order)) = cutoff {
-                cols[a] = myodyn_signal::lowpass_zero_lag(&cols[a], ms.rate_hz, fc, order)
-                    .map_err(|e| Natural3dError::Signal {
-                        what: format!("{} marker '{l}'", ms.source.display()),
-                        source: e,
-                    })?;
-            }
+        for col in cols.iter_mut() {
+            // interior gaps of up to 0.25 s filled by cubic splines; a gap at an end is an error
+            clean_marker_column(
+                col,
+                ms.rate_hz,
+                cutoff,
+                &ms.source,
+                l,
+                "missing sample that cannot be interpolated",
+            )?;
         }
         data[i] = (0..ms.n_frames())
             .map(|f| [cols[0][f], cols[1][f], cols[2][f]])
@@ -803,7 +784,7 @@ pub fn run_legs(
         );
         let mut acc = Vector3::zeros();
         for f in 0..nfs {
-            let r = frame3(v3(a[f]), v3(b[f]), v3(c[f]));
+            let r = frame_xz(v3(a[f]), v3(b[f]), v3(c[f]));
             acc += r.transpose() * (pt(f)? - v3(a[f]));
         }
         Ok(acc / nfs as f64)
@@ -835,7 +816,7 @@ pub fn run_legs(
         let a_foot = {
             let mut acc = Vector3::zeros();
             for f in 0..nfs {
-                let r = frame3(v3(foot[0][f]), v3(foot[1][f]), v3(foot[2][f]));
+                let r = frame_xz(v3(foot[0][f]), v3(foot[1][f]), v3(foot[2][f]));
                 acc += r.transpose() * (ajc(f)? - v3(foot[0][f]));
             }
             acc / nfs as f64
@@ -883,9 +864,9 @@ pub fn run_legs(
                 wt.get(&mk.foot[s][1])?,
                 wt.get(&mk.foot[s][2])?,
             ];
-            let rt = frame3(v3(tc[0][f]), v3(tc[1][f]), v3(tc[2][f]));
-            let rs = frame3(v3(sc[0][f]), v3(sc[1][f]), v3(sc[2][f]));
-            let rf = frame3(v3(fc[0][f]), v3(fc[1][f]), v3(fc[2][f]));
+            let rt = frame_xz(v3(tc[0][f]), v3(tc[1][f]), v3(tc[2][f]));
+            let rs = frame_xz(v3(sc[0][f]), v3(sc[1][f]), v3(sc[2][f]));
+            let rf = frame_xz(v3(fc[0][f]), v3(fc[1][f]), v3(fc[2][f]));
             let hjc = o + rp * hj[s];
             let kjc = 0.5 * ((v3(tc[0][f]) + rt * k_thigh) + (v3(sc[0][f]) + rs * k_shank));
             let ajc = 0.5 * ((v3(sc[0][f]) + rs * a_shank) + (v3(fc[0][f]) + rf * a_foot));
@@ -925,17 +906,10 @@ pub fn run_legs(
     let mean_dist =
         |a: usize, b: usize| (0..nf).map(|f| (p(a, f) - p(b, f)).norm()).sum::<f64>() / nf as f64;
     let seg_frame = |prox: Vector3<f64>, dist: Vector3<f64>, lat: Vector3<f64>| {
-        let y = (prox - dist).normalize();
-        let zt = lat - dist;
-        let z = (zt - y * zt.dot(&y)).normalize();
-        Matrix3::from_columns(&[y.cross(&z), y, z])
+        frame_yz(prox - dist, lat - dist)
     };
-    let foot_frame = |ajc: Vector3<f64>, heel: Vector3<f64>, toe: Vector3<f64>| {
-        let x = (toe - heel).normalize();
-        let up = ajc - heel;
-        let z = x.cross(&up).normalize();
-        Matrix3::from_columns(&[x, z.cross(&x), z])
-    };
+    let foot_frame =
+        |ajc: Vector3<f64>, heel: Vector3<f64>, toe: Vector3<f64>| frame_xz(heel, toe, ajc);
     let mut frames: Vec<Vec<Matrix3<f64>>> = vec![Vec::with_capacity(nf); 7];
     let mut pel_origin = Vec::with_capacity(nf);
     for f in 0..nf {
@@ -1034,21 +1008,7 @@ pub fn run_legs(
             zc[k][f] = v;
         }
     }
-    for col in zc.iter_mut().skip(3) {
-        for f in 1..nf {
-            let d = col[f] - col[f - 1];
-            col[f] -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-        }
-    }
-    let dt = 1.0 / walk.rate_hz;
-    let zd: Vec<Vec<f64>> = zc
-        .iter()
-        .map(|c| myodyn_signal::derivative(c, dt, myodyn_signal::DiffScheme::Central5))
-        .collect();
-    let zdd: Vec<Vec<f64>> = zc
-        .iter()
-        .map(|c| myodyn_signal::second_derivative(c, dt, myodyn_signal::DiffScheme::Central5))
-        .collect();
+    let (zd, zdd) = unwrap_and_differentiate(&mut zc, 1.0 / walk.rate_hz);
     // ---- ground reactions at marker times ----
     let time = walk.time.clone();
     let mut grf: [Vec<Option<ExternalLoad>>; 2] = [vec![None; nf], vec![None; nf]];
@@ -1062,21 +1022,18 @@ pub fn run_legs(
             return Err(Natural3dError::Loads { file: ff.source.clone(), reason: "foot force: side must be 0 or 1 and time/force/point/torque of equal length ≥ 2".into() });
         }
         let fs = 1.0 / ((ff.time[ff.time.len() - 1] - ff.time[0]) / (ff.time.len() - 1) as f64);
-        let filt = |get: &dyn Fn(usize) -> f64, what: &str| -> Result<Vec<f64>> {
-            let x: Vec<f64> = (0..ff.time.len()).map(get).collect();
-            myodyn_signal::lowpass_zero_lag(&x, fs, opts.grf_cutoff_hz, opts.order).map_err(|e| {
-                Natural3dError::Signal {
-                    what: format!("{} {what}", ff.source.display()),
-                    source: e,
-                }
-            })
+        let filt = |get: &dyn Fn(usize, usize) -> f64, what: &str| {
+            lowpass_xyz(
+                ff.time.len(),
+                get,
+                fs,
+                opts.grf_cutoff_hz,
+                opts.order,
+                &|| format!("{} {what}", ff.source.display()),
+            )
         };
-        let fcols: Vec<Vec<f64>> = (0..3)
-            .map(|a| filt(&|i| ff.force[i][a], "force"))
-            .collect::<Result<_>>()?;
-        let tcols: Vec<Vec<f64>> = (0..3)
-            .map(|a| filt(&|i| ff.torque[i][a], "torque"))
-            .collect::<Result<_>>()?;
+        let fcols = filt(&|i, a| ff.force[i][a], "force")?;
+        let tcols = filt(&|i, a| ff.torque[i][a], "torque")?;
         let foot_body = 3 + 3 * ff.side;
         for f in 0..nf {
             let t = time[f];
@@ -1120,13 +1077,7 @@ pub fn run_legs(
     }
     // ---- inverse dynamics per frame ----
     let mut data = Data::new(&model);
-    let mut motions = vec![BodyMotion::default(); model.bodies.len()];
-    let (mut q, mut qd, mut qdd) = (
-        vec![0.0; model.n_q],
-        vec![0.0; model.n_q],
-        vec![0.0; model.n_q],
-    );
-    let (mut z, mut zdv, mut zddv) = (vec![0.0; ndof], vec![0.0; ndof], vec![0.0; ndof]);
+    let mut kin = FrameKinematics::new(&model, &zc, &zd, &zdd);
     let sides = ["r", "l"];
     let mut moment_columns = Vec::new();
     let mut angle_columns = Vec::new();
@@ -1169,9 +1120,7 @@ pub fn run_legs(
             }
         }
     }
-    for c in ["fx", "fy", "fz", "mx", "my", "mz"] {
-        reaction_columns.push(format!("pelvis_residual_{c}"));
-    }
+    push_residual_columns(&mut reaction_columns, "pelvis");
     let mut moments = vec![vec![0.0; nf]; moment_columns.len()];
     let mut angles = vec![vec![0.0; nf]; angle_columns.len()];
     let mut reactions = vec![vec![0.0; nf]; reaction_columns.len()];
@@ -1179,32 +1128,26 @@ pub fn run_legs(
     let mut model_pts: Vec<Vec<Vector3<f64>>> = vec![Vec::with_capacity(nf); 8];
     let mut rms_acc = 0.0;
     for f in 0..nf {
-        for k in 0..ndof {
-            z[k] = zc[k][f];
-            zdv[k] = zd[k][f];
-            zddv[k] = zdd[k][f];
-        }
-        body_motions(&model, &z, &zdv, &zddv, &mut motions);
-        natural_from_motions(&model, &motions, &mut q, &mut qd, &mut qdd);
+        kin.natural_at(&model, f);
+        let motions = &kin.motions;
         loads.clear();
         for s in 0..2 {
             if let Some(l) = grf[s][f] {
                 loads.push(l);
             }
         }
-        inverse_dynamics(&model, &mut data, &q, &qd, &qdd, &loads, f)?;
+        inverse_dynamics(&model, &mut data, &kin.q, &kin.qd, &kin.qdd, &loads, f)?;
         for s in 0..2 {
             for j in 0..3 {
-                let b = 1 + 3 * s + j;
-                let jr = &data.joints[b];
-                for k in 0..3 {
-                    let sg = anat_sign(s, j, k);
-                    moments[9 * s + 3 * j + k][f] = sg * jr.torque[k];
-                    angles[9 * s + 3 * j + k][f] = sg * jr.angles[k].to_degrees();
-                }
-                for c in 0..3 {
-                    reactions[9 * s + 3 * j + c][f] = jr.force[c];
-                }
+                record_joint(
+                    &data.joints[1 + 3 * s + j],
+                    |k| anat_sign(s, j, k),
+                    9 * s + 3 * j,
+                    f,
+                    &mut moments,
+                    &mut angles,
+                    &mut reactions,
+                );
             }
             // model points for the length check and landmark fit
             let b = 3 + 7 * s;
@@ -1227,16 +1170,15 @@ pub fn run_legs(
             }
             let _ = toe;
         }
-        let r = &data.joints[0];
-        for c in 0..3 {
-            reactions[18 + c][f] = r.force[c];
-            reactions[21 + c][f] = r.moment[c];
-        }
+        record_residual(&data.joints[0], 18, f, &mut reactions);
     }
     let range = |a: &Vec<Vector3<f64>>, b: &Vec<Vector3<f64>>| {
-        let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x - y).norm()).collect();
-        d.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-            - d.iter().cloned().fold(f64::INFINITY, f64::min)
+        spread(
+            &a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).norm())
+                .collect::<Vec<f64>>(),
+        )
     };
     let mut after = 0.0f64;
     for s in 0..2 {
@@ -1311,33 +1253,6 @@ pub fn foot_forces_from_external_loads(xml: &Path, mot: &Path) -> Result<Vec<Foo
     Ok(out)
 }
 
-pub(crate) fn write_table(
-    path: &Path,
-    time: &[f64],
-    cols: &[String],
-    data: &[Vec<f64>],
-    scale: f64,
-) -> Result<()> {
-    use std::fmt::Write as _;
-    let mut s = String::from("time");
-    for c in cols {
-        s.push(',');
-        s.push_str(c);
-    }
-    s.push('\n');
-    for (f, t) in time.iter().enumerate() {
-        let _ = write!(s, "{t}");
-        for c in data {
-            let _ = write!(s, ",{}", c[f] * scale);
-        }
-        s.push('\n');
-    }
-    std::fs::write(path, s).map_err(|e| Natural3dError::Io {
-        path: path.into(),
-        source: e,
-    })
-}
-
 /// Writes `joint_moments.csv` (N·m), `joint_moments_per_kg.csv` (N·m/kg),
 /// `joint_reactions.csv` (N), `joint_reactions_per_bw.csv` (body weights), `joint_angles.csv`
 /// (deg) and `summary.json` (with `segment_length_variation_m: {before, after}`) into `dir`.
@@ -1345,71 +1260,24 @@ pub(crate) fn write_table(
 /// # Errors
 /// [`Natural3dError::Io`] naming the file.
 pub fn write_outputs(r: &LegsResult, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Natural3dError::Io {
-        path: dir.into(),
-        source: e,
-    })?;
-    write_table(
-        &dir.join("joint_moments.csv"),
-        &r.time,
-        &r.moment_columns,
-        &r.moments,
-        1.0,
-    )?;
-    write_table(
-        &dir.join("joint_moments_per_kg.csv"),
-        &r.time,
-        &r.moment_columns,
-        &r.moments,
-        1.0 / r.mass_kg,
-    )?;
-    write_table(
-        &dir.join("joint_reactions.csv"),
-        &r.time,
-        &r.reaction_columns,
-        &r.reactions,
-        1.0,
-    )?;
-    write_table(
-        &dir.join("joint_reactions_per_bw.csv"),
-        &r.time,
-        &r.reaction_columns,
-        &r.reactions,
-        1.0 / (9.81 * r.mass_kg),
-    )?;
-    write_table(
-        &dir.join("joint_angles.csv"),
-        &r.time,
-        &r.angle_columns,
-        &r.angles,
-        1.0,
-    )?;
-    let peaks: serde_json::Map<String, serde_json::Value> = r
-        .moment_columns
-        .iter()
-        .zip(&r.moments)
-        .map(|(n, c)| {
-            (
-                n.clone(),
-                serde_json::json!(c.iter().fold(0.0f64, |a, v| a.max(v.abs())) / r.mass_kg),
-            )
-        })
-        .collect();
+    let t = Tables {
+        time: &r.time,
+        moment_columns: &r.moment_columns,
+        moments: &r.moments,
+        reaction_columns: &r.reaction_columns,
+        reactions: &r.reactions,
+        angle_columns: &r.angle_columns,
+        angles: &r.angles,
+        mass_kg: r.mass_kg,
+    };
+    write_tables(&t, dir)?;
     let summary = serde_json::json!({
         "model": "body44 lower-limb part (pelvis, thighs, shanks, feet; 18 DOF)",
         "frames": r.time.len(),
         "mass_kg": r.mass_kg,
         "segment_length_variation_m": { "before": r.length_variation_before, "after": r.length_variation_after },
         "landmark_rms_m": r.landmark_rms_m,
-        "peak_abs_moment_n_m_per_kg": peaks,
+        "peak_abs_moment_n_m_per_kg": peak_moments_per_kg(&t),
     });
-    let p = dir.join("summary.json");
-    std::fs::write(
-        &p,
-        serde_json::to_string_pretty(&summary).unwrap_or_default(),
-    )
-    .map_err(|e| Natural3dError::Io {
-        path: p.clone(),
-        source: e,
-    })
+    write_summary(dir, &summary)
 }

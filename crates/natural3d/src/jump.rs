@@ -48,13 +48,15 @@
 //! height at take-off and landing). Take-off and landing come from the file's events if present,
 //! else from the plates (total F_z below / above the contact threshold).
 
-use crate::body44::{
-    body44_with_geometry, hjc_local, pelvis_frame, write_table, Body44Geometry, LegGeometry,
-};
+use crate::body44::{body44_with_geometry, hjc_local, pelvis_frame, Body44Geometry, LegGeometry};
 use crate::error::{Natural3dError, Result};
 use crate::inverse::{inverse_dynamics, Data, ExternalLoad};
-use crate::kinematics::{body_motions, natural_from_motions, BodyMotion};
 use crate::model::Model;
+use crate::pipeline::{
+    clean_marker_column, frame_xz, frame_yz, lowpass_xyz, peak_moments_per_kg,
+    push_residual_columns, record_joint, record_residual, spread, unwrap_and_differentiate,
+    write_summary, write_tables, FrameKinematics, Tables,
+};
 use crate::rot::Sequence;
 use myodyn_mocap::c3d::{self, C3d};
 use nalgebra::{Matrix3, Vector3};
@@ -280,49 +282,29 @@ fn trajectory(
             cols[a][f] = v[a];
         }
     }
-    let max_gap = (0.25 * ms.rate_hz).ceil() as usize;
     for col in cols.iter_mut() {
-        if let Some(bad) = col.iter().position(|v| !v.is_finite()) {
-            match myodyn_signal::fill_gaps_spline(col, max_gap) {
-                Ok(v) if v.values.iter().all(|x| x.is_finite()) => *col = v.values,
-                _ => {
-                    return Err(Natural3dError::Marker {
-                        file: c.source.clone(),
-                        marker: c.point_labels[i].clone(),
-                        frame: bad,
-                        reason: "missing sample that cannot be interpolated (gap at an end or longer than 0.25 s)".into(),
-                    })
-                }
-            }
-        }
-        *col = myodyn_signal::lowpass_zero_lag(col, ms.rate_hz, opts.marker_cutoff_hz, opts.order)
-            .map_err(|e| Natural3dError::Signal {
-                what: format!("{} marker '{}'", c.source.display(), c.point_labels[i]),
-                source: e,
-            })?;
+        clean_marker_column(
+            col,
+            ms.rate_hz,
+            Some((opts.marker_cutoff_hz, opts.order)),
+            &c.source,
+            &c.point_labels[i],
+            "missing sample that cannot be interpolated (gap at an end or longer than 0.25 s)",
+        )?;
     }
     Ok((0..nf)
         .map(|f| Vector3::new(cols[0][f], cols[1][f], cols[2][f]))
         .collect())
 }
 
-/// Frame with y along `y_dir` and z the component of `z_hint` orthogonal to it; x = y × z.
-fn frame_yz(y_dir: Vector3<f64>, z_hint: Vector3<f64>) -> Matrix3<f64> {
-    let y = y_dir.normalize();
-    let z = (z_hint - y * z_hint.dot(&y)).normalize();
-    Matrix3::from_columns(&[y.cross(&z), y, z])
-}
-
+/// Foot frame: x heel → toe, z normal to the plane of heel, toe and ankle centre.
 fn foot_frame(heel: Vector3<f64>, toe: Vector3<f64>, ajc: Vector3<f64>) -> Matrix3<f64> {
-    let x = (toe - heel).normalize();
-    let z = x.cross(&(ajc - heel)).normalize();
-    Matrix3::from_columns(&[x, z.cross(&x), z])
+    frame_xz(heel, toe, ajc)
 }
 
+/// Head frame: x rear → front, z = (front − rear) × (top − rear) normalised.
 fn head_frame(top: Vector3<f64>, front: Vector3<f64>, rear: Vector3<f64>) -> Matrix3<f64> {
-    let fwd = (front - rear).normalize();
-    let z = fwd.cross(&(top - rear)).normalize();
-    Matrix3::from_columns(&[fwd, z.cross(&fwd), z])
+    frame_xz(rear, front, top)
 }
 
 /// Landmark indices.
@@ -652,21 +634,7 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
             zc[k][f] = v;
         }
     }
-    for col in zc.iter_mut().skip(3) {
-        for f in 1..nf {
-            let d = col[f] - col[f - 1];
-            col[f] -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-        }
-    }
-    let dt = 1.0 / ms.rate_hz;
-    let zd: Vec<Vec<f64>> = zc
-        .iter()
-        .map(|c| myodyn_signal::derivative(c, dt, myodyn_signal::DiffScheme::Central5))
-        .collect();
-    let zdd: Vec<Vec<f64>> = zc
-        .iter()
-        .map(|c| myodyn_signal::second_derivative(c, dt, myodyn_signal::DiffScheme::Central5))
-        .collect();
+    let (zd, zdd) = unwrap_and_differentiate(&mut zc, 1.0 / ms.rate_hz);
     let time = ms.time.clone();
     // ---- plates ----
     let pfs = c.force_platforms()?;
@@ -714,21 +682,15 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
     let gmag = 9.81;
     // COM of the unit-mass model (fractions only)
     let com_traj = |model: &Model| -> Vec<Vector3<f64>> {
-        let mut motions = vec![BodyMotion::default(); model.bodies.len()];
-        let (mut z, mut zdv, mut zddv) = (vec![0.0; ndof], vec![0.0; ndof], vec![0.0; ndof]);
+        let mut kin = FrameKinematics::new(model, &zc, &zd, &zdd);
         let mtot: f64 = model.bodies.iter().map(|b| b.spec.inertia.mass).sum();
         (0..nf)
             .map(|f| {
-                for k in 0..ndof {
-                    z[k] = zc[k][f];
-                    zdv[k] = zd[k][f];
-                    zddv[k] = zdd[k][f];
-                }
-                body_motions(model, &z, &zdv, &zddv, &mut motions);
+                kin.motions_at(model, f);
                 model
                     .bodies
                     .iter()
-                    .zip(&motions)
+                    .zip(&kin.motions)
                     .map(|(b, m)| (m.origin + m.rot * b.spec.inertia.com) * b.spec.inertia.mass)
                     .sum::<Vector3<f64>>()
                     / mtot
@@ -782,16 +744,19 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
     let mut grf: [Vec<Option<ExternalLoad>>; 2] = [vec![None; nf], vec![None; nf]];
     for s in 0..2 {
         let d = &pdat[s];
-        let filt = |get: &dyn Fn(usize) -> f64, what: &str| -> Result<Vec<f64>> {
-            let x: Vec<f64> = (0..d.time.len()).map(get).collect();
-            myodyn_signal::lowpass_zero_lag(&x, d.rate_hz, opts.grf_cutoff_hz, opts.order).map_err(
-                |e| Natural3dError::Signal {
-                    what: format!(
+        let filt = |get: &dyn Fn(usize, usize) -> f64, what: &str| {
+            lowpass_xyz(
+                d.time.len(),
+                get,
+                d.rate_hz,
+                opts.grf_cutoff_hz,
+                opts.order,
+                &|| {
+                    format!(
                         "{} plate {} {what}",
                         c.source.display(),
                         opts.plate_of_foot[s] + 1
-                    ),
-                    source: e,
+                    )
                 },
             )
         };
@@ -808,12 +773,8 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
                 }
             })
             .collect();
-        let fcols: Vec<Vec<f64>> = (0..3)
-            .map(|a| filt(&|i| fm[i][a], "force"))
-            .collect::<Result<_>>()?;
-        let tcols: Vec<Vec<f64>> = (0..3)
-            .map(|a| filt(&|i| tm[i][a], "free moment"))
-            .collect::<Result<_>>()?;
+        let fcols = filt(&|i, a| fm[i][a], "force")?;
+        let tcols = filt(&|i, a| tm[i][a], "free moment")?;
         for f in 0..nf {
             let t = time[f];
             let pos = d.time.partition_point(|&x| x <= t);
@@ -883,63 +844,39 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
             reaction_columns.push(format!("{}_{c}", j.name));
         }
     }
-    for c in ["fx", "fy", "fz", "mx", "my", "mz"] {
-        reaction_columns.push(format!("lower_torso_residual_{c}"));
-    }
+    push_residual_columns(&mut reaction_columns, "lower_torso");
     let nbody = model.bodies.len();
     let mut moments = vec![vec![0.0; nf]; moment_columns.len()];
     let mut angles = vec![vec![0.0; nf]; angle_columns.len()];
     let mut reactions = vec![vec![0.0; nf]; reaction_columns.len()];
     let mut data = Data::new(&model);
-    let mut motions = vec![BodyMotion::default(); nbody];
-    let (mut q, mut qd, mut qdd) = (
-        vec![0.0; model.n_q],
-        vec![0.0; model.n_q],
-        vec![0.0; model.n_q],
-    );
-    let (mut z, mut zdv, mut zddv) = (vec![0.0; ndof], vec![0.0; ndof], vec![0.0; ndof]);
+    let mut kin = FrameKinematics::new(&model, &zc, &zd, &zdd);
     let mut loads: Vec<ExternalLoad> = Vec::with_capacity(2);
     // model points whose distances are segment lengths, for the "after" check
     let mut seg_len: Vec<Vec<f64>> = vec![Vec::with_capacity(nf); nbody - 1];
     for f in 0..nf {
-        for k in 0..ndof {
-            z[k] = zc[k][f];
-            zdv[k] = zd[k][f];
-            zddv[k] = zdd[k][f];
-        }
-        body_motions(&model, &z, &zdv, &zddv, &mut motions);
-        natural_from_motions(&model, &motions, &mut q, &mut qd, &mut qdd);
+        kin.natural_at(&model, f);
+        let motions = &kin.motions;
         loads.clear();
         loads.extend(grf[0][f]);
         loads.extend(grf[1][f]);
-        inverse_dynamics(&model, &mut data, &q, &qd, &qdd, &loads, f)?;
+        inverse_dynamics(&model, &mut data, &kin.q, &kin.qd, &kin.qdd, &loads, f)?;
         for b in 1..nbody {
-            let jr = &data.joints[b];
-            for k in 0..3 {
-                let sg = anat(b, k);
-                moments[3 * (b - 1) + k][f] = sg * jr.torque[k];
-                angles[3 * (b - 1) + k][f] = sg * jr.angles[k].to_degrees();
-            }
-            for c in 0..3 {
-                reactions[3 * (b - 1) + c][f] = jr.force[c];
-            }
+            record_joint(
+                &data.joints[b],
+                |k| anat(b, k),
+                3 * (b - 1),
+                f,
+                &mut moments,
+                &mut angles,
+                &mut reactions,
+            );
             let pa = model.bodies[b].spec.joint.parent.unwrap_or(0);
             seg_len[b - 1].push((motions[b].origin - motions[pa].origin).norm());
         }
-        let r = &data.joints[0];
-        let o = 3 * (nbody - 1);
-        for c in 0..3 {
-            reactions[o + c][f] = r.force[c];
-            reactions[o + 3 + c][f] = r.moment[c];
-        }
+        record_residual(&data.joints[0], 3 * (nbody - 1), f, &mut reactions);
     }
-    let after = seg_len
-        .iter()
-        .map(|v| {
-            v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-                - v.iter().cloned().fold(f64::INFINITY, f64::min)
-        })
-        .fold(0.0, f64::max);
+    let after = seg_len.iter().map(|v| spread(v)).fold(0.0, f64::max);
     let sign_notes = vec![
         "hip, shoulder: + flexion, adduction, internal rotation (either side)".to_string(),
         "knee: + flexion; elbow: + flexion; wrist: + flexion (fingers forward); ankle: + dorsiflexion, inversion".to_string(),
@@ -998,57 +935,18 @@ pub fn sum_abs_by_suffix(r: &JumpResult, suffixes: &[&str]) -> Vec<f64> {
 /// # Errors
 /// [`Natural3dError::Io`] naming the file.
 pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Natural3dError::Io {
-        path: dir.into(),
-        source: e,
-    })?;
-    let bw = 9.81 * r.mass_kg;
-    write_table(
-        &dir.join("joint_moments.csv"),
-        &r.time,
-        &r.moment_columns,
-        &r.moments,
-        1.0,
-    )?;
-    write_table(
-        &dir.join("joint_moments_per_kg.csv"),
-        &r.time,
-        &r.moment_columns,
-        &r.moments,
-        1.0 / r.mass_kg,
-    )?;
-    write_table(
-        &dir.join("joint_reactions.csv"),
-        &r.time,
-        &r.reaction_columns,
-        &r.reactions,
-        1.0,
-    )?;
-    write_table(
-        &dir.join("joint_reactions_per_bw.csv"),
-        &r.time,
-        &r.reaction_columns,
-        &r.reactions,
-        1.0 / bw,
-    )?;
-    write_table(
-        &dir.join("joint_angles.csv"),
-        &r.time,
-        &r.angle_columns,
-        &r.angles,
-        1.0,
-    )?;
-    let peaks: serde_json::Map<String, serde_json::Value> = r
-        .moment_columns
-        .iter()
-        .zip(&r.moments)
-        .map(|(n, c)| {
-            (
-                n.clone(),
-                serde_json::json!(c.iter().fold(0.0f64, |a, v| a.max(v.abs())) / r.mass_kg),
-            )
-        })
-        .collect();
+    let t = Tables {
+        time: &r.time,
+        moment_columns: &r.moment_columns,
+        moments: &r.moments,
+        reaction_columns: &r.reaction_columns,
+        reactions: &r.reactions,
+        angle_columns: &r.angle_columns,
+        angles: &r.angles,
+        mass_kg: r.mass_kg,
+    };
+    write_tables(&t, dir)?;
+    let peaks = peak_moments_per_kg(&t);
     let sag: f64 = sum_abs_by_suffix(r, &["_flexion", "_dorsiflexion"])
         .iter()
         .sum();
@@ -1073,15 +971,7 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
             "rule": "implausible if the toe marker goes below −0.005 m (floor Y = 0) or the knee angle moves by more than 0.5 rad while the shank–foot angle moves by less than 0.1 rad; a side that fails has untrustworthy ankle angles and foot orientation (its ankle torque still uses the measured centre of pressure)",
         },
     });
-    let p = dir.join("summary.json");
-    std::fs::write(
-        &p,
-        serde_json::to_string_pretty(&summary).unwrap_or_default(),
-    )
-    .map_err(|e| Natural3dError::Io {
-        path: p.clone(),
-        source: e,
-    })?;
+    write_summary(dir, &summary)?;
     plot_torques(r, dir)
 }
 

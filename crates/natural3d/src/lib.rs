@@ -35,6 +35,7 @@ pub mod inverse;
 pub mod jump;
 pub mod kinematics;
 pub mod model;
+mod pipeline;
 pub mod rot;
 pub mod samples;
 
