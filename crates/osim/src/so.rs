@@ -783,17 +783,7 @@ impl<'m> StaticOptimization<'m> {
                         direction,
                         force_is_global,
                     } => {
-                        let st = &dynm.bodies[*body];
-                        let p = if *point_is_global {
-                            *point
-                        } else {
-                            st.point(point)
-                        };
-                        let dir = if *force_is_global {
-                            *direction
-                        } else {
-                            st.r * direction
-                        };
+                        let (p, dir) = point_geometry(&dynm, *body, point, *point_is_global, direction, *force_is_global);
                         let mut bb = *body;
                         while bb != 0 {
                             let ji = inboard[bb];
@@ -811,11 +801,7 @@ impl<'m> StaticOptimization<'m> {
                         axis,
                         torque_is_global,
                     } => {
-                        let ax = if *torque_is_global {
-                            *axis
-                        } else {
-                            dynm.bodies[*body_a].r * axis
-                        };
+                        let ax = torque_axis(&dynm, *body_a, axis, *torque_is_global);
                         for (body, s) in [(*body_a, 1.0), (*body_b, -1.0)] {
                             let mut bb = body;
                             while bb != 0 {
@@ -925,17 +911,7 @@ impl<'m> StaticOptimization<'m> {
                         direction,
                         force_is_global,
                     } => {
-                        let st = &dynm.bodies[*body];
-                        let p = if *point_is_global {
-                            *point
-                        } else {
-                            st.point(point)
-                        };
-                        let dir = if *force_is_global {
-                            *direction
-                        } else {
-                            st.r * direction
-                        };
+                        let (p, dir) = point_geometry(&dynm, *body, point, *point_is_global, direction, *force_is_global);
                         applied[nl] = AppliedLoad {
                             body: *body,
                             force: dir * f,
@@ -950,11 +926,7 @@ impl<'m> StaticOptimization<'m> {
                         axis,
                         torque_is_global,
                     } => {
-                        let ax = if *torque_is_global {
-                            *axis
-                        } else {
-                            dynm.bodies[*body_a].r * axis
-                        };
+                        let ax = torque_axis(&dynm, *body_a, axis, *torque_is_global);
                         for (body, s) in [(*body_a, 1.0), (*body_b, -1.0)] {
                             applied[nl] = AppliedLoad {
                                 body,
@@ -976,6 +948,30 @@ impl<'m> StaticOptimization<'m> {
             }
         }
         Ok(out)
+    }
+}
+
+/// Ground point and force direction of a point actuator at the poses in `dynm`.
+fn point_geometry(
+    dynm: &Dynamics,
+    body: usize,
+    point: &Vector3<f64>,
+    point_is_global: bool,
+    direction: &Vector3<f64>,
+    force_is_global: bool,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let st = &dynm.bodies[body];
+    let p = if point_is_global { *point } else { st.point(point) };
+    let dir = if force_is_global { *direction } else { st.r * direction };
+    (p, dir)
+}
+
+/// Ground axis of a torque actuator at the poses in `dynm`.
+fn torque_axis(dynm: &Dynamics, body_a: usize, axis: &Vector3<f64>, torque_is_global: bool) -> Vector3<f64> {
+    if torque_is_global {
+        *axis
+    } else {
+        dynm.bodies[body_a].r * axis
     }
 }
 
