@@ -23,7 +23,7 @@
 
 use crate::dynamics::Dynamics;
 use crate::error::{OsimError, Result};
-use crate::model::OsimModel;
+use crate::model::{child_text, read_file, OsimModel};
 use myodyn_mocap::MarkerSet;
 use nalgebra::{DMatrix, DVector, Vector3};
 use roxmltree::Document;
@@ -82,11 +82,7 @@ impl IkTasks {
     /// rejected (no coordinate file is read); `default_value` takes the model's default.
     pub fn from_file(path: impl AsRef<Path>, model: &OsimModel) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| OsimError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
-        Self::from_str_named(&text, &path.display().to_string(), model)
+        Self::from_str_named(&read_file(path)?, &path.display().to_string(), model)
     }
 
     /// Parses setup XML text; `file` names it in messages.
@@ -102,11 +98,6 @@ impl IkTasks {
             element: n.tag_name().name().into(),
             name: n.attribute("name").unwrap_or("").into(),
             message: msg,
-        };
-        let child_text = |n: roxmltree::Node, tag: &str| -> Option<String> {
-            n.children()
-                .find(|c| c.is_element() && c.tag_name().name() == tag)
-                .map(|c| c.text().unwrap_or("").trim().to_string())
         };
         let set = doc
             .descendants()

@@ -10,7 +10,7 @@
 
 use crate::dynamics::{AppliedLoad, Dynamics};
 use crate::error::{OsimError, Result};
-use crate::model::OsimModel;
+use crate::model::{child_text, read_file, OsimModel};
 use crate::spline::NaturalSpline;
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
@@ -81,10 +81,7 @@ impl ExternalLoads {
         data: Option<myodyn_mocap::sto::Storage>,
         model: &OsimModel,
     ) -> Result<Self> {
-        let text = std::fs::read_to_string(xml).map_err(|e| OsimError::Io {
-            path: xml.to_path_buf(),
-            source: e,
-        })?;
+        let text = read_file(xml)?;
         let doc = roxmltree::Document::parse(&text).map_err(|e| OsimError::Xml {
             file: xml.display().to_string(),
             message: e.to_string(),
@@ -97,11 +94,6 @@ impl ExternalLoads {
                 message: "no <ExternalLoads> element".into(),
             })?;
         let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
-        let child_text = |n: roxmltree::Node, tag: &str| -> Option<String> {
-            n.children()
-                .find(|c| c.has_tag_name(tag))
-                .map(|c| c.text().unwrap_or("").trim().to_string())
-        };
         let data_path = match data_file {
             Some(p) => p.to_path_buf(),
             None => {

@@ -319,6 +319,16 @@ fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
         .find(|c| c.is_element() && c.tag_name().name() == tag)
 }
 
+/// Trimmed text of the first child element `tag` (shared by the setup-file readers).
+pub(crate) fn child_text(n: Node, tag: &str) -> Option<String> {
+    child(n, tag).map(|c| text(c).to_string())
+}
+
+/// The whole text of an XML file, or an I/O error naming it.
+pub(crate) fn read_file(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| OsimError::Io { path: path.to_path_buf(), source: e })
+}
+
 fn elements<'a, 'i>(n: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
     n.children().filter(|c| c.is_element())
 }
@@ -478,11 +488,7 @@ impl OsimModel {
     /// Reads an `.osim` file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| OsimError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
-        Self::from_str_named(&text, &path.display().to_string())
+        Self::from_str_named(&read_file(path)?, &path.display().to_string())
     }
 
     /// Parses `.osim` XML text; `file` names it in messages.

@@ -45,7 +45,7 @@ use crate::dynamics::{AppliedLoad, Dynamics};
 use crate::error::{OsimError, Result};
 use crate::id::IdResult;
 use crate::loads::ExternalLoads;
-use crate::model::{Muscle, MuscleKind, OsimModel, PathPointKind, Warning};
+use crate::model::{child_text, read_file, Muscle, MuscleKind, OsimModel, PathPointKind, Warning};
 use myodyn_muscle::{Outcome, Problem, SharingOptions, Workspace};
 use nalgebra::Vector3;
 use roxmltree::Document;
@@ -110,11 +110,7 @@ impl ActuatorSet {
     /// elements bound to `model`; any other element is an error naming it and its line.
     pub fn from_file(path: impl AsRef<Path>, model: &OsimModel) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| OsimError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
-        Self::from_str_named(&text, &path.display().to_string(), model)
+        Self::from_str_named(&read_file(path)?, &path.display().to_string(), model)
     }
 
     /// Parses actuator-set XML; `file` names it in messages.
@@ -131,11 +127,7 @@ impl ActuatorSet {
             name: n.attribute("name").unwrap_or("").into(),
             message: msg,
         };
-        let get = |n: roxmltree::Node, tag: &str| -> Option<String> {
-            n.children()
-                .find(|c| c.is_element() && c.tag_name().name() == tag)
-                .map(|c| c.text().unwrap_or("").trim().to_string())
-        };
+        let get = child_text;
         let number = |n: roxmltree::Node, tag: &str, default: f64| -> Result<f64> {
             match get(n, tag) {
                 None => Ok(default),
