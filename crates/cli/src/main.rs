@@ -3,7 +3,8 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
-use myodyn::{cmd_c3d, demo, run};
+use myodyn_analysis::study::Study;
+use myodyn_analysis::{cmd_c3d, demo, runner};
 
 /// myodyn turns motion capture and force plates into the loads inside the body.
 ///
@@ -18,18 +19,24 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Run a study file: inverse dynamics with joint reactions, tables, plots, summary.json.
+    /// Run a study file (every model: leg3, body12, body44, body44_legs, OpenSim .osim).
     ///
-    /// Writes into DIR: joint_moments.csv (N·m, moment of the proximal segment ON the distal one,
-    /// counter-clockwise positive, x forward, y up), joint_reactions.csv (N, force ON the distal
-    /// segment, ground axes), kinematics.csv, joint_powers.csv, summary.json and SVG plots. Files
-    /// are written all together or not at all.
+    /// Writes into DIR, all together or not at all: the model's tables (joint_moments.csv,
+    /// joint_reactions.csv, kinematics.csv, …), plots and summary.json (warnings, body mass and
+    /// its source, phases, files, provenance). Conventions of every output: docs/USER_GUIDE.md.
+    /// `jump`, `spatial` and `forward` are other names for `run`.
+    #[command(visible_aliases = ["jump", "spatial", "forward"])]
     Run {
         /// The study file (TOML). Paths inside it are relative to it.
         study: PathBuf,
-        /// Output folder (created if missing).
+        /// Output folder: new, empty, or a previous myodyn output (whose files are replaced).
         #[arg(long, default_value = "myodyn_out")]
         out: PathBuf,
+    },
+    /// Check a study file without running it: keys, values, the files it names.
+    Check {
+        /// The study file (TOML).
+        study: PathBuf,
     },
     /// Show what a C3D file holds: frames, rates, points, analog channels, force platforms
     /// (type, corners, origin), events and any warnings about the file.
@@ -63,70 +70,13 @@ enum Cmd {
         #[arg(long, default_value = "myodyn_demo")]
         out: PathBuf,
     },
-    /// Forward dynamics after a study's inverse dynamics (the round trip of seed 003 §5).
-    ///
-    /// Runs the study like `run`, then its [forward] section (default: drive = "inverse", free
-    /// hip loaded by the hip reaction, natural coordinates, rtol 1e-8), writing also
-    /// forward_trajectory.csv, forward_drift.json and forward_hip.svg.
-    Forward {
-        /// The study file (TOML).
-        study: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long, default_value = "myodyn_out")]
-        out: PathBuf,
-    },
-    /// A jump with the whole-body model body12 (seed 000): push-off, flight and landing from a
-    /// C3D file with force plates — body mass from the data, flight residuals and COM parabola,
-    /// computed vs measured ground reaction, joint moments (see examples/jump/study.toml).
-    ///
-    /// Study sections: [jump] file, formulation ("projection" | "natural"), side ("auto" |
-    /// "right" | "left": whose markers make the bilateral leg and arm; auto rejects a foot whose
-    /// markers cannot be on a foot); [subject] mass_kg, height_m (estimated when absent);
-    /// [processing] cutoff_hz, order; [forces] threshold_n, remove_flight_offset,
-    /// offset_detect_n; [contact] heel_rise_m; [muscles] set = "leg23", criterion
-    /// ("cubic-stress" | "activation" | "pseudo-inverse" | "min-max"), reserves: the seed-000
-    /// hybrid of 23 muscles at hip, knee and ankle with net torques elsewhere; [output] plots.
-    Jump {
-        /// The jump study file (TOML).
-        study: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long, default_value = "myodyn_jump")]
-        out: PathBuf,
-    },
-    // --- spatial (seed 002, crate myodyn-natural3d) ---
-    /// Spatial (3D) inverse dynamics in natural coordinates (seed 002): body44, the whole body
-    /// (16 segments, 44 DOF) on a full-body C3D with two force plates, or its lower-limb part
-    /// (18 DOF) on TRC markers with OpenSim ground reactions.
-    ///
-    /// Inputs (study TOML, paths relative to it, unknown keys rejected): [model] builtin =
-    /// "body44" | "body44_legs", mass_kg (body44: optional, estimated by impulse-momentum),
-    /// height_m (body44_legs); [markers] file (.c3d | .trc), static (.trc, body44_legs),
-    /// cutoff_hz, vertical_axis; [forces] plate_right_foot, plate_left_foot (1-based),
-    /// offset_window_s (body44), file (.mot), loads (ExternalLoads .xml) (body44_legs),
-    /// cutoff_hz, contact_threshold_n. See examples/body44_jump and examples/body44_walk.
-    ///
-    /// Writes into DIR (all together or not at all): joint_moments.csv (N·m, net moment of the
-    /// proximal ON the distal segment about the joint's anatomical axes, + flexion, adduction,
-    /// internal rotation, ankle dorsiflexion and inversion on either side; locked axes are
-    /// constraint moments), joint_moments_per_kg.csv, joint_reactions.csv (N, force ON the
-    /// distal segment, ground axes: X forward, Y up, Z right), joint_reactions_per_bw.csv,
-    /// joint_angles.csv (deg, same signs), summary.json (segment_length_variation_m before /
-    /// after, mass; body44 also its source) and, for body44, torque plots per kg (SVG).
-    Spatial {
-        /// The spatial study file (TOML).
-        study: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long, default_value = "myodyn_spatial")]
-        out: PathBuf,
-    },
-    // --- end spatial ---
 }
 
 fn main() {
     // `run` of an OpenSim study has parallel sections of 0.5–3 ms; the worker thread that runs
     // them needs 1–4 ms to be scheduled the first time on the machines measured, so it is
     // started before anything else (it spins only while a session is open: see myodyn-par).
-    let _parallel = (std::env::args().nth(1).as_deref() == Some("run")).then(myodyn_par::Session::start);
+    let _parallel = matches!(std::env::args().nth(1).as_deref(), Some("run" | "jump" | "spatial" | "forward")).then(myodyn_par::Session::start);
     let cli = Cli::parse();
     if let Err(e) = real_main(cli) {
         eprintln!("error: {e:#}");
@@ -137,8 +87,30 @@ fn main() {
 fn real_main(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Run { study, out } => {
-            // Built-in planar models and OpenSim models ([model] osim) alike.
-            emit(&run::run_any(&study, &out)?);
+            let s = Study::load(&study)?;
+            let r = runner::run(&s, &study, &out, None)?;
+            let mut text = r.report.clone();
+            if let Some((m, src)) = &r.body_mass {
+                text.push_str(&format!("  body mass {m:.2} kg ({src})\n"));
+            }
+            for p in &r.phases {
+                text.push_str(&format!("  {}{} {:.4}–{:.4} s\n", p.kind, p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
+            }
+            for f in &r.files {
+                text.push_str(&format!("  wrote {}\n", f.display()));
+            }
+            emit(&text);
+            for w in &r.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        Cmd::Check { study } => {
+            let s = Study::load(&study)?;
+            let missing: Vec<String> = s.input_files().iter().filter(|p| !p.is_file()).map(|p| p.display().to_string()).collect();
+            if !missing.is_empty() {
+                anyhow::bail!("{}: the study names files that do not exist: {}", study.display(), missing.join(", "));
+            }
+            emit(&format!("{}: a valid {} study; it reads {} file(s)\n", study.display(), s.family.name(), s.input_files().len()));
         }
         Cmd::C3d { file, json } => emit(&cmd_c3d::c3d_info(&file, json)?),
         Cmd::Convert { file, trc, mot, threshold } => {
@@ -147,20 +119,7 @@ fn real_main(cli: Cli) -> Result<()> {
             }
             emit(&cmd_c3d::convert(&file, trc.as_deref(), mot.as_deref(), threshold)?)
         }
-        Cmd::Demo { out } => {
-            emit(&demo::run(&out)?);
-        }
-        Cmd::Forward { study, out } => {
-            emit(&myodyn::forward::forward_command(&study, &out)?);
-        }
-        Cmd::Jump { study, out } => {
-            emit(&myodyn::jump::jump_command(&study, &out)?);
-        }
-        // --- spatial ---
-        Cmd::Spatial { study, out } => {
-            emit(&myodyn::spatial::spatial_command(&study, &out)?);
-        }
-        // --- end spatial ---
+        Cmd::Demo { out } => emit(&demo::run(&out)?),
     }
     Ok(())
 }

@@ -117,11 +117,21 @@ impl Table {
     }
 }
 
-/// A set of output files written all-or-nothing.
+/// A set of output files written all-or-nothing: the whole run, committed by one directory
+/// rename.
 ///
-/// Files are staged in `DIR/.myodyn-staging-<pid>/`; [`OutputSet::commit`] renames each into
-/// `DIR`. Dropping an uncommitted set removes the staging folder, so a failed run leaves `DIR`
-/// as it was.
+/// Files are staged in a sibling folder `<parent>/.<name>.myodyn-staging-<pid>/`.
+/// [`OutputSet::commit`] then makes it the output folder:
+/// * `DIR` absent or empty: the staging folder is renamed to `DIR`.
+/// * `DIR` a previous myodyn output (it has a `summary.json`): the files that summary's
+///   `files` lists are ours and are dropped (so nothing stale is left beside the new ones);
+///   every other entry (the user's own files) is moved into the staging folder; then `DIR` is
+///   renamed aside, the staging folder renamed to `DIR`, and the old folder removed.
+/// * `DIR` a non-empty folder that is not a myodyn output: refused (nothing is touched), since
+///   a run must not move other people's files around.
+///
+/// Dropping an uncommitted set removes the staging folder, so a failed run leaves `DIR` as it
+/// was.
 #[derive(Debug)]
 pub struct OutputSet {
     dir: PathBuf,
@@ -130,20 +140,52 @@ pub struct OutputSet {
     committed: bool,
 }
 
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
+    move |source| ReportError::Io { path: path.to_path_buf(), source }
+}
+
 impl OutputSet {
-    /// Start an output set in `dir` (created if missing).
+    /// Start an output set for `dir` (created on commit).
     pub fn new(dir: &Path) -> Result<Self, ReportError> {
-        std::fs::create_dir_all(dir).map_err(|source| ReportError::Io { path: dir.to_path_buf(), source })?;
-        let staging = dir.join(format!(".myodyn-staging-{}", std::process::id()));
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(io_err(&parent))?;
+        let staging = parent.join(format!(".{name}.myodyn-staging-{}", std::process::id()));
         if staging.exists() {
             let _ = std::fs::remove_dir_all(&staging);
         }
-        std::fs::create_dir_all(&staging).map_err(|source| ReportError::Io { path: staging.clone(), source })?;
+        std::fs::create_dir_all(&staging).map_err(io_err(&staging))?;
         Ok(Self { dir: dir.to_path_buf(), staging, files: Vec::new(), committed: false })
     }
     /// Path a staged file will have once committed.
     pub fn final_path(&self, name: &str) -> PathBuf {
         self.dir.join(name)
+    }
+    /// The staging folder (for writers that write a folder's worth of files themselves; call
+    /// [`OutputSet::adopt_staged`] afterwards).
+    pub fn staging_dir(&self) -> &Path {
+        &self.staging
+    }
+    /// Register every file found in the staging folder that is not registered yet (sorted by
+    /// name).
+    pub fn adopt_staged(&mut self) -> Result<(), ReportError> {
+        let mut names = Vec::new();
+        for e in std::fs::read_dir(&self.staging).map_err(io_err(&self.staging))? {
+            let e = e.map_err(io_err(&self.staging))?;
+            if e.file_type().map_err(io_err(&self.staging))?.is_file() {
+                names.push(e.file_name().to_string_lossy().into_owned());
+            }
+        }
+        names.sort();
+        for n in names {
+            if !self.files.contains(&n) {
+                self.files.push(n);
+            }
+        }
+        Ok(())
     }
     /// Path of the staging copy of `name` (for writers that need a path, e.g. plots).
     pub fn staged_path(&mut self, name: &str) -> PathBuf {
@@ -152,11 +194,18 @@ impl OutputSet {
         }
         self.staging.join(name)
     }
+    /// The text of a staged file, if it was staged.
+    pub fn read_staged(&self, name: &str) -> Option<String> {
+        if !self.files.iter().any(|f| f == name) {
+            return None;
+        }
+        std::fs::read_to_string(self.staging.join(name)).ok()
+    }
     /// Stage a text file.
     pub fn write_text(&mut self, name: &str, text: &str) -> Result<(), ReportError> {
         let p = self.staged_path(name);
         if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent).map_err(|source| ReportError::Io { path: parent.to_path_buf(), source })?;
+            std::fs::create_dir_all(parent).map_err(io_err(parent))?;
         }
         std::fs::write(&p, text).map_err(|source| ReportError::Io { path: self.final_path(name), source })
     }
@@ -174,20 +223,55 @@ impl OutputSet {
     pub fn files(&self) -> &[String] {
         &self.files
     }
-    /// Move every staged file into the output folder.
+    /// Make the staged files the output folder (see the type's docs); returns their paths.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, ReportError> {
-        let mut out = Vec::new();
-        for f in &self.files {
-            let from = self.staging.join(f);
-            let to = self.dir.join(f);
-            if let Some(parent) = to.parent() {
-                std::fs::create_dir_all(parent).map_err(|source| ReportError::Io { path: parent.to_path_buf(), source })?;
+        let out: Vec<PathBuf> = self.files.iter().map(|f| self.dir.join(f)).collect();
+        let dir = self.dir.clone();
+        let existing: Vec<std::fs::DirEntry> = match std::fs::read_dir(&dir) {
+            Ok(rd) => rd.collect::<Result<_, _>>().map_err(io_err(&dir))?,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(ReportError::Io { path: dir, source: e }),
+        };
+        if existing.is_empty() {
+            if dir.exists() {
+                std::fs::remove_dir(&dir).map_err(io_err(&dir))?;
             }
-            std::fs::rename(&from, &to).map_err(|source| ReportError::Io { path: to.clone(), source })?;
-            out.push(to);
+        } else {
+            let summary = dir.join("summary.json");
+            let ours: Vec<String> = match std::fs::read_to_string(&summary) {
+                Ok(t) => serde_json::from_str::<serde_json::Value>(&t)
+                    .ok()
+                    .and_then(|v| v.get("files").and_then(|f| f.as_array()).map(|a| a.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()))
+                    .unwrap_or_default(),
+                Err(_) => {
+                    return Err(ReportError::Io {
+                        path: dir.clone(),
+                        source: std::io::Error::other("the output folder exists, is not empty and is not a myodyn output (no summary.json): give a new or empty folder"),
+                    })
+                }
+            };
+            let staged: std::collections::HashSet<&str> = self.files.iter().map(String::as_str).collect();
+            for e in &existing {
+                let n = e.file_name().to_string_lossy().into_owned();
+                if n == "summary.json" || ours.iter().any(|o| o == &n) || staged.contains(n.as_str()) || n.starts_with(".myodyn-staging-") {
+                    continue;
+                }
+                let to = self.staging.join(&n);
+                std::fs::rename(e.path(), &to).map_err(io_err(&to))?;
+            }
+            let aside = self.staging.with_file_name(format!(".{}.myodyn-old-{}", dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), std::process::id()));
+            let _ = std::fs::remove_dir_all(&aside);
+            std::fs::rename(&dir, &aside).map_err(io_err(&dir))?;
+            if let Err(source) = std::fs::rename(&self.staging, &dir) {
+                let _ = std::fs::rename(&aside, &dir);
+                return Err(ReportError::Io { path: dir, source });
+            }
+            self.committed = true;
+            let _ = std::fs::remove_dir_all(&aside);
+            return Ok(out);
         }
+        std::fs::rename(&self.staging, &dir).map_err(io_err(&dir))?;
         self.committed = true;
-        let _ = std::fs::remove_dir_all(&self.staging);
         Ok(out)
     }
 }
@@ -221,10 +305,34 @@ mod tests {
             o.write_text("a.txt", "x").unwrap();
         }
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
+        let out = d.path().join("run");
+        let mut o = OutputSet::new(&out).unwrap();
+        o.write_text("a.txt", "x").unwrap();
+        o.write_json("summary.json", &serde_json::json!({"files": ["a.txt", "old.txt", "summary.json"]})).unwrap();
+        o.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(out.join("a.txt")).unwrap(), "x");
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1, "only the output folder is left beside it");
+        // a re-run drops the files of the previous summary, keeps the user's own
+        std::fs::write(out.join("old.txt"), "stale").unwrap();
+        std::fs::write(out.join("notes.md"), "mine").unwrap();
+        let mut o = OutputSet::new(&out).unwrap();
+        o.write_text("b.txt", "y").unwrap();
+        o.write_json("summary.json", &serde_json::json!({"files": ["b.txt", "summary.json"]})).unwrap();
+        o.commit().unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        assert_eq!(names, ["b.txt", "notes.md", "summary.json"]);
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+    #[test]
+    fn a_folder_that_is_not_a_myodyn_output_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("thesis.tex"), "x").unwrap();
         let mut o = OutputSet::new(d.path()).unwrap();
         o.write_text("a.txt", "x").unwrap();
-        o.commit().unwrap();
-        assert_eq!(std::fs::read_to_string(d.path().join("a.txt")).unwrap(), "x");
-        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+        let e = o.commit().unwrap_err().to_string();
+        assert!(e.contains("not a myodyn output"), "{e}");
+        assert!(!d.path().join("a.txt").exists());
+        assert!(d.path().join("thesis.tex").exists());
     }
 }

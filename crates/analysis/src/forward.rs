@@ -16,7 +16,7 @@
 //! seed 003 Fig. 4).
 
 use crate::planar::{GroundReaction, PlanarResult};
-use anyhow::{anyhow, bail, Result};
+use crate::Result;
 use myodyn_dynamics::forward::{simulate, Baumgarte, Drive, ForwardOptions, ForwardResult, Formulation, InitialState, Interpolation, PointLoadSeries, RootJoint, Series};
 use myodyn_dynamics::planar::JointLoads;
 use myodyn_model::PlanarModel;
@@ -24,10 +24,10 @@ use myodyn_report::plot::{figure, Panel, Series as PlotSeries};
 use myodyn_report::{OutputSet, Table};
 use serde::Deserialize;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// `[forward]` in a study file.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, serde::Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ForwardSection {
     /// `"inverse"` (torques and hip reaction from this study's inverse dynamics) or `"passive"`.
@@ -161,7 +161,7 @@ pub fn inverse_drive(model: &PlanarModel, time: &[f64], loads: &[JointLoads], gr
     let tau: Vec<Vec<f64>> = (0..nseg).map(|i| loads.iter().map(|l| l.torque[i]).collect()).collect();
     let roots: Vec<usize> = (0..nseg).filter(|&i| model.segments[i].parent.is_none()).collect();
     let hip: Vec<Vec<f64>> = (0..2).map(|c| loads.iter().map(|l| roots.iter().map(|&i| l.reaction[i][c]).sum()).collect()).collect();
-    let e = |e: myodyn_dynamics::forward::ForwardError| anyhow!("{e}");
+    let e = |e: myodyn_dynamics::forward::ForwardError| err!("{e}");
     let point_load = match ground {
         Some(g) => {
             let on = |f: usize| if g.contact[f] { 1.0 } else { 0.0 };
@@ -202,7 +202,7 @@ pub fn round_trip(model: &PlanarModel, time: &[f64], drive: &Drive, init: &Initi
     }
     let times = time[f0..=f1].to_vec();
     let opts = section.options(times.clone());
-    let sim = simulate(model, drive, init, times[0], times[times.len() - 1], &opts).map_err(|e| anyhow!("{e}"))?;
+    let sim = simulate(model, drive, init, times[0], times[times.len() - 1], &opts).map_err(|e| err!("{e}"))?;
     let np = model.points.len();
     let meas = measured[f0..=f1].to_vec();
     let dist = |k: usize, p: usize| (sim.points[k][p][0] - meas[k][p][0]).hypot(sim.points[k][p][1] - meas[k][p][1]);
@@ -217,7 +217,7 @@ pub fn run_forward(section: &ForwardSection, r: &PlanarResult, ground: Option<&G
     let model = &r.model;
     let f0 = section.start.map_or(0, |t| frame_near(&r.time, t));
     let f1 = section.end.map_or(r.time.len() - 1, |t| frame_near(&r.time, t));
-    let init = InitialState::from_segment_kinematics(model, &r.kin[f0]).map_err(|e| anyhow!("{e}"))?;
+    let init = InitialState::from_segment_kinematics(model, &r.kin[f0]).map_err(|e| err!("{e}"))?;
     let drive = if section.drive == "inverse" { inverse_drive(model, &r.time, &r.loads, ground, section.root == "free")? } else { Drive::default() };
     round_trip(model, &r.time, &drive, &init, &measured_points(model, r), section, f0, f1)
 }
@@ -281,13 +281,6 @@ impl ForwardRun {
         Ok(())
     }
 
-    /// Write the forward files into `dir` (all-or-nothing).
-    pub fn write(&self, dir: &Path, plots: bool) -> Result<Vec<PathBuf>> {
-        let mut out = OutputSet::new(dir)?;
-        self.stage(&mut out, plots)?;
-        Ok(out.commit()?)
-    }
-
     /// One line per landmark: final and max drift.
     pub fn summary(&self) -> String {
         let mut s = String::new();
@@ -300,40 +293,6 @@ impl ForwardRun {
         ));
         s
     }
-}
-
-/// `myodyn forward STUDY --out DIR`: the study's inverse dynamics, then its `[forward]` section
-/// (the defaults of [`ForwardSection`] if the study has none); returns the printed report.
-pub fn forward_command(study_path: &Path, out: &Path) -> Result<String> {
-    let mut study = crate::study::Study::load(study_path)?;
-    if study.forward.is_none() {
-        study.forward = Some(ForwardSection::default());
-    }
-    let (r, files) = crate::run::run_loaded(&study, study_path, out)?;
-    let drift_path = out.join("forward_drift.json");
-    let text = std::fs::read_to_string(&drift_path).map_err(|e| anyhow!("cannot read {}: {e}", drift_path.display()))?;
-    let d: serde_json::Value = serde_json::from_str(&text).map_err(|e| anyhow!("{}: {e}", drift_path.display()))?;
-    let mut s = format!(
-        "forward dynamics ({} formulation, root {}, drive {}) over {} frames, {:.4} to {:.4} s, model {}\n",
-        d["formulation"].as_str().unwrap_or("?"),
-        d["root"].as_str().unwrap_or("?"),
-        d["drive"].as_str().unwrap_or("?"),
-        d["frames"],
-        d["start_s"].as_f64().unwrap_or(f64::NAN),
-        d["end_s"].as_f64().unwrap_or(f64::NAN),
-        r.model.name
-    );
-    s.push_str("landmark drift (simulated − measured):\n");
-    for n in &r.model.points {
-        let f = d["final_landmark_drift_m"][n].as_f64().unwrap_or(f64::NAN);
-        let m = d["max_landmark_drift_m"][n].as_f64().unwrap_or(f64::NAN);
-        s.push_str(&format!("  {n:<6} final {:>9.3} mm   max {:>9.3} mm\n", 1e3 * f, 1e3 * m));
-    }
-    s.push_str(&format!("{} steps, {} rhs evaluations, max constraint violation {} m\n", d["steps"], d["rhs_evaluations"], d["max_constraint_violation"]));
-    for f in files {
-        s.push_str(&format!("  wrote {}\n", f.display()));
-    }
-    Ok(s)
 }
 
 /// The demo's round trip (`myodyn demo`): forward dynamics with a free hip driven (a) by the
@@ -365,7 +324,10 @@ pub fn demo_round_trip(model: &PlanarModel, trial: &crate::planar::PlanarTrial, 
             r.sim.stats.accepted_steps,
             r.sim.stats.rhs_evaluations
         ));
-        r.write(&out.join(format!("forward_{name}")), true)?;
+        let mut set = OutputSet::new(&out.join(format!("forward_{name}")))?;
+        r.stage(&mut set, true)?;
+        set.write_json("summary.json", &serde_json::json!({"warnings": [], "files": set.files().iter().cloned().chain(["summary.json".to_string()]).collect::<Vec<_>>()}))?;
+        set.commit()?;
     }
     s.push_str(&format!("written: {}/forward_exact/, forward_natural/, forward_projection/ (forward_trajectory.csv, forward_drift.json, forward_hip.svg)\n", out.display()));
     Ok(s)
@@ -419,13 +381,13 @@ mod tests {
         let path = repo.join("examples/winter/study.toml");
         for (id, fwd) in [("natural", "natural"), ("projection", "projection")] {
             let mut study = crate::study::Study::load(&path).unwrap();
-            study.inverse_dynamics.formulation = id.into();
-            study.output.plots = false;
+            study.inverse_dynamics.get_or_insert_with(Default::default).formulation = id.into();
+            study.output = Some(crate::study::OutputSection { clinical: None, plots: Some(false) });
             // right toe-off at frame 70 to heel contact at frame 97 (69.9 Hz, frame 1 at t = 0)
             let rate = 69.9;
             study.forward = Some(ForwardSection { start: Some(69.0 / rate), end: Some(96.0 / rate), formulation: fwd.into(), ..Default::default() });
             let dir = tempfile::tempdir().unwrap();
-            let (_r, files) = crate::run::run_loaded(&study, &path, dir.path()).unwrap();
+            let files = crate::runner::run(&study, &path, dir.path(), None).unwrap().files;
             assert!(files.iter().any(|f| f.ends_with("forward_drift.json")));
             let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("forward_drift.json")).unwrap()).unwrap();
             let f = &d["final_landmark_drift_m"];
@@ -453,7 +415,7 @@ mod tests {
 mod study_tests {
     const STUDY: &str = r#"
 [subject]
-mass = 56.7
+mass_kg = 56.7
 [model]
 builtin = "leg3"
 [markers]

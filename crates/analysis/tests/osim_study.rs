@@ -1,6 +1,9 @@
 //! `myodyn run` on the OpenSim example studies (examples/opensim_gait), end to end.
-use myodyn::run::run_any;
-use myodyn::study::Study;
+fn run_any(study: &Path, out: &Path) -> myodyn_analysis::Result<String> {
+    let s = Study::load(study)?;
+    Ok(myodyn_analysis::runner::run(&s, study, out, None)?.report)
+}
+use myodyn_analysis::study::Study;
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -117,10 +120,10 @@ fn opensim_study_key_errors_are_clear() {
     let e = Study::from_str(&format!("{base}[muscles]\nexponant = 2\n"), p).unwrap_err().to_string();
     assert!(e.contains("exponant"), "{e}");
     // Built-in studies: the new keys are rejected, the old ones still required.
-    let e = Study::from_str("[subject]\nmass = 70\n[model]\nbuiltin = \"leg3\"\n[coordinates]\nfile = \"a.mot\"\n", p).unwrap_err().to_string();
-    assert!(e.contains("only used with [model] osim"), "{e}");
+    let e = Study::from_str("[subject]\nmass_kg = 70\n[model]\nbuiltin = \"leg3\"\n[markers]\nfile = \"w.trc\"\n[coordinates]\nfile = \"a.mot\"\n", p).unwrap_err().to_string();
+    assert!(e.contains("[coordinates] does not apply"), "{e}");
     let e = Study::from_str("[model]\nbuiltin = \"leg3\"\n[markers]\nfile = \"w.trc\"\n", p).unwrap_err().to_string();
     assert!(e.contains("mass"), "{e}");
-    let e = Study::from_str("[subject]\nmass = 70\n[model]\n", p).unwrap_err().to_string();
+    let e = Study::from_str("[subject]\nmass_kg = 70\n[model]\n", p).unwrap_err().to_string();
     assert!(e.contains("builtin") && e.contains("osim"), "{e}");
 }

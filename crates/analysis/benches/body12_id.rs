@@ -6,7 +6,7 @@
 //! `CARGO_TARGET_DIR=... cargo bench -p myodyn --bench body12_id -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use myodyn::jump::{contact_for, ContactMode};
+use myodyn_analysis::jump::{contact_for, ContactMode};
 use myodyn_dynamics::planar::rigid::{point_kinematics, RigidState};
 use myodyn_dynamics::planar::{natural, projection, JointLoads, PointKinematics, SegmentKinematics};
 use myodyn_model::builtin::body12_spec_scaled;

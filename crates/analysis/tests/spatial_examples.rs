@@ -14,9 +14,9 @@ fn run_example(name: &str) {
     let study = Path::new(EXAMPLES).join(name).join("study.toml");
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let report =
-        myodyn::spatial::spatial_command(&study, &out).unwrap_or_else(|e| panic!("{name}: {e:#}"));
-    println!("{report}");
+    let s = myodyn_analysis::study::Study::load(&study).unwrap();
+    let r = myodyn_analysis::runner::run(&s, &study, &out, None).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+    println!("{}", r.report);
     for f in [
         "joint_moments.csv",
         "joint_moments_per_kg.csv",
@@ -66,17 +66,22 @@ fn body44_walk_example_runs() {
     run_example("body44_walk");
 }
 
+fn run_study(study: &Path, out: &Path) -> myodyn_analysis::Result<myodyn_analysis::runner::RunOutcome> {
+    let s = myodyn_analysis::study::Study::load(study)?;
+    myodyn_analysis::runner::run(&s, study, out, None)
+}
+
 #[test]
 fn unknown_key_is_an_error_naming_it_and_writes_nothing() {
     let tmp = tempfile::tempdir().unwrap();
     let study = tmp.path().join("study.toml");
     std::fs::write(
         &study,
-        "[model]\nbuiltin = \"body44\"\nmass_kg = 60.0\nfoo_bar = 1\n[markers]\nfile = \"x.c3d\"\n[forces]\nplate_right_foot = 2\nplate_left_foot = 1\noffset_window_s = [0.7, 1.1]\n",
+        "[model]\nbuiltin = \"body44\"\nfoo_bar = 1\n[markers]\nfile = \"x.c3d\"\n[forces]\nfile = \"x.c3d\"\nplate_right_foot = 2\nplate_left_foot = 1\n",
     )
     .unwrap();
     let out = tmp.path().join("out");
-    let e = myodyn::spatial::spatial_command(&study, &out).unwrap_err();
+    let e = run_study(&study, &out).unwrap_err();
     assert!(format!("{e:#}").contains("foo_bar"), "{e:#}");
     assert!(!out.exists());
 }
@@ -87,17 +92,18 @@ fn failing_run_leaves_output_folder_untouched() {
     let study = tmp.path().join("study.toml");
     std::fs::write(
         &study,
-        "[model]\nbuiltin = \"body44\"\n[markers]\nfile = \"missing.c3d\"\n[forces]\nplate_right_foot = 2\nplate_left_foot = 1\noffset_window_s = [0.7, 1.1]\n",
+        "[model]\nbuiltin = \"body44\"\n[markers]\nfile = \"missing.c3d\"\n[forces]\nfile = \"missing.c3d\"\nplate_right_foot = 2\nplate_left_foot = 1\n",
     )
     .unwrap();
     let out = tmp.path().join("out");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("keep.txt"), "x").unwrap();
-    let e = myodyn::spatial::spatial_command(&study, &out).unwrap_err();
+    let e = run_study(&study, &out).unwrap_err();
     assert!(format!("{e:#}").contains("missing.c3d"), "{e:#}");
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, vec!["keep.txt".to_string()]);
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 2, "no staging folder left beside the output");
 }

@@ -3,7 +3,7 @@
 
 use crate::output::{self, OutputOptions};
 use crate::planar::{analyse, Formulation, PlanarTrial, Processing};
-use anyhow::{anyhow, Result};
+use crate::Result;
 use myodyn_dynamics::planar::rigid::{point_kinematics, RigidState};
 use myodyn_dynamics::planar::{projection, JointLoads, PointKinematics, SegmentKinematics};
 use myodyn_model::builtin::leg3_spec;
@@ -43,7 +43,7 @@ pub fn leg_raise(t: f64) -> RigidState {
 
 /// The demo model: leg3 with Dempster/Winter parameters for 70 kg and the demo lengths.
 pub fn demo_model() -> Result<PlanarModel> {
-    leg3_spec().resolve(DEMO_MASS, &DEMO_LENGTHS).map_err(|e| anyhow!("{e}"))
+    leg3_spec().resolve(DEMO_MASS, &DEMO_LENGTHS).map_err(|e| err!("{e}"))
 }
 
 /// The demo trial as landmark trajectories (exactly rigid).
@@ -72,7 +72,7 @@ pub fn write_trial_trc(trial: &PlanarTrial, path: &Path) -> Result<()> {
         positions: trial.landmarks.iter().map(|v| v.iter().map(|p| [p[0], p[1], 0.0]).collect()).collect(),
         file_units: "mm".into(),
     };
-    myodyn_mocap::trc::write(path, &ms, "mm").map_err(|e| anyhow!("{e}"))
+    myodyn_mocap::trc::write(path, &ms, "mm").map_err(|e| err!("{e}"))
 }
 
 /// Exact inverse dynamics of the demo motion (analytic derivatives), per frame.
@@ -109,7 +109,9 @@ pub fn run(out: &Path) -> Result<String> {
     let mut results = Vec::new();
     for f in [Formulation::Natural, Formulation::Projection] {
         let r = analyse(&spec, DEMO_MASS, &trial, None, f, &proc_)?;
-        output::write(&r, &out.join(f.name()), OutputOptions { clinical: true, plots: true }, json!({"trial": "demo leg raise (seed 003), exactly rigid, generated; no filtering; 5-point differences"}))?;
+        let mut set = myodyn_report::OutputSet::new(&out.join(f.name()))?;
+        output::stage(&r, &mut set, OutputOptions { clinical: true, plots: true }, json!({"trial": "demo leg raise (seed 003), exactly rigid, generated; no filtering; 5-point differences", "warnings": []}))?;
+        set.commit()?;
         results.push(r);
     }
     let mut s = String::new();

@@ -8,9 +8,9 @@
 //! `CARGO_TARGET_DIR=... cargo bench -p myodyn --bench muscles -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use myodyn::muscles::{MuscleFrame, MuscleOptions, MuscleStage};
-use myodyn::planar::PlanarResult;
-use myodyn::study::Study;
+use myodyn_analysis::muscles::{MuscleFrame, MuscleOptions, MuscleStage};
+use myodyn_analysis::planar::PlanarResult;
+use myodyn_analysis::study::Study;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -18,20 +18,17 @@ fn trial() -> (PlanarResult, Study, std::path::PathBuf, &'static str) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/winter_muscles/study.toml");
     let data = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/winter-gait/walk.trc"));
     let mut s = Study::from_str(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
-    s.output.plots = false;
     if data.exists() {
-        let out = std::env::temp_dir().join(format!("myodyn-bench-muscles-{}", std::process::id()));
-        let (r, _) = myodyn::run::run_loaded(&s, &path, &out).unwrap();
-        let _ = std::fs::remove_dir_all(&out);
+        let r = myodyn_analysis::run::analyse_leg_study(&s, &path).unwrap().result;
         (r, s, path, "winter")
     } else {
         println!("SKIPPED (data absent): {} — using the generated demo trial", data.display());
-        let model = myodyn::demo::demo_model().unwrap();
-        let t = myodyn::demo::demo_trial(&model);
+        let model = myodyn_analysis::demo::demo_model().unwrap();
+        let t = myodyn_analysis::demo::demo_trial(&model);
         let spec = myodyn_model::builtin::leg3_spec();
-        let proc_ = myodyn::planar::Processing { marker_cutoff_hz: None, order: 2, scheme: myodyn_signal::DiffScheme::Central5 };
-        let r = myodyn::planar::analyse(&spec, myodyn::demo::DEMO_MASS, &t, None, myodyn::planar::Formulation::Projection, &proc_).unwrap();
-        s.subject.mass = myodyn::demo::DEMO_MASS;
+        let proc_ = myodyn_analysis::planar::Processing { marker_cutoff_hz: None, order: 2, scheme: myodyn_signal::DiffScheme::Central5 };
+        let r = myodyn_analysis::planar::analyse(&spec, myodyn_analysis::demo::DEMO_MASS, &t, None, myodyn_analysis::planar::Formulation::Projection, &proc_).unwrap();
+        s.subject.mass_kg = Some(myodyn_analysis::demo::DEMO_MASS);
         (r, s, path, "demo")
     }
 }
@@ -46,7 +43,7 @@ fn bench(c: &mut Criterion) {
         sec.criterion = criterion.into();
         sec.hill = hill;
         let opts = MuscleOptions::from_section(&sec, &path).unwrap();
-        let mut stage = MuscleStage::new(&r.model, s.subject.mass, &opts).unwrap();
+        let mut stage = MuscleStage::new(&r.model, s.subject.mass_kg.unwrap(), &opts).unwrap();
         let mut out = MuscleFrame::default();
         let label = if hill == Some(true) { format!("{criterion}+hill") } else { criterion.to_string() };
         g.bench_function(label, |b| {

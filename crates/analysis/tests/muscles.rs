@@ -1,10 +1,11 @@
 //! The muscle stage of `myodyn run` (issue 4, crate::muscles) on Winter's walking trial and on
 //! study-file errors. Tests that need ../shared/data print `SKIPPED (data absent): …` and return.
 
-use myodyn::muscles::{status_word, MuscleFrame, MuscleOptions, MuscleStage};
-use myodyn::planar::{PlanarResult, Processing};
-use myodyn::run::{load_ground, run_loaded, study_spec};
-use myodyn::study::Study;
+use myodyn_analysis::muscles::{status_word, MuscleFrame, MuscleOptions, MuscleStage};
+use myodyn_analysis::planar::{PlanarResult, Processing};
+use myodyn_analysis::run::{analyse_leg_study, load_ground, study_spec};
+use myodyn_analysis::runner;
+use myodyn_analysis::study::Study;
 use myodyn_dynamics::planar::{projection, PointLoad};
 use myodyn_muscle::leg9::{FOOT, PELVIS, THIGH};
 use myodyn_muscle::sharing::lp;
@@ -24,7 +25,7 @@ fn winter_study() -> Option<(Study, PathBuf)> {
     }
     let path = repo().join("examples/winter_muscles/study.toml");
     let mut s = Study::load(&path).unwrap();
-    s.output.plots = false;
+    s.output = Some(myodyn_analysis::study::OutputSection { clinical: None, plots: Some(false) });
     Some((s, path))
 }
 
@@ -37,24 +38,26 @@ struct Trial {
 }
 
 fn winter_trial(s: &Study, path: &Path) -> Trial {
-    let out = tempfile::tempdir().unwrap();
-    let (r, files) = run_loaded(s, path, out.path()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let files = runner::run(s, path, &out, None).unwrap().files;
+    let r = analyse_leg_study(s, path).unwrap().result;
     // the muscle files are written, and the muscle reactions have joint_reactions.csv's columns
     for f in ["muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_status.csv", "muscle_geometry.csv"] {
         assert!(files.iter().any(|p| p.ends_with(f)), "{f} not written");
     }
-    let head = |f: &str| std::fs::read_to_string(out.path().join(f)).unwrap().lines().next().unwrap().to_string();
+    let head = |f: &str| std::fs::read_to_string(out.join(f)).unwrap().lines().next().unwrap().to_string();
     assert_eq!(head("joint_reactions.csv"), head("joint_reactions_muscles.csv"));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["muscles"]["pelvis"]["source"], "landmarks");
     let spec = study_spec(s).unwrap();
-    let (g, _) = load_ground(s.forces.as_ref().unwrap(), &spec, &r.time, "xy", 2).unwrap();
+    let (g, _) = load_ground(s, &spec, &r.time).unwrap();
     let loads = (0..r.time.len())
         .map(|f| if g.contact[f] { vec![PointLoad { segment: g.segment, force: g.force[f], point: g.cop[f], moment: g.moment[f] }] } else { vec![] })
         .collect();
     let opts = MuscleOptions::from_section(s.muscles.as_ref().unwrap(), path).unwrap();
     let proc_ = Processing { marker_cutoff_hz: Some(6.0), order: 2, scheme: DiffScheme::Central3 };
-    let ps = myodyn::muscles::pelvis_series(s, &opts, &r.time, &proc_, &serde_json::json!("xy")).unwrap();
+    let ps = myodyn_analysis::muscles::pelvis_series(s, &opts, &r.time, &proc_, &serde_json::json!("xy")).unwrap();
     Trial { r, loads, pelvis_angle: ps.angle, pelvis_omega: ps.omega }
 }
 
@@ -160,7 +163,7 @@ fn winter_cubic_stress_every_frame_solved_and_knee_reaction_enlarged() {
     let Some((s, path)) = winter_study() else { return };
     let t = winter_trial(&s, &path);
     let opts = MuscleOptions::from_section(s.muscles.as_ref().unwrap(), &path).unwrap();
-    let mut stage = MuscleStage::new(&t.r.model, s.subject.mass, &opts).unwrap();
+    let mut stage = MuscleStage::new(&t.r.model, s.subject.mass_kg.unwrap(), &opts).unwrap();
     let frames = check_all_frames(&t, &mut stage, "cubic-stress");
     assert!(frames.iter().all(|f| f.is_solved()), "Winter's trial: every frame is feasible and must be solved: {:?}", frames.iter().map(status_word).collect::<Vec<_>>());
     // peak stance reactions, deterministic vs with muscles (seed 001 Fig. 5)
@@ -194,7 +197,7 @@ fn winter_every_criterion_solves_every_feasible_frame() {
         sec.hill = hill;
         sec.reserves = Some(reserves);
         let opts = MuscleOptions::from_section(&sec, &path).unwrap();
-        let mut stage = MuscleStage::new(&t.r.model, s.subject.mass, &opts).unwrap();
+        let mut stage = MuscleStage::new(&t.r.model, s.subject.mass_kg.unwrap(), &opts).unwrap();
         let label = format!("{criterion} hill={hill:?} reserves={reserves}");
         let frames = check_all_frames(&t, &mut stage, &label);
         if reserves {
@@ -210,7 +213,7 @@ fn winter_moment_arms_in_the_pipeline_are_minus_dl_dphi() {
     let Some((s, path)) = winter_study() else { return };
     let t = winter_trial(&s, &path);
     let opts = MuscleOptions::from_section(s.muscles.as_ref().unwrap(), &path).unwrap();
-    let mut stage = MuscleStage::new(&t.r.model, s.subject.mass, &opts).unwrap();
+    let mut stage = MuscleStage::new(&t.r.model, s.subject.mass_kg.unwrap(), &opts).unwrap();
     let m = stage.set.len();
     let mut worst = 0.0f64;
     for f in [5, 40, 60, 90] {
@@ -234,7 +237,7 @@ fn winter_moment_arms_in_the_pipeline_are_minus_dl_dphi() {
 
 const BASE: &str = r#"
 [subject]
-mass = 56.7
+mass_kg = 56.7
 [model]
 builtin = "leg3"
 [markers]
@@ -251,10 +254,10 @@ fn muscles_section_keys_are_checked() {
     let ok = Study::from_str(BASE, p).unwrap();
     let o = MuscleOptions::from_section(ok.muscles.as_ref().unwrap(), p).unwrap();
     assert_eq!(o.criterion, myodyn_muscle::Criterion::CubicStress { hill: false });
-    assert!(matches!(o.pelvis, myodyn::muscles::PelvisSource::Fixed { angle } if angle == 0.0));
+    assert!(matches!(o.pelvis, myodyn_analysis::muscles::PelvisSource::Fixed { angle } if angle == 0.0));
     let s = Study::from_str(&format!("{BASE}pelvis = {{ from = \"hip\", to = \"rib\", offset_deg = 10 }}\nreserves = true\nreserve_weight = 5\n"), p).unwrap();
     let o = MuscleOptions::from_section(s.muscles.as_ref().unwrap(), p).unwrap();
-    assert!(matches!(&o.pelvis, myodyn::muscles::PelvisSource::Landmarks { from, to, offset } if from == "hip" && to == "rib" && (offset - 10f64.to_radians()).abs() < 1e-15));
+    assert!(matches!(&o.pelvis, myodyn_analysis::muscles::PelvisSource::Landmarks { from, to, offset } if from == "hip" && to == "rib" && (offset - 10f64.to_radians()).abs() < 1e-15));
     assert_eq!(o.reserves.unwrap().weight, 5.0);
     let err = |extra: &str, base: &str| Study::from_str(&base.replace("criterion = \"cubic-stress\"", extra), p).unwrap_err().to_string();
     for (extra, needle) in [

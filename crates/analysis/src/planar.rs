@@ -8,7 +8,7 @@
 //! differences of `p` | [natural] kinematic consistency (constant segment lengths, per-frame least
 //! squares), central differences of the basic points → inverse dynamics per frame → outputs.
 
-use anyhow::{anyhow, bail, Result};
+use crate::Result;
 use myodyn_dynamics::planar::{natural, projection, JointLoads, PointKinematics, PointLoad, SegmentKinematics};
 use myodyn_model::planar::{InertiaSpec, MassSpec, PlanarSpec};
 use myodyn_model::PlanarModel;
@@ -150,7 +150,7 @@ pub fn unwrap(v: &mut [f64]) {
 fn filter(x: &[f64], fs: f64, p: &Processing, what: &str) -> Result<Vec<f64>> {
     match p.marker_cutoff_hz {
         None => Ok(x.to_vec()),
-        Some(fc) => myodyn_signal::lowpass_zero_lag(x, fs, fc, p.order).map_err(|e| anyhow!("filtering {what}: {e}")),
+        Some(fc) => myodyn_signal::lowpass_zero_lag(x, fs, fc, p.order).map_err(|e| err!("filtering {what}: {e}")),
     }
 }
 
@@ -203,7 +203,7 @@ pub fn analyse(spec: &PlanarSpec, body_mass: f64, trial: &PlanarTrial, ground: O
         let (lo, hi) = d.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
         len_range.push((lo, hi));
     }
-    let model = spec.resolve(body_mass, &mean_len).map_err(|e| anyhow!("{e}"))?;
+    let model = spec.resolve(body_mass, &mean_len).map_err(|e| err!("{e}"))?;
     let mut facts = serde_json::Map::new();
     facts.insert(
         "landmark_distance_m".into(),
@@ -247,7 +247,7 @@ pub fn analyse(spec: &PlanarSpec, body_mass: f64, trial: &PlanarTrial, ground: O
         Formulation::Natural => {
             let links: Vec<myodyn_kinematics::Link> =
                 model.segments.iter().map(|s| myodyn_kinematics::Link::with_length(s.prox, s.dist, s.length)).collect();
-            let rep = myodyn_kinematics::make_consistent::<2>(&lm, &links, &[], &Default::default()).map_err(|e| anyhow!("{}: kinematic consistency: {e}", trial.source))?;
+            let rep = myodyn_kinematics::make_consistent::<2>(&lm, &links, &[], &Default::default()).map_err(|e| err!("{}: kinematic consistency: {e}", trial.source))?;
             facts.insert("segment_lengths_m".into(), json!(model.segments.iter().map(|s| (s.name.clone(), json!(s.length))).collect::<serde_json::Map<_, _>>()));
             facts.insert(
                 "consistency".into(),
@@ -295,7 +295,7 @@ pub fn analyse(spec: &PlanarSpec, body_mass: f64, trial: &PlanarTrial, ground: O
             Formulation::Natural => natural::inverse_dynamics(&model, &mut nat, &pks[f], &frame_loads, &mut loads[f]),
             Formulation::Projection => projection::inverse_dynamics(&model, &mut proj, &kin[f], &frame_loads, &mut loads[f]),
         };
-        r.map_err(|e| anyhow!("{}: frame {} (t = {:.4} s): {e}", trial.source, f + 1, trial.time[f]))?;
+        r.map_err(|e| err!("{}: frame {} (t = {:.4} s): {e}", trial.source, f + 1, trial.time[f]))?;
     }
     if let Some(g) = ground {
         facts.insert("ground_reaction".into(), json!({"source": g.source, "segment": model.segments[g.segment].name, "threshold_n": g.threshold_n}));

@@ -20,7 +20,7 @@
 //! * `summary.json`.
 
 use crate::study::{Cutoff, Study};
-use anyhow::{anyhow, bail, Context, Result};
+use crate::{Context, Result};
 use myodyn_osim::{
     process_coordinates, run_id_processed, run_ik, ActuatorSet, CoordinateTable, ExternalLoads, IdResult, IkOptions, IkTasks,
     OsimModel, Processing, SoOptions, StaticOptimization,
@@ -32,15 +32,6 @@ use std::path::{Path, PathBuf};
 /// Checks the keys of an OpenSim study (called by `Study::from_str` when `[model] osim` is set).
 pub fn validate(s: &Study, path: &Path) -> Result<()> {
     let p = path.display();
-    if !s.model.builtin.is_empty() {
-        bail!("{p}: [model] has both builtin = \"{}\" and osim: give one", s.model.builtin);
-    }
-    if !s.model.segments.is_empty() || s.model.gravity.is_some() {
-        bail!("{p}: [model.segments] and [model] gravity apply to built-in models; an .osim model has its own");
-    }
-    if !s.markers.landmarks.is_empty() {
-        bail!("{p}: [markers] landmarks apply to built-in models; with [model] osim the model's markers are matched by name");
-    }
     let have_markers = !s.markers.file.as_os_str().is_empty();
     match (&s.coordinates, have_markers) {
         (Some(_), true) => bail!("{p}: give either [coordinates] file (joint angles) or [markers] file (inverse kinematics first), not both"),
@@ -73,8 +64,10 @@ pub fn validate(s: &Study, path: &Path) -> Result<()> {
         if f.loads.is_none() {
             bail!("{p}: [forces] with [model] osim needs loads = \"…xml\" (an OpenSim ExternalLoads file naming the bodies)");
         }
-        if !f.segment.is_empty() {
-            bail!("{p}: [forces] segment applies to built-in models; the ExternalLoads file names the bodies");
+        for (k, v) in [("segment", f.segment.is_some()), ("cutoff_hz", f.cutoff_hz.is_some()), ("threshold_n", f.threshold_n.is_some()), ("prefix", f.prefix.is_some()), ("plate_y", f.plate_y.is_some()), ("free_moment", f.free_moment.is_some()), ("columns", f.columns.is_some()), ("rate_hz", f.rate_hz.is_some()), ("remove_flight_offset", f.remove_flight_offset.is_some()), ("offset_detect_n", f.offset_detect_n.is_some()), ("plate_right_foot", f.plate_right_foot.is_some()), ("plate_left_foot", f.plate_left_foot.is_some())] {
+            if v {
+                bail!(Study, "{p}: [forces] {k} does not apply to [model] osim (the ExternalLoads file says which body each force acts on, and OpenSim applies the forces as given); remove it");
+            }
         }
     }
     if let Some(m) = &s.muscles {
@@ -183,13 +176,13 @@ fn write_tables(tables: &[(&str, Table)], paths: &[[(PathBuf, PathBuf); 2]]) -> 
     Ok(())
 }
 
-/// Runs an OpenSim study and writes its outputs into `out` (all or nothing).
-pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
+/// Runs an OpenSim study and stages its outputs in `outset`.
+pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<OsimRun> {
     // The run's parallel sections (reading, static optimization, formatting) are 0.5–3 ms
     // each: a spinning worker for the run's duration makes them parallel (see myodyn-par).
     let _parallel = myodyn_par::Session::start();
     let t_start = std::time::Instant::now();
-    let osim = study.model.osim.as_ref().ok_or_else(|| anyhow!("{}: not an OpenSim study ([model] osim missing)", study_path.display()))?;
+    let osim = study.model.osim.as_ref().ok_or_else(|| err!("{}: not an OpenSim study ([model] osim missing)", study_path.display()))?;
     // The model (XML) and the data files (.mot/.sto text) are read in parallel.
     let coord_file = study.coordinates.as_ref().map(|c| c.file.clone());
     let grf_file = study.forces.as_ref().map(|f| f.file.clone());
@@ -197,7 +190,7 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
         || OsimModel::from_file(osim),
         || (coord_file.as_deref().map(myodyn_mocap::sto::read), grf_file.as_deref().map(myodyn_mocap::sto::read)),
     );
-    let model = model.map_err(|e| anyhow!("{e}"))?;
+    let model = model.map_err(|e| err!("{e}"))?;
     let mut timings = serde_json::Map::new();
     let mut lap = std::time::Instant::now();
     let mut mark = |name: &str, timings: &mut serde_json::Map<String, serde_json::Value>| {
@@ -213,14 +206,14 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
         "coordinates": model.coordinates.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
         "model_warnings": model.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
     });
-    if study.subject.mass.is_finite() {
-        facts["subject_mass_kg"] = json!(study.subject.mass);
+    if let Some(m) = study.subject.mass_kg {
+        facts["subject_mass_kg"] = json!(m);
     }
     // Coordinates: from a file or from IK.
     let mut ik_tables: Option<(Table, Table)> = None;
     let (coords, processing) = if let Some(c) = &study.coordinates {
-        let st = pre_coords.take().expect("read above when [coordinates] is given").map_err(|e| anyhow!("{e}"))?;
-        let (coords, missing) = CoordinateTable::from_storage(&model, &st).map_err(|e| anyhow!("{e}"))?;
+        let st = pre_coords.take().expect("read above when [coordinates] is given").map_err(|e| err!("{e}"))?;
+        let (coords, missing) = CoordinateTable::from_storage(&model, &st).map_err(|e| err!("{e}"))?;
         let processing = match (c.processing.as_str(), c.cutoff_hz) {
             ("opensim", Cutoff::Hz(f)) => Processing::OpenSim { cutoff_hz: Some(f) },
             ("opensim", _) => Processing::OpenSim { cutoff_hz: None },
@@ -230,14 +223,14 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
         facts["coordinates_input"] = json!({"file": c.file.display().to_string(), "in_degrees": st.in_degrees, "missing_take_default": missing});
         (coords, processing)
     } else {
-        let trc = myodyn_mocap::trc::read(&study.markers.file).map_err(|e| anyhow!("{e}"))?;
+        let trc = myodyn_mocap::trc::read(&study.markers.file).map_err(|e| err!("{e}"))?;
         let tasks = match &study.markers.ik_tasks {
-            Some(p) => IkTasks::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
+            Some(p) => IkTasks::from_file(p, &model).map_err(|e| err!("{e}"))?,
             None => IkTasks::all_markers(&model),
         };
         let window = study.time.as_ref().map(|w| [w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY)]);
         let ik = run_ik(&model, &trc, &tasks, &IkOptions { time_range: window.or(tasks.time_range), ..Default::default() })
-            .map_err(|e| anyhow!("inverse kinematics: {e}"))?;
+            .map_err(|e| err!("inverse kinematics: {e}"))?;
         let mut t = Table::new("ik", ik.time.clone());
         for (c, co) in model.coordinates.iter().enumerate() {
             t.push(co.name.clone(), ik.q[c].clone());
@@ -273,9 +266,9 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     let (loads, processed) = myodyn_par::join(
         || -> Result<Option<ExternalLoads>> {
             let Some(f) = &study.forces else { return Ok(None) };
-            let xml = f.loads.as_ref().ok_or_else(|| anyhow!("[forces] loads is required with [model] osim"))?;
-            let data = pre_grf.take().expect("read above when [forces] is given").map_err(|e| anyhow!("{e}"))?;
-            let l = ExternalLoads::from_file_with_data(xml, &f.file, data, &model).map_err(|e| anyhow!("{e}"))?;
+            let xml = f.loads.as_ref().ok_or_else(|| err!("[forces] loads is required with [model] osim"))?;
+            let data = pre_grf.take().expect("read above when [forces] is given").map_err(|e| err!("{e}"))?;
+            let l = ExternalLoads::from_file_with_data(xml, &f.file, data, &model).map_err(|e| err!("{e}"))?;
             facts["external_loads"] = json!({"setup": xml.display().to_string(), "data": f.file.display().to_string(),
                 "forces": l.forces.iter().map(|x| json!({"name": x.name, "body": model.bodies[x.body].name})).collect::<Vec<_>>(),
                 "filter": "none (interpolating cubic splines at the coordinate times, as OpenSim)"});
@@ -285,8 +278,8 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     );
     let loads = loads?;
     mark("read_external_loads_and_process_coordinates", &mut timings);
-    let (time, q, u, udot) = processed.map_err(|e| anyhow!("inverse dynamics: {e}"))?;
-    let mut id = run_id_processed(&model, time, q, u, udot, loads.as_ref()).map_err(|e| anyhow!("inverse dynamics: {e}"))?;
+    let (time, q, u, udot) = processed.map_err(|e| err!("inverse dynamics: {e}"))?;
+    let mut id = run_id_processed(&model, time, q, u, udot, loads.as_ref()).map_err(|e| err!("inverse dynamics: {e}"))?;
     if let (Some(w), None) = (&study.time, &ik_tables) {
         let (a, b) = (w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY));
         let keep: Vec<usize> = (0..id.time.len()).filter(|&i| id.time[i] >= a - 1e-9 && id.time[i] <= b + 1e-9).collect();
@@ -323,11 +316,11 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     let so_result = (|| -> Result<Option<(myodyn_osim::SoResult, Vec<(&str, Table)>)>> {
         let Some(m) = &study.muscles else { return Ok(None) };
         let acts = match &m.actuators {
-            Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| anyhow!("{e}"))?,
+            Some(p) => ActuatorSet::from_file(p, &model).map_err(|e| err!("{e}"))?,
             None => ActuatorSet::default(),
         };
         let so = StaticOptimization::new(&model, &acts);
-        let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| anyhow!("{e}"))?;
+        let r = so.run(&id, loads.as_ref(), &SoOptions { exponent: m.exponent, ..Default::default() }).map_err(|e| err!("{e}"))?;
         facts["static_optimization"] = json!({"criterion": "minimise Σ aᵖ (OpenSim StaticOptimization), rigid tendon, active fibre force only",
             "exponent": m.exponent, "actuators": m.actuators.as_ref().map(|p| p.display().to_string()),
             "n_muscles": r.n_muscles, "n_actuators": r.labels.len() - r.n_muscles,
@@ -352,7 +345,6 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
 
     // Outputs, staged then committed together; the tables are formatted and written to the
     // staging folder on two threads (SO tables | ID tables).
-    let mut outset = OutputSet::new(out)?;
     let mut paths = |tables: &[(&str, Table)]| -> Vec<[(PathBuf, PathBuf); 2]> {
         tables.iter().map(|(stem, _)| {
             let (c, s) = (format!("{stem}.csv"), format!("{stem}.sto"));
@@ -391,6 +383,6 @@ pub fn run(study: &Study, study_path: &Path, out: &Path) -> Result<OsimRun> {
     files.push(json!("summary.json"));
     obj.insert("files".into(), json!(files));
     outset.write_json("summary.json", &facts)?;
-    let files = outset.commit().with_context(|| format!("writing results into {}", out.display()))?;
+    let files = outset.files().iter().map(|f| outset.final_path(f)).collect();
     Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, analysis_s, total_s: t_start.elapsed().as_secs_f64() })
 }

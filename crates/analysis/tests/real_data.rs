@@ -1,9 +1,10 @@
 //! The planar pipeline on the real trials in ../shared/data (Winter's walking trial, the ISB
 //! running benchmark). Each test says so and passes vacuously when the data folder is absent.
 
-use myodyn::planar::PlanarResult;
-use myodyn::run::run_loaded;
-use myodyn::study::Study;
+use myodyn_analysis::planar::PlanarResult;
+use myodyn_analysis::run::analyse_leg_study;
+use myodyn_analysis::runner;
+use myodyn_analysis::study::Study;
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -22,12 +23,8 @@ fn data_present(rel: &str) -> bool {
 fn run(example: &str, formulation: &str) -> PlanarResult {
     let path = repo().join("examples").join(example).join("study.toml");
     let mut s = Study::load(&path).unwrap();
-    s.inverse_dynamics.formulation = formulation.into();
-    s.output.plots = false;
-    let out = tempfile::tempdir().unwrap();
-    let (r, files) = run_loaded(&s, &path, out.path()).unwrap();
-    assert!(files.iter().any(|f| f.ends_with("summary.json")));
-    r
+    s.inverse_dynamics.get_or_insert_with(Default::default).formulation = formulation.into();
+    analyse_leg_study(&s, &path).unwrap().result
 }
 
 fn rms_diff(a: &PlanarResult, b: &PlanarResult, joint: usize) -> f64 {
@@ -91,7 +88,7 @@ fn bad_inputs_give_clear_errors_and_write_nothing() {
     let out = tempfile::tempdir().unwrap();
     let try_text = |t: String| {
         let s = Study::from_str(&t, &path).unwrap();
-        let e = run_loaded(&s, &path, out.path()).unwrap_err();
+        let e = runner::run(&s, &path, &out.path().join("run"), None).unwrap_err();
         assert_eq!(std::fs::read_dir(out.path()).unwrap().count(), 0, "nothing may be written on error");
         format!("{e:#}")
     };

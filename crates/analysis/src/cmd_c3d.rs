@@ -5,7 +5,7 @@
 //! pipeline) if the file is Z-up; `c3d_info` prints the file's axes-related facts (plate
 //! corners) to help decide.
 
-use anyhow::{Context, Result};
+use crate::{Context, Result};
 use myodyn_mocap::c3d::{self, platform::PlatformOptions, C3d, EventSource};
 use myodyn_mocap::{sto, trc, Storage};
 use serde_json::json;
@@ -113,7 +113,9 @@ pub fn c3d_info(path: &Path, json: bool) -> Result<String> {
 /// load is applied (a zero force has no moment about any point); the count is reported.
 pub fn grf_storage(c: &C3d, threshold_n: f64) -> Result<(Storage, Vec<usize>)> {
     let pfs = c.force_platforms()?;
-    anyhow::ensure!(!pfs.is_empty(), "{}: the file has no force platform", c.source.display());
+    if !(!pfs.is_empty()) {
+        bail!("{}: the file has no force platform", c.source.display());
+    }
     let opts = PlatformOptions { threshold_n, offset_window_s: None };
     let mut labels = Vec::new();
     let mut columns: Vec<Vec<f64>> = Vec::new();
@@ -157,8 +159,12 @@ pub fn grf_storage(c: &C3d, threshold_n: f64) -> Result<(Storage, Vec<usize>)> {
 /// Converts a C3D file: markers to TRC (mm) and ground reactions to an OpenSim GRF `.mot`
 /// (see [`grf_storage`]); returns a short report of what was written.
 pub fn convert(c3d_path: &Path, trc_out: Option<&Path>, mot_out: Option<&Path>, threshold_n: f64) -> Result<String> {
-    anyhow::ensure!(trc_out.is_some() || mot_out.is_some(), "nothing to do: give --trc and/or --mot");
-    anyhow::ensure!(threshold_n.is_finite() && threshold_n >= 0.0, "the CoP threshold must be a non-negative number of newtons, got {threshold_n}");
+    if !(trc_out.is_some() || mot_out.is_some()) {
+        bail!("nothing to do: give --trc and/or --mot");
+    }
+    if !(threshold_n.is_finite() && threshold_n >= 0.0) {
+        bail!("the CoP threshold must be a non-negative number of newtons, got {threshold_n}");
+    }
     let c = c3d::read(c3d_path)?;
     let mut report = String::new();
     for w in &c.warnings {

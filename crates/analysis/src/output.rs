@@ -1,12 +1,11 @@
 //! Writing a planar run: tables (CSV), plots (SVG) and `summary.json`, all-or-nothing.
 
 use crate::planar::{phases, PlanarResult};
-use anyhow::Result;
+use crate::Result;
 use myodyn_model::RootMode;
 use myodyn_report::plot::{figure, Panel, Series};
 use myodyn_report::{OutputSet, Table};
 use serde_json::json;
-use std::path::{Path, PathBuf};
 
 /// Output switches.
 #[derive(Debug, Clone, Copy)]
@@ -103,10 +102,10 @@ fn peak(v: &[f64]) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Write a run into `dir`; returns the files written.
-pub fn write(r: &PlanarResult, dir: &Path, opts: OutputOptions, extra: serde_json::Value) -> Result<Vec<PathBuf>> {
+/// `(planar result, switches, extra summary facts) => (tables, plots and summary.json staged in
+/// out)`.
+pub fn stage(r: &PlanarResult, out: &mut OutputSet, opts: OutputOptions, extra: serde_json::Value) -> Result<()> {
     let t = tables(r);
-    let mut out = OutputSet::new(dir)?;
     out.write_csv("joint_moments.csv", &t.moments)?;
     out.write_csv("joint_reactions.csv", &t.reactions)?;
     out.write_csv("kinematics.csv", &t.kinematics)?;
@@ -185,5 +184,5 @@ pub fn write(r: &PlanarResult, dir: &Path, opts: OutputOptions, extra: serde_jso
     files.push(json!("summary.json"));
     obj.insert("files".into(), json!(files));
     out.write_json("summary.json", &summary)?;
-    Ok(out.commit()?)
+    Ok(())
 }

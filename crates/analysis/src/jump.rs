@@ -56,7 +56,7 @@
 use crate::muscles::{MuscleFrame, MuscleOptions, MuscleRun, MuscleStage, PelvisSeries};
 use crate::output;
 use crate::planar::{Formulation, PlanarResult};
-use anyhow::{anyhow, bail, Context, Result};
+use crate::{Context, Result};
 use myodyn_dynamics::planar::{natural, projection, Contact, JointLoads, PointKinematics, SegmentKinematics};
 use myodyn_mocap::c3d::{self, platform::PlatformOptions, C3d};
 use myodyn_model::builtin::{body12_lengths, body12_spec, BODY12_LANDMARKS};
@@ -65,9 +65,17 @@ use myodyn_model::{PlanarModel, PlanarSpec};
 use myodyn_report::plot::{figure, Panel, Series};
 use myodyn_report::{OutputSet, Table};
 use myodyn_signal::DiffScheme;
-use serde::Deserialize;
 use serde_json::json;
 use std::path::{Path, PathBuf};
+
+/// Summed vertical force (N) below which the provisional flight (for the plate offset) is taken.
+pub const DEFAULT_OFFSET_DETECT_N: f64 = 60.0;
+/// Heel rise (m) above its lowest height in a support phase beyond which the contact is "on the
+/// toes".
+pub const DEFAULT_HEEL_RISE_M: f64 = 0.02;
+/// Cut-off (Hz) of the trial stage's whole-body centre of mass ([`trial_jump`]): fixed, so that
+/// the body mass and the phases do not depend on the model analysed or the study's cut-off.
+pub const TRIAL_COM_CUTOFF_HZ: f64 = 8.0;
 
 /// Longest marker gap (frames) filled by interpolation; a longer one is an error naming the marker.
 pub const MAX_GAP_FRAMES: usize = 12;
@@ -93,118 +101,6 @@ pub const LANDMARK_RULES: [(&str, &str); 13] = [
 // Study file
 // ---------------------------------------------------------------------------------------------
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct JumpFile {
-    jump: JumpSection,
-    #[serde(default)]
-    subject: SubjectSection,
-    #[serde(default)]
-    processing: ProcessingSection,
-    #[serde(default)]
-    forces: ForcesSection,
-    #[serde(default)]
-    contact: ContactSection,
-    #[serde(default)]
-    output: OutputSection,
-    muscles: Option<crate::study::MusclesSection>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct JumpSection {
-    file: PathBuf,
-    #[serde(default = "default_formulation")]
-    formulation: String,
-    #[serde(default = "default_side")]
-    side: String,
-}
-fn default_side() -> String {
-    "auto".into()
-}
-fn default_formulation() -> String {
-    "projection".into()
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SubjectSection {
-    mass_kg: Option<f64>,
-    height_m: Option<f64>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProcessingSection {
-    #[serde(default = "default_cutoff")]
-    cutoff_hz: f64,
-    #[serde(default = "default_order")]
-    order: usize,
-}
-impl Default for ProcessingSection {
-    fn default() -> Self {
-        Self { cutoff_hz: default_cutoff(), order: default_order() }
-    }
-}
-fn default_cutoff() -> f64 {
-    8.0
-}
-fn default_order() -> usize {
-    2
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ForcesSection {
-    #[serde(default = "default_threshold")]
-    threshold_n: f64,
-    #[serde(default = "default_true")]
-    remove_flight_offset: bool,
-    #[serde(default = "default_offset_detect")]
-    offset_detect_n: f64,
-}
-impl Default for ForcesSection {
-    fn default() -> Self {
-        Self { threshold_n: default_threshold(), remove_flight_offset: true, offset_detect_n: default_offset_detect() }
-    }
-}
-fn default_threshold() -> f64 {
-    20.0
-}
-fn default_offset_detect() -> f64 {
-    60.0
-}
-fn default_true() -> bool {
-    true
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ContactSection {
-    #[serde(default = "default_heel_rise")]
-    heel_rise_m: f64,
-}
-impl Default for ContactSection {
-    fn default() -> Self {
-        Self { heel_rise_m: default_heel_rise() }
-    }
-}
-fn default_heel_rise() -> f64 {
-    0.02
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct OutputSection {
-    #[serde(default = "default_true")]
-    plots: bool,
-}
-impl Default for OutputSection {
-    fn default() -> Self {
-        Self { plots: true }
-    }
-}
-
 /// A jump study (TOML, see `examples/jump/study.toml`); paths are relative to the study file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JumpConfig {
@@ -216,8 +112,11 @@ pub struct JumpConfig {
     pub mass_kg: Option<f64>,
     /// Stature (m) if known; otherwise estimated from the marker segment lengths.
     pub height_m: Option<f64>,
-    /// Marker and force low-pass cut-off, Hz (the same for both, so that they stay comparable).
+    /// Marker low-pass cut-off, Hz.
     pub cutoff_hz: f64,
+    /// Plate-force low-pass cut-off, Hz (by default the markers', so that computed and measured
+    /// forces stay comparable).
+    pub force_cutoff_hz: f64,
     /// Butterworth order (run forward and backward).
     pub order: usize,
     /// Contact threshold on the summed vertical force, N.
@@ -235,6 +134,8 @@ pub struct JumpConfig {
     pub muscles: Option<MuscleOptions>,
     /// Which side's leg and arm markers give the model's limbs.
     pub side: SidePick,
+    /// Where `mass_kg` came from (None: given in the study).
+    pub mass_source: Option<String>,
 }
 
 /// `[jump] side`: the side whose markers give body12's (bilateral) leg and arm.
@@ -273,7 +174,7 @@ impl FootCheck {
 }
 
 impl JumpConfig {
-    /// Defaults for a file: projection, mass and height estimated, 8 Hz, order 2, 20 N, offset
+    /// Defaults for a file: projection, mass and height estimated, 6 Hz, order 2, 20 N, offset
     /// removed (detected below 60 N), heel rise 0.02 m, plots on.
     pub fn for_file(file: PathBuf) -> Self {
         Self {
@@ -281,51 +182,53 @@ impl JumpConfig {
             formulation: Formulation::Projection,
             mass_kg: None,
             height_m: None,
-            cutoff_hz: default_cutoff(),
-            order: default_order(),
-            threshold_n: default_threshold(),
+            cutoff_hz: 6.0,
+            force_cutoff_hz: 6.0,
+            order: 2,
+            threshold_n: crate::study::DEFAULT_THRESHOLD_N,
             remove_flight_offset: true,
-            offset_detect_n: default_offset_detect(),
-            heel_rise_m: default_heel_rise(),
+            offset_detect_n: DEFAULT_OFFSET_DETECT_N,
+            heel_rise_m: DEFAULT_HEEL_RISE_M,
             plots: true,
             muscles: None,
             side: SidePick::Auto,
+            mass_source: None,
         }
     }
 
-    /// Read a study file.
-    pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading the jump study {}", path.display()))?;
-        let f: JumpFile = toml::from_str(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        let mut c = Self::for_file(base.join(&f.jump.file));
-        c.formulation = Formulation::parse(&f.jump.formulation).map_err(|e| anyhow!("{}: [jump] {e}", path.display()))?;
-        c.side = match f.jump.side.as_str() {
+    /// The configuration of a `builtin = "body12"` study (already checked by
+    /// [`Study::from_str`](crate::study::Study::from_str)).
+    pub fn from_study(study: &crate::study::Study, path: &Path) -> Result<Self> {
+        use crate::study::Cutoff;
+        let mut c = Self::for_file(study.markers.file.clone());
+        c.formulation = Formulation::parse(&study.formulation())?;
+        c.side = match study.model.side.as_deref().unwrap_or("auto") {
             "right" => SidePick::Right,
             "left" => SidePick::Left,
-            "auto" => SidePick::Auto,
-            o => bail!("{}: [jump] side = \"{o}\": expected \"right\", \"left\" or \"auto\"", path.display()),
+            _ => SidePick::Auto,
         };
-        c.mass_kg = f.subject.mass_kg;
-        c.height_m = f.subject.height_m;
-        c.cutoff_hz = f.processing.cutoff_hz;
-        c.order = f.processing.order;
-        c.threshold_n = f.forces.threshold_n;
-        c.remove_flight_offset = f.forces.remove_flight_offset;
-        c.offset_detect_n = f.forces.offset_detect_n;
-        c.heel_rise_m = f.contact.heel_rise_m;
-        c.plots = f.output.plots;
-        if let Some(m) = &f.muscles {
-            if m.pelvis.is_some() {
-                bail!("{}: [muscles] pelvis is not used by the jump: the muscle set's pelvis is body12's lower trunk", path.display());
-            }
-            let o = MuscleOptions::from_section(m, path)?;
-            if o.set != "leg23" {
-                bail!("{}: [muscles] set = \"{}\": the jump's body12 needs set = \"leg23\" (its leg carries both legs; leg23 has the bilateral elements)", path.display(), o.set);
-            }
-            c.muscles = Some(o);
+        c.mass_kg = study.subject.mass_kg;
+        c.height_m = study.subject.height_m;
+        c.cutoff_hz = match study.markers.cutoff_hz {
+            Cutoff::Hz(f) => f,
+            _ => bail!(Study, "{}: [markers] cutoff_hz must be a number (Hz) for body12", path.display()),
+        };
+        c.force_cutoff_hz = match study.forces_cutoff() {
+            Cutoff::Hz(f) => f,
+            _ => bail!(Study, "{}: [forces] cutoff_hz must be a number (Hz) for body12", path.display()),
+        };
+        c.order = study.markers.order;
+        c.threshold_n = study.threshold_n();
+        if let Some(f) = &study.forces {
+            c.remove_flight_offset = f.remove_flight_offset.unwrap_or(true);
+            c.offset_detect_n = f.offset_detect_n.unwrap_or(DEFAULT_OFFSET_DETECT_N);
         }
-        c.check().map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        c.heel_rise_m = study.contact.as_ref().and_then(|c| c.heel_rise_m).unwrap_or(DEFAULT_HEEL_RISE_M);
+        c.plots = study.plots();
+        if let Some(m) = &study.muscles {
+            c.muscles = Some(MuscleOptions::from_section(m, path)?);
+        }
+        c.check().map_err(|e| e.context(path.display()))?;
         Ok(c)
     }
 
@@ -342,12 +245,13 @@ impl JumpConfig {
         if let Some(h) = self.height_m {
             pos(h, "[subject] height_m")?;
         }
-        pos(self.cutoff_hz, "[processing] cutoff_hz")?;
+        pos(self.cutoff_hz, "[markers] cutoff_hz")?;
+        pos(self.force_cutoff_hz, "[forces] cutoff_hz")?;
         pos(self.threshold_n, "[forces] threshold_n")?;
         pos(self.offset_detect_n, "[forces] offset_detect_n")?;
         pos(self.heel_rise_m, "[contact] heel_rise_m")?;
         if self.order == 0 || self.order > 8 {
-            bail!("[processing] order = {}: expected 1 to 8", self.order);
+            bail!("[markers] order = {}: expected 1 to 8", self.order);
         }
         Ok(())
     }
@@ -548,11 +452,11 @@ pub fn inverse_dynamics_frames(model: &PlanarModel, formulation: Formulation, ki
         let r = match formulation {
             Formulation::Projection => projection::inverse_dynamics_with_contacts(model, &mut pdata, &kin[f], &[], &contacts, &mut loads[f]),
             Formulation::Natural => {
-                let pk = pks.get(f).ok_or_else(|| anyhow!("natural formulation: no point kinematics for frame {}", f + 1))?;
+                let pk = pks.get(f).ok_or_else(|| err!("natural formulation: no point kinematics for frame {}", f + 1))?;
                 natural::inverse_dynamics_with_contacts(model, &mut ndata, pk, &[], &contacts, &mut loads[f])
             }
         };
-        r.map_err(|e| anyhow!("body12 inverse dynamics, frame {} (t = {:.4} s): {e}", f + 1, time.get(f).copied().unwrap_or(f64::NAN)))?;
+        r.map_err(|e| err!("body12 inverse dynamics, frame {} (t = {:.4} s): {e}", f + 1, time.get(f).copied().unwrap_or(f64::NAN)))?;
     }
     Ok(loads)
 }
@@ -742,7 +646,7 @@ pub fn find_marker(c: &C3d, label: &str, description: Option<&str>) -> Result<us
             .copied()
             .find(|&i| c.point_descriptions.get(i).is_some_and(|x| x.trim().eq_ignore_ascii_case(d)))
             .ok_or_else(|| {
-                anyhow!(
+                err!(
                     "{}: marker '{label}' with description '{d}' not found; the '{label}' markers are described as: {}",
                     c.source.display(),
                     cands.iter().map(|&i| format!("'{}'", c.point_descriptions.get(i).map(String::as_str).unwrap_or(""))).collect::<Vec<_>>().join(", ")
@@ -785,7 +689,7 @@ struct Markers {
 }
 
 fn load_markers(c: &C3d) -> Result<Markers> {
-    let ms = c.to_marker_set().map_err(|e| anyhow!("{e}"))?;
+    let ms = c.to_marker_set().map_err(|e| err!("{e}"))?;
     let wanted: [(&str, &str, Option<&str>); 18] = [
         ("THEA", "THEA", None),
         ("RSHO", "RSHO", None),
@@ -817,7 +721,7 @@ fn load_markers(c: &C3d) -> Result<Markers> {
             if x.iter().all(|x| x.is_finite()) {
                 continue;
             }
-            let gf = myodyn_signal::fill_gaps_spline(&x, MAX_GAP_FRAMES).map_err(|e| anyhow!("{}: marker '{label}' (index {}): {e}", c.source.display(), i + 1))?;
+            let gf = myodyn_signal::fill_gaps_spline(&x, MAX_GAP_FRAMES).map_err(|e| err!("{}: marker '{label}' (index {}): {e}", c.source.display(), i + 1))?;
             for (k, p) in v.iter_mut().enumerate() {
                 p[d] = gf.values[k];
             }
@@ -942,7 +846,11 @@ pub fn jump_muscle_summary(r: &JumpResult, mr: &MuscleRun, plots: bool) -> serde
 }
 
 fn filt(x: &[f64], fs: f64, cfg: &JumpConfig, what: &str) -> Result<Vec<f64>> {
-    myodyn_signal::lowpass_zero_lag(x, fs, cfg.cutoff_hz, cfg.order).map_err(|e| anyhow!("filtering {what}: {e}"))
+    myodyn_signal::lowpass_zero_lag(x, fs, cfg.cutoff_hz, cfg.order).map_err(|e| err!("filtering {what}: {e}"))
+}
+
+fn filt_force(x: &[f64], fs: f64, cfg: &JumpConfig, what: &str) -> Result<Vec<f64>> {
+    myodyn_signal::lowpass_zero_lag(x, fs, cfg.force_cutoff_hz, cfg.order).map_err(|e| err!("filtering {what}: {e}"))
 }
 
 fn rms(v: impl Iterator<Item = f64>) -> f64 {
@@ -956,7 +864,7 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 
 /// Run the jump analysis of a configuration.
 pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
-    let c = c3d::read(&cfg.file).map_err(|e| anyhow!("{e}"))?;
+    let c = c3d::read(&cfg.file).map_err(|e| err!("{e}"))?;
     let src = cfg.file.display().to_string();
     let mk = load_markers(&c)?;
     let nf = mk.time.len();
@@ -982,7 +890,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     for right in [true, false] {
         pts3.push((0..nf).map(|f| harrington_hjc(mk.get("RASI")[f], mk.get("LASI")[f], mk.get("VSAC")[f], right)).collect());
     }
-    let sp = myodyn_kinematics::sagittal_projection_with_basis(&pts3, fwd, up).map_err(|e| anyhow!("{src}: sagittal projection: {e}"))?;
+    let sp = myodyn_kinematics::sagittal_projection_with_basis(&pts3, fwd, up).map_err(|e| err!("{src}: sagittal projection: {e}"))?;
     // --- filter every projected trajectory
     let mut p2: Vec<Vec<[f64; 2]>> = Vec::with_capacity(sp.points.len());
     for (k, tr) in sp.points.iter().enumerate() {
@@ -1023,9 +931,6 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
             "rule": format!("a side's foot markers are implausible if its toe marker goes below {} m (the floor is z = 0) or the knee moves by more than 0.5 rad while the shank–foot angle moves by less than {} rad; auto uses the right side unless its markers are implausible and the left side's are not",
                 FootCheck::MIN_TOE_HEIGHT_M, FootCheck::MIN_ANKLE_RANGE_RAD)})
     };
-    if !(if right { check_r } else { check_l }).plausible() {
-        eprintln!("warning: {src}: the {} foot markers fail the plausibility checks (summary.json → side); the ankle and toe results are not trustworthy", if right { "right" } else { "left" });
-    }
     let sd = |n: &'static str| -> &'static str {
         if right {
             return n;
@@ -1104,20 +1009,20 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
         mean_len.push(mean(&|f| dist(lm[a][f], lm[b][f])));
     }
     // --- kinematics (unit-mass model first: the COM needs only the fractions)
-    let unit_model = spec.resolve(1.0, &mean_len).map_err(|e| anyhow!("{e}"))?;
+    let unit_model = spec.resolve(1.0, &mean_len).map_err(|e| err!("{e}"))?;
     let (kin, pks) = segment_kinematics(&unit_model, &lm, dt);
     let body_unit = body_motion(&unit_model, &kin);
     // --- plates
-    let pf = c.force_platforms().map_err(|e| anyhow!("{e}"))?;
+    let pf = c.force_platforms().map_err(|e| err!("{e}"))?;
     if pf.is_empty() {
         bail!("{src}: no force platform in the FORCE_PLATFORM group");
     }
-    let raw: Vec<_> = pf.iter().map(|p| p.data(&c, &PlatformOptions::default())).collect::<std::result::Result<_, _>>().map_err(|e| anyhow!("{e}"))?;
+    let raw: Vec<_> = pf.iter().map(|p| p.data(&c, &PlatformOptions::default())).collect::<std::result::Result<_, _>>().map_err(|e| err!("{e}"))?;
     let ta = raw[0].time.clone();
     let sum_up = |d: &[myodyn_mocap::c3d::platform::PlatformData]| -> Vec<f64> { (0..ta.len()).map(|i| d.iter().map(|p| p.force[i][2]).sum()).collect() };
     let fz_raw = sum_up(&raw);
     let prov = detect_phases(&ta, &fz_raw, cfg.offset_detect_n);
-    let prov_flight = main_flight(&prov).ok_or_else(|| anyhow!("{src}: no flight phase (summed vertical force below {} N between two supports) to take the plate offset from", cfg.offset_detect_n))?;
+    let prov_flight = main_flight(&prov).ok_or_else(|| err!("{src}: no flight phase (summed vertical force below {} N between two supports) to take the plate offset from", cfg.offset_detect_n))?;
     let win = (prov_flight.0 + 0.05, prov_flight.1 - 0.05);
     let mut offsets = Vec::new();
     let data: Vec<_> = if cfg.remove_flight_offset {
@@ -1132,7 +1037,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
         pf.iter()
             .map(|p| p.data(&c, &PlatformOptions { offset_window_s: Some(win), ..Default::default() }))
             .collect::<std::result::Result<Vec<_>, _>>()
-            .map_err(|e| anyhow!("{e}"))?
+            .map_err(|e| err!("{e}"))?
     } else {
         raw.clone()
     };
@@ -1157,10 +1062,10 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
         .collect();
     let ground_y = pf.iter().flat_map(|p| p.corners.iter().map(|c| c[2])).sum::<f64>() / (4 * pf.len()) as f64;
     let phases = detect_phases(&ta, &fz, cfg.threshold_n);
-    let (take_off, landing) = main_flight(&phases).ok_or_else(|| anyhow!("{src}: no flight between two support phases at the {} N threshold", cfg.threshold_n))?;
+    let (take_off, landing) = main_flight(&phases).ok_or_else(|| err!("{src}: no flight between two support phases at the {} N threshold", cfg.threshold_n))?;
     // forces at the frames: filtered at the analog rate, then the sample at each frame time
     let fa = c.analog.rate_hz;
-    let (fzf, fxf) = (filt(&fz, fa, cfg, "summed vertical force")?, filt(&fx, fa, cfg, "summed horizontal force")?);
+    let (fzf, fxf) = (filt_force(&fz, fa, cfg, "summed vertical force")?, filt_force(&fx, fa, cfg, "summed horizontal force")?);
     let at_frames = |v: &[f64]| -> Vec<f64> { mk.time.iter().map(|&t| interp(&ta, v, t)).collect() };
     let (fz_fr, fx_fr) = (at_frames(&fzf), at_frames(&fxf));
     let cop_fr: Vec<f64> = mk.time.iter().map(|&t| {
@@ -1188,10 +1093,10 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
         edge_frames: edge,
     })?;
     let (body_mass, mass_source) = match cfg.mass_kg {
-        Some(m) => (m, "given in the study".to_string()),
+        Some(m) => (m, cfg.mass_source.clone().unwrap_or_else(|| "given in the study".to_string())),
         None => (est[0].mass_kg, format!("estimated from the data: {} route (see body_mass_estimates)", est[0].route)),
     };
-    let model = spec.resolve(body_mass, &mean_len).map_err(|e| anyhow!("{e}"))?;
+    let model = spec.resolve(body_mass, &mean_len).map_err(|e| err!("{e}"))?;
     let body = body_motion(&model, &kin);
     // --- frame states
     let mut states = vec![FrameState::Flight; nf];
@@ -1241,7 +1146,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     let tfl: Vec<f64> = fl.iter().map(|&f| mk.time[f]).collect();
     let yfl: Vec<f64> = fl.iter().map(|&f| body.com[f][1]).collect();
     let xfl: Vec<f64> = fl.iter().map(|&f| body.com[f][0]).collect();
-    let (cy, sy) = fit_parabola(&tfl, &yfl).ok_or_else(|| anyhow!("{src}: {} flight frames are too few to fit the COM parabola", fl.len()))?;
+    let (cy, sy) = fit_parabola(&tfl, &yfl).ok_or_else(|| err!("{src}: {} flight frames are too few to fit the COM parabola", fl.len()))?;
     let (cx, _) = fit_parabola(&tfl, &xfl).unwrap();
     let g_fit = -2.0 * cy[2];
     let hfl: Vec<f64> = fl.iter().map(|&f| body.angular_momentum[f]).collect();
@@ -1302,7 +1207,7 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     s.insert("markers_filled".into(), json!(mk.filled));
     s.insert("shoulder_attach".into(), json!({"xi_eta": xi_sh, "rsho_rms_distance_m": sh_dev}));
     s.insert("sagittal_basis".into(), json!({"forward": sp.forward, "up": sp.up, "rule": "up = lab +Z; forward = up × (mean LASI → RASI direction), so that lateral = forward × up points to the subject's right"}));
-    s.insert("filter".into(), json!({"cutoff_hz": cfg.cutoff_hz, "order": cfg.order, "applied_to": "projected markers (120 Hz) and plate forces (600 Hz), zero-lag Butterworth (filtfilt); the same cut-off keeps computed and measured forces comparable (Kristianslund et al. 2012, J Biomech 45:666)"}));
+    s.insert("filter".into(), json!({"cutoff_hz": cfg.cutoff_hz, "forces_cutoff_hz": cfg.force_cutoff_hz, "order": cfg.order, "applied_to": "projected markers (120 Hz) and plate forces (600 Hz), zero-lag Butterworth (filtfilt); the same cut-off (the default) keeps computed and measured forces comparable (Kristianslund et al. 2012, J Biomech 45:666)"}));
     s.insert("ground_height_m".into(), json!(ground_y));
     let time = mk.time.clone();
     let contact: Vec<bool> = states.iter().map(|s| matches!(s, FrameState::Support(_))).collect();
@@ -1372,12 +1277,11 @@ pub fn segment_kinematics(model: &PlanarModel, lm: &[Vec<[f64; 2]>], dt: f64) ->
 // Outputs
 // ---------------------------------------------------------------------------------------------
 
-/// Write a jump result into `dir` (all files or none); returns the files written.
-pub fn write_jump(r: &JumpResult, dir: &Path, plots: bool, study: &Path) -> Result<Vec<PathBuf>> {
+/// `(jump result) => (its tables, plots and summary.json staged in out)`.
+pub fn stage_jump(r: &JumpResult, out: &mut OutputSet, plots: bool, study: &Path) -> Result<()> {
     let p = &r.planar;
     let t = output::tables(p);
     let nf = p.time.len();
-    let mut out = OutputSet::new(dir)?;
     out.write_csv("joint_moments.csv", &t.moments)?;
     out.write_csv("joint_reactions.csv", &t.reactions)?;
     out.write_csv("kinematics.csv", &t.kinematics)?;
@@ -1476,7 +1380,7 @@ pub fn write_jump(r: &JumpResult, dir: &Path, plots: bool, study: &Path) -> Resu
         },
     });
     if let Some(mr) = &r.muscles {
-        mr.stage(&mut out, p, None, plots)?;
+        mr.stage(out, p, None, plots)?;
     }
     let obj = summary.as_object_mut().unwrap();
     if let Some(mr) = &r.muscles {
@@ -1489,20 +1393,100 @@ pub fn write_jump(r: &JumpResult, dir: &Path, plots: bool, study: &Path) -> Resu
     files.push(json!("summary.json"));
     obj.insert("files".into(), json!(files));
     out.write_json("summary.json", &summary)?;
-    Ok(out.commit()?)
+    Ok(())
 }
 
-/// `myodyn jump STUDY.toml --out DIR`: analyse and write; returns a short report.
-pub fn jump_command(study: &Path, out: &Path) -> Result<String> {
-    let cfg = JumpConfig::load(study)?;
-    let r = analyse_jump(&cfg).with_context(|| format!("jump study {}", study.display()))?;
-    let files = write_jump(&r, out, cfg.plots, study)?;
+/// The trial stage of a jump: the body mass and the phases, found once per trial from the
+/// trial's own data, whatever model is analysed.
+#[derive(Debug, Clone)]
+pub struct TrialJump {
+    /// Support and flight phases from the summed plates (offset removed, `threshold_n`).
+    pub phases: Vec<Phase>,
+    /// Take-off and landing, s.
+    pub flight: (f64, f64),
+    /// The two independent estimates (impulse–momentum, support least squares).
+    pub estimates: Vec<MassEstimate>,
+    /// The body mass used (kg): the study's `[subject] mass_kg`, else the impulse–momentum route.
+    pub body_mass_kg: f64,
+    /// Where it came from.
+    pub body_mass_source: String,
+    /// The window (s) over which each plate's offset was measured, if removed.
+    pub offset_window_s: Option<(f64, f64)>,
+}
+
+/// `(jump C3D, [subject], [forces] threshold and offset settings) => (phases, body mass with
+/// its two-route uncertainty)`. The centre of mass it needs comes from the markers through the
+/// de Leva (1996) segment fractions of the 10-segment planar body, with the foot side chosen by
+/// the foot-marker check (`auto`) and a fixed [`TRIAL_COM_CUTOFF_HZ`] low-pass: it depends
+/// neither on the model analysed nor on the study's cut-off.
+pub fn trial_jump(study: &crate::study::Study, path: &Path) -> Result<TrialJump> {
+    let mut cfg = JumpConfig::from_study(study, path)?;
+    cfg.cutoff_hz = TRIAL_COM_CUTOFF_HZ;
+    cfg.force_cutoff_hz = TRIAL_COM_CUTOFF_HZ;
+    cfg.order = 2;
+    cfg.side = SidePick::Auto;
+    cfg.muscles = None;
+    cfg.formulation = Formulation::Projection;
+    cfg.mass_kg = None;
+    let r = analyse_jump(&cfg).with_context(|| format!("trial stage (body mass and phases) of {}", path.display()))?;
+    let estimates: Vec<MassEstimate> = r.summary.get("body_mass_estimates").and_then(|v| v.as_array()).map(|a| a.iter().filter_map(|e| Some(MassEstimate {
+        route: e.get("route")?.as_str()?.to_string(),
+        mass_kg: e.get("mass_kg")?.as_f64()?,
+        uncertainty_kg: e.get("uncertainty_kg")?.as_f64()?,
+        description: e.get("description")?.as_str()?.to_string(),
+    })).collect()).unwrap_or_default();
+    let (body_mass_kg, body_mass_source) = match study.subject.mass_kg {
+        Some(m) => (m, "study ([subject] mass_kg)".to_string()),
+        None => (r.body_mass_kg, format!("estimated from the plates and the markers' centre of mass: {} route (summary.json → body_mass_estimates)", estimates.first().map_or("impulse_momentum", |e| e.route.as_str()))),
+    };
+    let offset_window_s = r.summary.get("plate_offset").and_then(|p| p.get("window_s")).and_then(|w| Some((w.get(0)?.as_f64()?, w.get(1)?.as_f64()?))).filter(|_| cfg.remove_flight_offset);
+    Ok(TrialJump { phases: r.phases, flight: r.flight, estimates, body_mass_kg, body_mass_source, offset_window_s })
+}
+
+impl TrialJump {
+    /// The phases as summary rows.
+    pub fn phase_rows(&self) -> Vec<crate::runner::PhaseRow> {
+        self.phases.iter().map(|p| crate::runner::PhaseRow { kind: if p.kind == PhaseKind::Support { "support".into() } else { "flight".into() }, side: None, start_s: p.start_s, end_s: p.end_s }).collect()
+    }
+}
+
+/// `(body12 study) => (its files staged in out)`: the trial stage, then body12's analysis with
+/// that body mass and those phases.
+pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet) -> Result<crate::runner::Staged> {
+    let trial = trial_jump(study, path)?;
+    let mut cfg = JumpConfig::from_study(study, path)?;
+    cfg.mass_kg = Some(trial.body_mass_kg);
+    cfg.mass_source = Some(trial.body_mass_source.clone());
+    let mut r = analyse_jump(&cfg).with_context(|| format!("jump study {}", path.display()))?;
+    r.summary.insert("body_mass_estimates".into(), json!(trial.estimates));
+    if trial.estimates.len() == 2 {
+        r.summary.insert("body_mass_routes_relative_difference".into(), json!((trial.estimates[0].mass_kg - trial.estimates[1].mass_kg).abs() / trial.estimates[0].mass_kg));
+    }
+    let mut warnings = Vec::new();
+    if let Some(side) = r.summary.get("side") {
+        let used = side["used"].as_str().unwrap_or("right").to_string();
+        if side["checks"][&used]["plausible"].as_bool() == Some(false) {
+            warnings.push(format!("foot markers: {}: the {used} foot markers fail the plausibility checks (summary.json → side); the ankle and toe results are not trustworthy", cfg.file.display()));
+        }
+        for other in ["right", "left"] {
+            if other != used && side["checks"][other]["plausible"].as_bool() == Some(false) {
+                warnings.push(format!("foot markers: {}: the {other} foot markers fail the plausibility checks (toe below the floor, or the ankle angle fixed while the knee flexes); the {used} side is used", cfg.file.display()));
+            }
+        }
+    }
+    if let Some(mr) = &r.muscles {
+        let failed = mr.frames.iter().filter(|f| !f.is_solved()).count();
+        if failed > 0 {
+            warnings.push(format!("muscles: load sharing did not solve {failed} of {} frames (muscle_status.csv); their muscle forces are NaN", mr.frames.len()));
+        }
+    }
+    stage_jump(&r, out, cfg.plots, path)?;
     let s = &r.summary;
-    let mut txt = format!(
+    let report = format!(
         "body12 on {}: body mass {:.2} kg ({}), take-off {:.4} s, landing {:.4} s\n  flight g = {:.3} m/s², angular-momentum drift {:.3} kg m²/s, GRF RMS {:.1} N ({:.1} % of the push-off peak)\n",
         cfg.file.display(),
         r.body_mass_kg,
-        s["body_mass_source"].as_str().unwrap_or(""),
+        trial.body_mass_source,
         r.flight.0,
         r.flight.1,
         s["flight_gravity_mps2"].as_f64().unwrap_or(f64::NAN),
@@ -1510,8 +1494,11 @@ pub fn jump_command(study: &Path, out: &Path) -> Result<String> {
         s["grf_rms_error_n"].as_f64().unwrap_or(f64::NAN),
         100.0 * s["grf_rms_error_fraction_of_peak"].as_f64().unwrap_or(f64::NAN),
     );
-    for f in files {
-        txt.push_str(&format!("  wrote {}\n", f.display()));
-    }
-    Ok(txt)
+    Ok(crate::runner::Staged {
+        report,
+        warnings,
+        body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())),
+        phases: trial.phase_rows(),
+        nan_tables: vec!["ground_reaction.csv", "muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv"],
+    })
 }

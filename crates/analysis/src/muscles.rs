@@ -35,7 +35,7 @@
 
 use crate::planar::{phases, unwrap, GroundReaction, PlanarResult, Processing};
 use crate::study::{MusclesSection, Study};
-use anyhow::{anyhow, bail, Context, Result};
+use crate::{Context, Result};
 use myodyn_dynamics::planar::{JointLoads, SegmentKinematics};
 use myodyn_model::PlanarModel;
 use myodyn_muscle::leg9::{FOOT, PELVIS, SHANK, THIGH};
@@ -44,7 +44,7 @@ use myodyn_muscle::{leg23, leg9, pelvis_angle_from_landmarks, BodyPose, BodyVel,
 use myodyn_report::plot::{figure, Panel, Series};
 use myodyn_report::{OutputSet, Table};
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Names of the built-in muscle sets.
 pub const MUSCLE_SETS: &[&str] = &["leg9", "leg23"];
@@ -106,7 +106,7 @@ impl MuscleOptions {
     /// cubic-stress, a malformed `pelvis`, non-positive reserve parameters or specific tension.
     pub fn from_section(m: &MusclesSection, path: &Path) -> Result<Self> {
         let p = path.display();
-        let set = m.set.clone().ok_or_else(|| anyhow!("{p}: [muscles] with a built-in model needs set = \"<name>\"; built-in muscle sets: {}", MUSCLE_SETS.join(", ")))?;
+        let set = m.set.clone().ok_or_else(|| err!("{p}: [muscles] with a built-in model needs set = \"<name>\"; built-in muscle sets: {}", MUSCLE_SETS.join(", ")))?;
         if !MUSCLE_SETS.contains(&set.as_str()) {
             bail!("{p}: [muscles] set = \"{set}\": unknown muscle set; built-in muscle sets: {}", MUSCLE_SETS.join(", "));
         }
@@ -214,7 +214,7 @@ pub struct MuscleStage {
 
 /// Indices of `thigh`, `shank`, `foot` in `model`, checked to form a chain.
 fn leg_segments(model: &PlanarModel, set: &str) -> Result<[usize; 3]> {
-    let find = |n: &str| model.segments.iter().position(|s| s.name == n).ok_or_else(|| anyhow!("[muscles] set = \"{set}\" needs segments named thigh, shank and foot; model '{}' has {}", model.name, model.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")));
+    let find = |n: &str| model.segments.iter().position(|s| s.name == n).ok_or_else(|| err!("[muscles] set = \"{set}\" needs segments named thigh, shank and foot; model '{}' has {}", model.name, model.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")));
     let (t, s, f) = (find("thigh")?, find("shank")?, find("foot")?);
     if model.segments[s].parent != Some(t) || model.segments[f].parent != Some(s) {
         bail!("[muscles] set = \"{set}\": model '{}' must chain thigh → shank → foot (shank's parent thigh, foot's parent shank)", model.name);
@@ -255,8 +255,8 @@ impl MuscleStage {
             "leg23" => leg23(Leg23Scale { thigh, shank, foot, mass_ratio: body_mass / model_mass, force_scaling: ForceScaling::MassTwoThirds, specific_tension: opts.specific_tension, bilateral }),
             other => bail!("[muscles] set = \"{other}\": unknown muscle set; built-in muscle sets: {}", MUSCLE_SETS.join(", ")),
         }
-        .map_err(|e| anyhow!("[muscles] set = \"{}\": {e}", opts.set))?;
-        let sharing = LoadSharing::new(opts.criterion, SharingOptions::default(), opts.reserves).map_err(|e| anyhow!("[muscles]: {e}"))?;
+        .map_err(|e| err!("[muscles] set = \"{}\": {e}", opts.set))?;
+        let sharing = LoadSharing::new(opts.criterion, SharingOptions::default(), opts.reserves).map_err(|e| err!("[muscles]: {e}"))?;
         Ok(Self { set, sharing, segments, poses: [BodyPose::default(); 4], vels: [BodyVel::default(); 4], coms: [[0.0; 2]; 4], bcol: [0.0; 12] })
     }
 
@@ -374,12 +374,12 @@ fn pelvis_markers(study: &Study, from: &str, to: &str, time: &[f64], proc_: &Pro
     let path = &study.markers.file;
     let is_c3d = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
     let ms = if let Some(cols) = &study.markers.columns {
-        let rate = study.markers.rate_hz.ok_or_else(|| anyhow!("[markers] columns given: rate_hz (Hz) is needed too"))?;
-        myodyn_mocap::columns::read_markers(path, cols, rate).map_err(|e| anyhow!("{e}"))?
+        let rate = study.markers.rate_hz.ok_or_else(|| err!("[markers] columns given: rate_hz (Hz) is needed too"))?;
+        myodyn_mocap::columns::read_markers(path, cols, rate).map_err(|e| err!("{e}"))?
     } else if is_c3d {
-        myodyn_mocap::c3d::read(path).and_then(|c| c.to_marker_set()).map_err(|e| anyhow!("{e}"))?
+        myodyn_mocap::c3d::read(path).and_then(|c| c.to_marker_set()).map_err(|e| err!("{e}"))?
     } else {
-        myodyn_mocap::trc::read(path).map_err(|e| anyhow!("{e}"))?
+        myodyn_mocap::trc::read(path).map_err(|e| err!("{e}"))?
     };
     // the frames of the trial: those whose time matches (the study's [time] window)
     let mut frames = Vec::with_capacity(time.len());
@@ -396,23 +396,23 @@ fn pelvis_markers(study: &Study, from: &str, to: &str, time: &[f64], proc_: &Pro
     let (fwd, up) = match plane.get("forward").zip(plane.get("up")) {
         Some((f, u)) => {
             let v = |x: &serde_json::Value| -> Result<[f64; 3]> {
-                let a: Vec<f64> = serde_json::from_value(x.clone()).map_err(|e| anyhow!("internal: sagittal basis: {e}"))?;
-                a.try_into().map_err(|_| anyhow!("internal: sagittal basis is not a 3-vector"))
+                let a: Vec<f64> = serde_json::from_value(x.clone()).map_err(|e| err!("internal: sagittal basis: {e}"))?;
+                a.try_into().map_err(|_| err!("internal: sagittal basis is not a 3-vector"))
             };
             (v(f)?, v(u)?)
         }
-        None if study.markers.plane == "xz" => ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        None if study.planar_plane() == "xz" => ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
         None => ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
     };
     let mut out: [Vec<[f64; 2]>; 2] = [Vec::new(), Vec::new()];
     for (o, label) in out.iter_mut().zip([from, to]) {
-        let traj = ms.marker(label).map_err(|e| anyhow!("[muscles] pelvis marker '{label}': {e}"))?;
+        let traj = ms.marker(label).map_err(|e| err!("[muscles] pelvis marker '{label}': {e}"))?;
         let mut v: Vec<[f64; 3]> = frames.iter().map(|&f| traj[f]).collect();
         if let Some(max_gap) = study.markers.max_gap {
             for c in 0..3 {
                 let x: Vec<f64> = v.iter().map(|p| p[c]).collect();
                 if x.iter().any(|a| a.is_nan()) {
-                    let g = myodyn_signal::fill_gaps_spline(&x, max_gap).map_err(|e| anyhow!("{}: marker '{label}' ([muscles] pelvis): {e}", path.display()))?;
+                    let g = myodyn_signal::fill_gaps_spline(&x, max_gap).map_err(|e| err!("{}: marker '{label}' ([muscles] pelvis): {e}", path.display()))?;
                     for (p, val) in v.iter_mut().zip(g.values) {
                         p[c] = val;
                     }
@@ -430,8 +430,8 @@ fn pelvis_markers(study: &Study, from: &str, to: &str, time: &[f64], proc_: &Pro
             ys.push(y);
         }
         if let Some(fc) = proc_.marker_cutoff_hz {
-            xs = myodyn_signal::lowpass_zero_lag(&xs, ms.rate_hz, fc, proc_.order).map_err(|e| anyhow!("filtering pelvis marker '{label}': {e}"))?;
-            ys = myodyn_signal::lowpass_zero_lag(&ys, ms.rate_hz, fc, proc_.order).map_err(|e| anyhow!("filtering pelvis marker '{label}': {e}"))?;
+            xs = myodyn_signal::lowpass_zero_lag(&xs, ms.rate_hz, fc, proc_.order).map_err(|e| err!("filtering pelvis marker '{label}': {e}"))?;
+            ys = myodyn_signal::lowpass_zero_lag(&ys, ms.rate_hz, fc, proc_.order).map_err(|e| err!("filtering pelvis marker '{label}': {e}"))?;
         }
         *o = xs.into_iter().zip(ys).map(|(a, b)| [a, b]).collect();
     }
@@ -512,7 +512,8 @@ pub fn status_word(f: &MuscleFrame) -> &'static str {
 /// Option errors, a model the set does not fit, missing pelvis markers, inconsistent data.
 pub fn run_muscles(section: &MusclesSection, study: &Study, study_path: &Path, r: &PlanarResult, proc_: &Processing, plane: &serde_json::Value) -> Result<MuscleRun> {
     let options = MuscleOptions::from_section(section, study_path)?;
-    let mut stage = MuscleStage::new(&r.model, study.subject.mass, &options)?;
+    let body_mass = study.subject.mass_kg.ok_or_else(|| err!(Study, "[muscles]: [subject] mass_kg is needed"))?;
+    let mut stage = MuscleStage::new(&r.model, body_mass, &options)?;
     let pelvis = pelvis_series(study, &options, &r.time, proc_, plane)?;
     let mut frames: Vec<MuscleFrame> = Vec::with_capacity(r.time.len());
     let mut infeasible = 0;
@@ -525,7 +526,7 @@ pub fn run_muscles(section: &MusclesSection, study: &Study, study_path: &Path, r
         frames.push(out);
     }
     let joints = stage.segments.iter().map(|&s| r.model.segments[s].joint.clone()).collect();
-    Ok(MuscleRun { options, muscles: stage.set.muscles.iter().map(|m| m.name.clone()).collect(), joints, segments: stage.segments, time: r.time.clone(), frames, pelvis, set: stage.set, infeasible, body_mass: study.subject.mass, bilateral: false })
+    Ok(MuscleRun { options, muscles: stage.set.muscles.iter().map(|m| m.name.clone()).collect(), joints, segments: stage.segments, time: r.time.clone(), frames, pelvis, set: stage.set, infeasible, body_mass, bilateral: false })
 }
 
 fn criterion_json(c: &Criterion) -> serde_json::Value {
@@ -722,12 +723,5 @@ impl MuscleRun {
             }
         }
         Ok(())
-    }
-
-    /// Write the muscle files into `dir` (all-or-nothing).
-    pub fn write(&self, dir: &Path, r: &PlanarResult, ground: Option<&GroundReaction>, plots: bool) -> Result<Vec<PathBuf>> {
-        let mut out = OutputSet::new(dir)?;
-        self.stage(&mut out, r, ground, plots)?;
-        Ok(out.commit()?)
     }
 }

@@ -1,0 +1,328 @@
+//! `myodyn run STUDY.toml`: read the study's files, analyse, write the outputs.
+
+use crate::output::{self, OutputOptions};
+use crate::planar::{analyse, apply_overrides, Formulation, GroundReaction, PlanarResult, PlanarTrial, Processing};
+use crate::study::{Cutoff, ForcesSection, Study};
+use myodyn_mocap::{MarkerSet, Storage};
+use myodyn_report::OutputSet;
+use crate::{Context, Result};
+use myodyn_model::builtin;
+use myodyn_model::PlanarSpec;
+use myodyn_signal::DiffScheme;
+use serde_json::json;
+use std::path::Path;
+
+/// Read the study's marker file (TRC, C3D, or a headerless table with `[markers] columns`).
+pub fn read_markers(study: &Study) -> Result<MarkerSet> {
+    let path = &study.markers.file;
+    let is_c3d = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
+    Ok(if let Some(cols) = &study.markers.columns {
+        let rate = study.markers.rate_hz.ok_or_else(|| err!(Study, "[markers] columns given: rate_hz (Hz) is needed too"))?;
+        myodyn_mocap::columns::read_markers(path, cols, rate)?
+    } else if is_c3d {
+        myodyn_mocap::c3d::read(path).and_then(|c| c.to_marker_set())?
+    } else {
+        myodyn_mocap::trc::read(path)?
+    })
+}
+
+/// Read the study's ground-reaction table (.mot/.sto, or a headerless table with
+/// `[forces] columns`).
+pub fn read_forces(fs: &ForcesSection) -> Result<Storage> {
+    Ok(match &fs.columns {
+        Some(cols) => {
+            let rate = fs.rate_hz.ok_or_else(|| err!(Study, "[forces] columns given: rate_hz (Hz) is needed too"))?;
+            myodyn_mocap::columns::read_storage(&fs.file, cols, rate)?
+        }
+        None => myodyn_mocap::sto::read(&fs.file)?,
+    })
+}
+
+/// Read the study's marker file into landmark trajectories in the model plane.
+pub fn load_trial(study: &Study, spec: &PlanarSpec) -> Result<(PlanarTrial, serde_json::Value)> {
+    planar_trial(study, spec, &read_markers(study)?)
+}
+
+/// `(study's [markers] and [lab], model landmarks, marker trajectories) => (landmark
+/// trajectories in the model plane over the [time] window, gaps filled if asked; facts)`.
+pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<(PlanarTrial, serde_json::Value)> {
+    let path = &ms.source;
+    let names = spec.landmarks();
+    for k in study.markers.landmarks.keys() {
+        if !names.contains(k) {
+            bail!("[markers] landmarks: model '{}' has no landmark '{k}'; its landmarks are: {}", spec.name, names.join(", "));
+        }
+    }
+    let mut frames: Vec<usize> = (0..ms.n_frames()).collect();
+    if let Some(w) = &study.time {
+        let (a, b) = (w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY));
+        frames.retain(|&f| ms.time[f] >= a - 1e-9 && ms.time[f] <= b + 1e-9);
+        if frames.is_empty() {
+            bail!("[time] start = {a}, end = {b}: no frame of {} lies in that window ({} to {} s)", path.display(), ms.time[0], ms.time[ms.n_frames() - 1]);
+        }
+    }
+    // 3D trajectories of the model's landmarks over the window, gaps filled if asked
+    let mut labels = Vec::new();
+    let mut traj3: Vec<Vec<[f64; 3]>> = Vec::new();
+    let mut filled = serde_json::Map::new();
+    for n in &names {
+        let label = study.markers.landmarks.get(n).ok_or_else(|| err!("[markers] landmarks: no marker given for the model's landmark '{n}' (model '{}' needs: {})", spec.name, names.join(", ")))?;
+        let traj = ms.marker(label).map_err(|e| err!("[markers] landmark '{n}': {e}"))?;
+        let mut v: Vec<[f64; 3]> = frames.iter().map(|&f| traj[f]).collect();
+        if let Some(max_gap) = study.markers.max_gap {
+            for c in 0..3 {
+                let x: Vec<f64> = v.iter().map(|p| p[c]).collect();
+                if x.iter().any(|a| a.is_nan()) {
+                    let g = myodyn_signal::fill_gaps_spline(&x, max_gap).map_err(|e| err!("{}: marker '{label}' (landmark '{n}'): {e}", path.display()))?;
+                    if c == 0 {
+                        filled.insert(label.clone(), json!(g.filled.iter().map(|(a, b)| [ms.frame_numbers[frames[*a]], ms.frame_numbers[frames[*b]]]).collect::<Vec<_>>()));
+                    }
+                    for (p, val) in v.iter_mut().zip(g.values) {
+                        p[c] = val;
+                    }
+                }
+            }
+        }
+        traj3.push(v);
+        labels.push(label.clone());
+    }
+    let mut landmarks: Vec<Vec<[f64; 2]>> = Vec::new();
+    let plane = study.planar_plane();
+    let mut plane_info = json!(plane);
+    match plane {
+        "sagittal" => {
+            for (k, v) in traj3.iter().enumerate() {
+                if let Some(f) = v.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
+                    bail!("{}: marker '{}' (landmark '{}') is missing at frame {} (t = {} s); fill the gap first (e.g. [markers] max_gap)", path.display(), labels[k], names[k], ms.frame_numbers[frames[f]], ms.time[frames[f]]);
+                }
+            }
+            let sp = myodyn_kinematics::sagittal_projection(&traj3, 0, [0.0, 0.0, 1.0]).map_err(|e| err!("{}: sagittal projection: {e}", path.display()))?;
+            plane_info = json!({"plane": "sagittal", "forward": sp.forward, "up": sp.up, "reference_landmark": names[0]});
+            landmarks = sp.points;
+        }
+        p => {
+            let vert = if p == "xz" { 2 } else { 1 };
+            for (k, v) in traj3.iter().enumerate() {
+                let mut out = Vec::with_capacity(v.len());
+                for (i, p) in v.iter().enumerate() {
+                    if !(p[0].is_finite() && p[vert].is_finite()) {
+                        bail!("{}: marker '{}' (landmark '{}') is missing at frame {} (t = {} s); fill the gap first (e.g. [markers] max_gap)", path.display(), labels[k], names[k], ms.frame_numbers[frames[i]], ms.time[frames[i]]);
+                    }
+                    out.push([p[0], p[vert]]);
+                }
+                landmarks.push(out);
+            }
+        }
+    }
+    let time: Vec<f64> = frames.iter().map(|&f| ms.time[f]).collect();
+    let info = json!({"file": path.display().to_string(), "rate_hz": ms.rate_hz, "units_in_file": ms.file_units, "plane": plane_info, "gaps_filled_frames": filled,
+        "landmarks": names.iter().zip(&labels).map(|(n, l)| (n.clone(), json!(l))).collect::<serde_json::Map<_,_>>()});
+    Ok((PlanarTrial { source: path.display().to_string(), rate_hz: ms.rate_hz, time, landmarks, labels }, info))
+}
+
+/// Read the ground reaction and bring it to the marker frames.
+pub fn load_ground(study: &Study, spec: &PlanarSpec, time: &[f64]) -> Result<(GroundReaction, serde_json::Value)> {
+    let fs = study.forces.as_ref().ok_or_else(|| err!(Study, "no [forces] section"))?;
+    planar_ground(study, spec, time, &read_forces(fs)?)
+}
+
+/// `(study's [forces], model, marker times, ground-reaction table) => (the ground reaction on
+/// the study's segment in the model plane, filtered and resampled to the marker times; facts)`.
+pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storage) -> Result<(GroundReaction, serde_json::Value)> {
+    let fs = study.forces.as_ref().ok_or_else(|| err!(Study, "no [forces] section"))?;
+    let seg_name = fs.segment.as_deref().unwrap_or("foot");
+    let segment = spec.segments.iter().position(|s| s.name == seg_name).ok_or_else(|| {
+        err!(Study, "[forces] segment = \"{}\": model '{}' has no such segment; its segments are: {}", seg_name, spec.name, spec.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "))
+    })?;
+    let prefix = fs.prefix.as_deref().unwrap_or("ground_force");
+    let plate_y = fs.plate_y.unwrap_or(0.0);
+    let threshold_n = study.threshold_n();
+    let cutoff = study.forces_cutoff();
+    let order = study.markers.order;
+    let v = if study.planar_plane() == "xz" { "z" } else { "y" };
+    let col = |suffix: &str| -> Result<Vec<f64>> { Ok(st.column(&format!("{prefix}_{suffix}")).map_err(|e| err!(Input, "[forces] {e}"))?.to_vec()) };
+    let fx = col("vx")?;
+    let fy = col(&format!("v{v}"))?;
+    let px = col("px")?;
+    let py = match st.column(&format!("{prefix}_p{v}")) {
+        Ok(c) => c.to_vec(),
+        Err(_) => vec![plate_y; st.n_rows()],
+    };
+    let mz = match &fs.free_moment {
+        Some(c) => st.column(c).map_err(|e| err!("[forces] free_moment: {e}"))?.to_vec(),
+        None => vec![0.0; st.n_rows()],
+    };
+    let (t0, t1) = (st.time[0], st.time[st.n_rows() - 1]);
+    if t0 > time[0] + 1e-6 || t1 < time[time.len() - 1] - 1e-6 {
+        bail!(
+            "{}: the force file covers {t0} to {t1} s, but the markers need {} to {} s",
+            st.source.display(),
+            time[0],
+            time[time.len() - 1]
+        );
+    }
+    for (name, c) in [("vx", &fx), ("vy", &fy), ("px", &px)] {
+        if let Some(i) = c.iter().position(|x| !x.is_finite()) {
+            bail!(Input, "{}: column '{prefix}_{name}' is not a number at row {} (t = {} s)", st.source.display(), i + 1, st.time[i]);
+        }
+    }
+    let rate = (st.n_rows() - 1) as f64 / (t1 - t0);
+    let filt = |x: Vec<f64>| -> Result<Vec<f64>> {
+        match cutoff {
+            Cutoff::None => Ok(x),
+            Cutoff::Hz(fc) => myodyn_signal::lowpass_zero_lag(&x, rate, fc, order).map_err(|e| err!("{}: filtering forces: {e}", st.source.display())),
+            Cutoff::Residual => bail!("[forces] cutoff_hz = \"residual\" is not supported for forces: give a number or \"none\""),
+        }
+    };
+    let (fx, fy, mz) = (filt(fx)?, filt(fy)?, filt(mz)?);
+    let rs = |x: &[f64]| myodyn_signal::resample_linear(&st.time, x, time).map_err(|e| err!("{}: resampling to the marker frames: {e}", st.source.display()));
+    let (fxr, fyr, pxr, pyr, mzr) = (rs(&fx)?, rs(&fy)?, rs(&px)?, rs(&py)?, rs(&mz)?);
+    let contact: Vec<bool> = fyr.iter().map(|&f| f > threshold_n).collect();
+    let g = GroundReaction {
+        segment,
+        force: fxr.iter().zip(&fyr).map(|(a, b)| [*a, *b]).collect(),
+        cop: pxr.iter().zip(&pyr).map(|(a, b)| [*a, *b]).collect(),
+        moment: mzr,
+        contact,
+        threshold_n,
+        source: st.source.display().to_string(),
+    };
+    let info = json!({"file": st.source.display().to_string(), "rate_hz": rate, "cutoff_hz": match cutoff { Cutoff::Hz(f) => json!(f), _ => json!("none") },
+        "resampling": "linear interpolation to the marker times", "threshold_n": threshold_n});
+    Ok((g, info))
+}
+
+/// Resolve the built-in spec of a study with its overrides.
+pub fn study_spec(study: &Study) -> Result<PlanarSpec> {
+    let mut spec = builtin::builtin(&study.model.builtin).ok_or_else(|| err!("[model] builtin = \"{}\": unknown model; built-in models are: {}", study.model.builtin, builtin::BUILTIN_NAMES.join(", ")))?;
+    apply_overrides(&mut spec, &study.model.segments)?;
+    if let Some(g) = study.model.gravity {
+        spec.gravity = g;
+    }
+    Ok(spec)
+}
+
+/// What the planar leg's run computed (before anything is written).
+pub struct LegRun {
+    /// Inverse dynamics.
+    pub result: PlanarResult,
+    /// The ground reaction used, if any.
+    pub ground: Option<GroundReaction>,
+    /// `[forward]`: the round trip.
+    pub forward: Option<crate::forward::ForwardRun>,
+    /// `[muscles]`: the muscle stage.
+    pub muscles: Option<crate::muscles::MuscleRun>,
+    /// Facts for summary.json.
+    pub facts: serde_json::Value,
+}
+
+/// `(study, trial in memory: marker trajectories and, with [forces], the ground-reaction table)
+/// => (inverse dynamics, the round trip and the muscle stage the study asks for)`. Nothing is
+/// read from or written to files (`study_path` only names the study in messages).
+pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces: Option<&Storage>) -> Result<LegRun> {
+    let spec = study_spec(study)?;
+    let (trial, marker_info) = planar_trial(study, &spec, markers)?;
+    let (ground, force_info) = match (&study.forces, forces) {
+        (Some(_), Some(st)) => {
+            let (g, i) = planar_ground(study, &spec, &trial.time, st)?;
+            (Some(g), i)
+        }
+        (Some(_), None) => bail!(Study, "{}: [forces] is given but no ground-reaction table was passed", study_path.display()),
+        (None, _) => (None, json!(null)),
+    };
+    let mut facts = json!({"study": study_path.display().to_string(), "markers": marker_info, "forces": force_info});
+    let (cutoff, residual_info) = match study.markers.cutoff_hz {
+        Cutoff::None => (None, None),
+        Cutoff::Hz(f) => (Some(f), None),
+        Cutoff::Residual => {
+            // Winter's residual analysis on every landmark coordinate; one cut-off for all
+            // (the largest, so that no signal is over-smoothed), reported per signal.
+            let mut per = serde_json::Map::new();
+            let mut fc_max: f64 = 0.0;
+            for (k, traj) in trial.landmarks.iter().enumerate() {
+                for (c, axis) in ["x", "y"].iter().enumerate() {
+                    let x: Vec<f64> = traj.iter().map(|p| p[c]).collect();
+                    let ra = myodyn_signal::residual_analysis(&x, trial.rate_hz, &myodyn_signal::ResidualOptions { order: study.markers.order, ..Default::default() })
+                        .map_err(|e| err!("residual analysis of marker '{}' {axis}: {e}", trial.labels[k]))?;
+                    per.insert(format!("{}_{axis}", trial.labels[k]), json!(ra.cutoff_hz));
+                    fc_max = fc_max.max(ra.cutoff_hz);
+                }
+            }
+            (Some(fc_max), Some(json!({"per_signal_hz": per, "used_hz": fc_max, "rule": "largest of the per-signal cut-offs"})))
+        }
+    };
+    let differences = study.inverse_dynamics.as_ref().and_then(|i| i.differences.clone()).unwrap_or_else(|| "central3".into());
+    let scheme = if differences == "central5" { DiffScheme::Central5 } else { DiffScheme::Central3 };
+    let proc_ = Processing { marker_cutoff_hz: cutoff, order: study.markers.order, scheme };
+    facts["filter"] = json!({"markers_cutoff_hz": cutoff, "order": proc_.order, "design": "Butterworth low-pass of the given order run forward and backward (scipy filtfilt equivalent, odd padding)", "residual_analysis": residual_info,
+        "differences": differences});
+    let formulation = Formulation::parse(&study.formulation())?;
+    let mass = study.subject.mass_kg.ok_or_else(|| err!(Study, "{}: [subject] mass_kg is required for builtin = \"leg3\"", study_path.display()))?;
+    let r = analyse(&spec, mass, &trial, ground.as_ref(), formulation, &proc_).with_context(|| format!("analysing {}", study_path.display()))?;
+    // [forward] (issue 5) and [muscles] (issue 4): computed before anything is written.
+    let forward = match &study.forward {
+        Some(fs) => Some(crate::forward::run_forward(fs, &r, ground.as_ref()).with_context(|| format!("[forward] of {}", study_path.display()))?),
+        None => None,
+    };
+    let muscles = match &study.muscles {
+        Some(ms) => Some(crate::muscles::run_muscles(ms, study, study_path, &r, &proc_, &facts["markers"]["plane"]).with_context(|| format!("[muscles] of {}", study_path.display()))?),
+        None => None,
+    };
+    if let Some(m) = &muscles {
+        facts["muscles"] = m.summary(&r, study.plots());
+    }
+    Ok(LegRun { result: r, ground, forward, muscles, facts })
+}
+
+/// `(study) => (the planar leg's analysis)`: reads the study's files and runs [`analyse_leg`].
+pub fn analyse_leg_study(study: &Study, study_path: &Path) -> Result<LegRun> {
+    let markers = read_markers(study)?;
+    let forces = match &study.forces {
+        Some(fs) => Some(read_forces(fs)?),
+        None => None,
+    };
+    analyse_leg(study, study_path, &markers, forces.as_ref())
+}
+
+/// `(study) => (the planar leg's files staged in out; what the run says)`: reads the study's
+/// files, analyses ([`analyse_leg`]) and stages every output.
+pub fn run_leg(study: &Study, study_path: &Path, out: &mut OutputSet) -> Result<crate::runner::Staged> {
+    analyse_leg_study(study, study_path)?.stage(study, out)
+}
+
+impl LegRun {
+    /// Stage every table, plot and summary.json of the run in `out`.
+    pub fn stage(&self, study: &Study, out: &mut OutputSet) -> Result<crate::runner::Staged> {
+        let r = &self.result;
+        let plots = study.plots();
+        let clinical = study.output.as_ref().and_then(|o| o.clinical).unwrap_or(false);
+        output::stage(r, out, OutputOptions { clinical, plots }, self.facts.clone())?;
+        let mut report = format!("{} frames, model {}, {} formulation\n", r.time.len(), r.model.name, r.formulation.name());
+        if let Some(f) = &self.forward {
+            f.stage(out, plots)?;
+            report.push_str("forward dynamics, landmark drift (simulated − measured):\n");
+            report.push_str(&f.summary());
+        }
+        let mut warnings = Vec::new();
+        if let Some(m) = &self.muscles {
+            m.stage(out, r, self.ground.as_ref(), plots)?;
+            let failed = m.frames.iter().filter(|f| !f.is_solved()).count();
+            if failed > 0 {
+                warnings.push(format!("muscles: load sharing did not solve {failed} of {} frames (muscle_status.csv); their muscle forces are NaN", m.frames.len()));
+            }
+        }
+        let side = study.model.side.clone().unwrap_or_else(|| "right".into());
+        let mut phases = Vec::new();
+        if self.ground.is_some() {
+            for (kind, flag) in [("stance", true), ("swing", false)] {
+                let flags: Vec<bool> = r.contact.iter().map(|&c| c == flag).collect();
+                for (a, b) in crate::planar::phases(&r.time, &flags) {
+                    phases.push(crate::runner::PhaseRow { kind: kind.into(), side: Some(side.clone()), start_s: a, end_s: b });
+                }
+            }
+            phases.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+        }
+        let mass = study.subject.mass_kg.map(|m| (m, "study ([subject] mass_kg)".to_string()));
+        Ok(crate::runner::Staged { report, warnings, body_mass: mass, phases, nan_tables: vec!["muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv", "forward_trajectory.csv"] })
+    }
+}
