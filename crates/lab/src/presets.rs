@@ -266,6 +266,9 @@ pub struct PresetFit {
     pub total: usize,
     /// Landmarks not found.
     pub missing: Vec<(Landmark, Side)>,
+    /// Score used to rank presets: 1 per landmark found under its preferred (first) label,
+    /// 0.5 per landmark found under an alternative label.
+    pub score: f64,
 }
 
 impl Preset {
@@ -287,9 +290,13 @@ impl Preset {
     /// Counts the preset's landmarks found among `labels`.
     pub fn fit(&'static self, labels: &[String]) -> PresetFit {
         let mut missing = Vec::new();
+        let mut score = 0.0;
         for e in self.entries {
-            if self.resolve(e.landmark, e.side, labels).is_none() {
-                missing.push((e.landmark, e.side));
+            match self.resolve(e.landmark, e.side, labels) {
+                None => missing.push((e.landmark, e.side)),
+                Some(l) => {
+                    score += if strip_subject(l).eq_ignore_ascii_case(e.labels[0]) { 1.0 } else { 0.5 };
+                }
             }
         }
         PresetFit {
@@ -297,6 +304,7 @@ impl Preset {
             found: self.entries.len() - missing.len(),
             total: self.entries.len(),
             missing,
+            score,
         }
     }
 
@@ -312,15 +320,12 @@ impl Preset {
     }
 }
 
-/// The fits of every preset, best first (most landmarks found; ties: the larger fraction, then
-/// the order of [`PRESETS`]). Empty labels give fits with `found == 0`.
+/// The fits of every preset, best first (highest [`PresetFit::score`]; ties: the preset with
+/// fewer landmarks, so Plug-in Gait before CGM 2.4 when no CGM joint centre is present).
+/// Empty labels give fits with `found == 0`.
 pub fn fit_presets(labels: &[String]) -> Vec<PresetFit> {
     let mut fits: Vec<PresetFit> = PRESETS.iter().map(|p| p.fit(labels)).collect();
-    fits.sort_by(|a, b| {
-        b.found.cmp(&a.found).then(
-            (b.found as f64 / b.total as f64).total_cmp(&(a.found as f64 / a.total as f64)),
-        )
-    });
+    fits.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.total.cmp(&b.total)));
     fits
 }
 
