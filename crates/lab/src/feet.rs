@@ -280,7 +280,7 @@ fn detect(plate: &Plate, up: V3, opts: &FeetOptions) -> Vec<(usize, usize)> {
         let fv = if s < n { dot(plate.data.force[s], up) } else { f64::NAN };
         match start {
             None if fv > opts.on_threshold_n => start = Some(s),
-            Some(a) if !(fv >= opts.off_threshold_n) => {
+            Some(a) if fv.is_nan() || fv < opts.off_threshold_n => {
                 if s - a >= min_len.max(1) {
                     out.push((a, s - 1));
                 }
@@ -328,6 +328,8 @@ fn event_side(events: &[Event], start: f64, end: f64, tol: f64) -> Option<Side> 
 ///
 /// # Errors
 /// A foot marker label that is not in the file; plates with different sample times.
+// The per-sample loops index several parallel series (force, moment, weights) at once.
+#[allow(clippy::needless_range_loop)]
 pub fn assign_plates(
     markers: &MarkerSet,
     plates: &[Plate],
@@ -377,7 +379,7 @@ pub fn assign_plates(
             let mut evaluated = 0usize;
             for &f in &fr {
                 let s = ((markers.time[f] - time[0]) * rate).round();
-                if !(s >= 0.0) || s as usize >= time.len() {
+                if s.is_nan() || s < 0.0 || s as usize >= time.len() {
                     continue;
                 }
                 let cop = p.data.cop[s as usize];

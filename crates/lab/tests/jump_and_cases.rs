@@ -53,11 +53,7 @@ fn jump_rotated_copy_is_assigned_alike() {
     let tq = t.rotated(mat_mul(rot_z(-90.0), Z_TO_Y_UP));
     let f = tq.frame(&FrameOptions::default());
     let expect = mat_mul(f0.rotation, transpose(mat_mul(rot_z(-90.0), Z_TO_Y_UP)));
-    for i in 0..3 {
-        for j in 0..3 {
-            assert!((f.rotation[i][j] - expect[i][j]).abs() < 1e-9, "{:?} {expect:?}", f.rotation);
-        }
-    }
+    assert_mat_close(f.rotation, expect, 1e-9, "rotated copy");
     let r = tq.feet(&f);
     let sides = |r: &myodyn_lab::feet::FeetResult| r.contacts.iter().map(|c| (c.plate, c.side, c.samples)).collect::<Vec<_>>();
     assert_eq!(sides(&r), sides(&r0));

@@ -135,11 +135,7 @@ fn walk_rotated_copies_give_the_same_frame_and_forces() {
         let f = tq.frame(&FrameOptions::default());
         // R_q = R_0 Qᵀ: the analysis frame is the same.
         let expect = mat_mul(f0.rotation, transpose(q));
-        for i in 0..3 {
-            for j in 0..3 {
-                assert!((f.rotation[i][j] - expect[i][j]).abs() < 1e-12, "{name}: {:?} vs {expect:?}", f.rotation);
-            }
-        }
+        assert_mat_close(f.rotation, expect, 1e-12, name);
         assert_eq!(f.source, FrameSource::Snapped, "{name}");
         let r = tq.feet(&f);
         assert_eq!(r.contacts.len(), 1);
@@ -169,11 +165,7 @@ fn walk_diagonal_copies() {
         let tq = t.rotated(rot_z(deg));
         let f = tq.frame(&no_snap);
         let expect = mat_mul(f0.rotation, transpose(rot_z(deg)));
-        for i in 0..3 {
-            for j in 0..3 {
-                assert!((f.rotation[i][j] - expect[i][j]).abs() < 1e-12, "{deg}");
-            }
-        }
+        assert_mat_close(f.rotation, expect, 1e-12, &format!("{deg} deg"));
         let r = tq.feet(&f);
         assert_eq!(r.contacts[0].side, ContactSide::Left);
         let mut left = r.left_at_frames.clone();

@@ -110,3 +110,11 @@ pub fn max_abs_diff(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
         .map(|(x, y)| if x.is_nan() || y.is_nan() { f64::INFINITY } else { (x - y).abs() })
         .fold(0.0, f64::max)
 }
+
+pub fn assert_mat_close(a: [[f64; 3]; 3], b: [[f64; 3]; 3], tol: f64, what: &str) {
+    for (ra, rb) in a.iter().zip(&b) {
+        for (x, y) in ra.iter().zip(rb) {
+            assert!((x - y).abs() < tol, "{what}: {a:?} vs {b:?}");
+        }
+    }
+}
