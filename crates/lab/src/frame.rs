@@ -12,7 +12,9 @@
 //!   of each loaded plate (`Plate::corner_normal`), oriented along that plate's mean loaded
 //!   force (a ground reaction on the subject points up); else from the markers — the mean over
 //!   the frames of (pelvis/trunk/head markers − foot markers), which fixes the vertical only to
-//!   ~10° (trunk lean), so it is rounded to the nearest lab axis when within 25°.
+//!   ~10° (trunk lean), so it is rounded to the nearest lab axis when within 25°. The upper
+//!   markers are the preset's ASIS, PSIS, sacrum, shoulders, head and hip joint centres; the
+//!   foot markers its heels, toes and ankles.
 //! * **Forward** (`auto`): the mean horizontal displacement, first to last valid sample inside
 //!   the analysed window, of the pelvis (else trunk/head) markers; when they move less than
 //!   0.2 m (a jump, standing), the pelvis facing direction (mid-ASIS − mid-PSIS/sacrum).
@@ -333,7 +335,8 @@ fn vertical_from_plates(plates: &[Plate], threshold: f64) -> Option<(V3, V3)> {
     Some((unit(normal_sum)?, unit(force_sum)?))
 }
 
-const UPPER: [Landmark; 5] = [
+const UPPER: [Landmark; 6] = [
+    Landmark::HipCentre,
     Landmark::Asis,
     Landmark::Psis,
     Landmark::Sacrum,
@@ -471,6 +474,20 @@ pub fn resolve_lab_frame(
 ) -> Result<LabFrame, LabError> {
     let file: &Path = &markers.source;
     let mut warnings = Vec::new();
+    // Explicit axes as unit vectors (AxisSpec::Lab may be built by hand).
+    let norm_spec = |a: AxisSpec, what: &str| -> Result<AxisSpec, LabError> {
+        match a {
+            AxisSpec::Auto => Ok(AxisSpec::Auto),
+            AxisSpec::Lab(v) => unit(v).map(AxisSpec::Lab).ok_or_else(|| {
+                LabError::new("lab-frame", file, None, format!("{what} axis {v:?} has no direction: expected a non-zero finite vector"))
+            }),
+        }
+    };
+    let opts = &FrameOptions {
+        vertical: norm_spec(opts.vertical, "vertical")?,
+        forward: norm_spec(opts.forward, "forward")?,
+        ..opts.clone()
+    };
     let frames = frames_in_window(markers, opts.window_s);
     if frames.is_empty() {
         return Err(LabError::new(

@@ -235,6 +235,23 @@ const QUALISYS_ENTRIES: &[PresetEntry] = &[
     e(L::Shoulder, Rt, &["r_shoulder"]),
 ];
 
+const PLANAR_ENTRIES: &[PresetEntry] = &[
+    e(L::Shoulder, Rt, &["rib"]),
+    e(L::HipCentre, Rt, &["hip"]),
+    e(L::Knee, Rt, &["knee"]),
+    e(L::Tibia, Rt, &["fibula"]),
+    e(L::Ankle, Rt, &["ankle"]),
+    e(L::Heel, Rt, &["heel"]),
+    e(L::Toe, Rt, &["toe", "mt5"]),
+];
+
+/// The planar right-leg data sets: Winter's walk (rib, hip = greater trochanter, knee, fibula,
+/// ankle, heel, mt5, toe) and the ISB running benchmark (hip, knee, ankle, toe joint points).
+pub const PLANAR_RIGHT_LEG: Preset = Preset {
+    name: "Winter/ISB planar right leg",
+    entries: PLANAR_ENTRIES,
+};
+
 /// Codamotion's gait labels (as in the c3d.org Codamotion sample: `L.Heel`, `L.ASIS` ...).
 pub const CODAMOTION: Preset = Preset {
     name: "Codamotion",
@@ -248,7 +265,14 @@ pub const QUALISYS: Preset = Preset {
 };
 
 /// Every preset, most specific first.
-pub const PRESETS: [&Preset; 5] = [&CGM24, &PLUG_IN_GAIT, &HELEN_HAYES, &CODAMOTION, &QUALISYS];
+pub const PRESETS: [&Preset; 6] = [
+    &CGM24,
+    &PLUG_IN_GAIT,
+    &HELEN_HAYES,
+    &CODAMOTION,
+    &QUALISYS,
+    &PLANAR_RIGHT_LEG,
+];
 
 /// `label` without a subject prefix (`"A22:RKNE"` → `"RKNE"`).
 pub fn strip_subject(label: &str) -> &str {
@@ -329,13 +353,13 @@ pub fn fit_presets(labels: &[String]) -> Vec<PresetFit> {
     fits
 }
 
-/// The preset that fits best, if it finds at least two of the heel, toe and ankle markers of
-/// each side.
+/// The preset that fits best among those that find at least two of the heel, toe and ankle
+/// markers of one side.
 pub fn best_preset(labels: &[String]) -> Option<&'static Preset> {
     fit_presets(labels).into_iter().map(|f| f.preset).find(|p| {
         [Side::Left, Side::Right]
             .iter()
-            .all(|&s| p.foot_markers(s, labels).count() >= 2)
+            .any(|&s| p.foot_markers(s, labels).count() >= 2)
     })
 }
 
