@@ -10,7 +10,8 @@
 //!   lab origin (no translation), so a CoP and the markers stay consistent.
 //! * **Vertical** (`auto`): from the force plates when any plate is loaded — the corner normal
 //!   of each loaded plate (`Plate::corner_normal`), oriented along that plate's mean loaded
-//!   force (a ground reaction on the subject points up); else from the markers — the mean over
+//!   force (a ground reaction on the subject points up), or that mean force's direction itself
+//!   for a plate without corners (read from a table); else from the markers — the mean over
 //!   the frames of (pelvis/trunk/head markers − foot markers), which fixes the vertical only to
 //!   ~10° (trunk lean), so it is rounded to the nearest lab axis when within 25°. The upper
 //!   markers are the preset's ASIS, PSIS, sacrum, shoulders, head and hip joint centres; the
@@ -323,7 +324,8 @@ fn vertical_from_plates(plates: &[Plate], threshold: f64) -> Option<(V3, V3)> {
         if n == 0 {
             continue;
         }
-        let Some(nrm) = p.corner_normal() else { continue };
+        // No corners (a plate read from a table): its mean loaded force stands for the normal.
+        let Some(nrm) = p.corner_normal().or_else(|| unit(fsum)) else { continue };
         let nrm = if dot(nrm, fsum) < 0.0 { scale(nrm, -1.0) } else { nrm };
         normal_sum = crate::vec3::add(normal_sum, nrm);
         force_sum = crate::vec3::add(force_sum, fsum);

@@ -61,3 +61,32 @@ fn hand_built_axes_are_normalised_or_rejected() {
     let e = resolve_lab_frame(&t.markers, &t.plates, Some(t.preset), &o).unwrap_err();
     assert!(e.message.contains("no direction"), "{e}");
 }
+
+/// Winter's walk with its ground reaction table (`walk_grf.mot`, no corners): the vertical
+/// from the mean loaded force snaps to +y, and the plate goes to the right foot (the only
+/// foot with markers) over frames 28..69 (the book: foot on the plate for frames 28..69).
+#[test]
+fn winter_with_its_grf_table() {
+    use myodyn_lab::feet::{assign_plates, ContactSide, FeetOptions};
+    use myodyn_lab::plates::{GrfColumns, Plate};
+    use myodyn_lab::presets::Side;
+    let (Some(trc), Some(mot)) = (data("winter-gait/walk.trc"), data("winter-gait/walk_grf.mot")) else { return };
+    let m = myodyn_mocap::trc::read(&trc).unwrap();
+    let st = myodyn_mocap::sto::read(&mot).unwrap();
+    let plate = Plate::from_storage(&st, &GrfColumns::opensim(""), 1, 20.0).unwrap();
+    let p = best_preset(&m.labels).unwrap();
+    let f = resolve_lab_frame(&m, std::slice::from_ref(&plate), Some(p), &FrameOptions::default()).unwrap();
+    assert_eq!(f.rotation, IDENTITY, "{}", f.describe());
+    assert_eq!(f.vertical_source, AxisSource::Plates);
+    let left = p.foot_markers(Side::Left, &m.labels);
+    assert_eq!(left.count(), 0);
+    let r = assign_plates(&m, &[plate], &f, &left, &p.foot_markers(Side::Right, &m.labels), &[], &FeetOptions::default()).unwrap();
+    assert_eq!(r.contacts.len(), 1, "{:?}", r.contacts);
+    let c = &r.contacts[0];
+    assert_eq!(c.side, ContactSide::Right, "{c:?}");
+    let (a, b) = c.frames.unwrap();
+    assert!((a - 28).abs() <= 1 && (b - 69).abs() <= 1, "{c:?}");
+    // The table's missing columns are named.
+    let e = Plate::from_storage(&st, &GrfColumns::opensim("1_"), 2, 20.0).unwrap_err();
+    assert!(e.message.contains("'1_ground_force_vx'"), "{e}");
+}
