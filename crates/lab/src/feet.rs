@@ -2,8 +2,9 @@
 //!
 //! # Rules
 //! * **Contact**: a contiguous interval of one plate whose vertical force on the subject
-//!   (`F · up`, up from the [`LabFrame`]) rises above `on_threshold_n` and has not yet fallen
-//!   below `off_threshold_n` (hysteresis); intervals shorter than `min_contact_s` are dropped.
+//!   (`F · up`, up from the [`LabFrame`]) rises above `on_threshold_n` (hysteresis: the
+//!   interval runs from where the force rose through `off_threshold_n` before that to where it
+//!   falls below `off_threshold_n`); intervals shorter than `min_contact_s` are dropped.
 //! * **Which foot**: at every marker frame of the contact, the horizontal distance from the
 //!   plate's CoP to each foot's marker polygon (heel, toe, ankle: the triangle, or the segment or
 //!   point of those present; 0 inside) and the foot's speed (its slowest marker, horizontal).
@@ -279,7 +280,15 @@ fn detect(plate: &Plate, up: V3, opts: &FeetOptions) -> Vec<(usize, usize)> {
     for s in 0..=n {
         let fv = if s < n { dot(plate.data.force[s], up) } else { f64::NAN };
         match start {
-            None if fv > opts.on_threshold_n => start = Some(s),
+            None if fv > opts.on_threshold_n => {
+                // The contact began where the force last rose through the off threshold.
+                let mut a = s;
+                let floor = out.last().map_or(0, |&(_, b): &(usize, usize)| b + 1);
+                while a > floor && dot(plate.data.force[a - 1], up) >= opts.off_threshold_n {
+                    a -= 1;
+                }
+                start = Some(a);
+            }
             Some(a) if fv.is_nan() || fv < opts.off_threshold_n => {
                 if s - a >= min_len.max(1) {
                     out.push((a, s - 1));
@@ -346,6 +355,28 @@ pub fn assign_plates(
         Some(p) => (p.data.rate_hz, p.data.time.clone()),
         None => (markers.rate_hz, Vec::new()),
     };
+    if let Err(e) = markers.check_shapes() {
+        return Err(LabError::new("plate-assignment", file, None, format!("marker set: {e}")));
+    }
+    for p in plates {
+        let d = &p.data;
+        let n = d.time.len();
+        if d.force.len() != n || d.cop.len() != n || d.free_moment.len() != n {
+            return Err(LabError::new(
+                "plate-assignment",
+                file,
+                None,
+                format!(
+                    "plate {}: {} times but {} forces, {} CoPs, {} free moments: expected one of each per sample",
+                    p.number,
+                    n,
+                    d.force.len(),
+                    d.cop.len(),
+                    d.free_moment.len()
+                ),
+            ));
+        }
+    }
     for p in plates {
         if p.data.time.len() != time.len() || p.data.rate_hz != rate {
             return Err(LabError::new(
@@ -619,6 +650,38 @@ mod tests {
         assert!((dist_to_polygon([2.0, 0.0], &tri).unwrap() - 1.0).abs() < 1e-12);
         assert!((dist_to_polygon([0.5, -0.5], &tri[..2]).unwrap() - 0.5).abs() < 1e-12);
         assert_eq!(dist_to_polygon([0.5, 0.5], &[]), None);
+    }
+
+    fn plate_with_fz(fz: &[f64], rate: f64) -> Plate {
+        let n = fz.len();
+        let data = myodyn_mocap::c3d::PlatformData {
+            rate_hz: rate,
+            time: (0..n).map(|i| i as f64 / rate).collect(),
+            force: fz.iter().map(|&f| [0.0, 0.0, f]).collect(),
+            moment_origin: vec![[0.0; 3]; n],
+            moment: vec![[0.0; 3]; n],
+            cop: vec![[0.0; 3]; n],
+            free_moment: vec![[0.0; 3]; n],
+            threshold_n: 20.0,
+            n_cop_undefined: 0,
+            force_plate: Vec::new(),
+            moment_plate: Vec::new(),
+            moment_origin_plate: Vec::new(),
+        };
+        Plate { number: 1, corners: [[f64::NAN; 3]; 4], data }
+    }
+
+    #[test]
+    fn hysteresis_contacts() {
+        let opts = FeetOptions { min_contact_s: 0.03, ..FeetOptions::default() };
+        // on 40 N, off 25 N: 30 N before the rise belongs to the contact, 20 N after ends it;
+        // a 2-sample blip (< 0.03 s at 100 Hz) and a 35 N plateau (never above 40 N) are not
+        // contacts; NaN ends a contact.
+        let fz = [0.0, 30.0, 50.0, 60.0, 30.0, 20.0, 0.0, 45.0, 45.0, 0.0, 35.0, 35.0, 35.0, 0.0, 50.0, 50.0, 50.0, f64::NAN, 50.0];
+        let p = plate_with_fz(&fz, 100.0);
+        assert_eq!(detect(&p, [0.0, 0.0, 1.0], &opts), vec![(1, 4), (14, 16)]);
+        // Seen with the wrong up (force pointing down on the subject): no contact.
+        assert!(detect(&p, [0.0, 0.0, -1.0], &opts).is_empty());
     }
 
     #[test]

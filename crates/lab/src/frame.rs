@@ -490,6 +490,19 @@ pub fn resolve_lab_frame(
         forward: norm_spec(opts.forward, "forward")?,
         ..opts.clone()
     };
+    if let Err(e) = markers.check_shapes() {
+        return Err(LabError::new("lab-frame", file, None, format!("marker set: {e}")));
+    }
+    for p in plates {
+        if p.data.force.len() != p.data.time.len() {
+            return Err(LabError::new(
+                "lab-frame",
+                file,
+                None,
+                format!("plate {}: {} times but {} forces", p.number, p.data.time.len(), p.data.force.len()),
+            ));
+        }
+    }
     let frames = frames_in_window(markers, opts.window_s);
     if frames.is_empty() {
         return Err(LabError::new(
