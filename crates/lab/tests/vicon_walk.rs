@@ -209,3 +209,28 @@ fn walk_robust_to_nan_markers() {
     assert_eq!(r.contacts.len(), 1);
     assert_eq!((r.contacts[0].side, r.contacts[0].samples), (ContactSide::Left, c0.samples));
 }
+
+/// The walk bent into a 40° turn (markers of frame k turned about the vertical through the
+/// pelvis start by 40°·k/n): the heading check warns, naming the frames; a short window
+/// inside the turn does not.
+#[test]
+fn walk_turning_gives_a_heading_warning() {
+    let Some(mut t) = load(WALK) else { return };
+    let n = t.markers.n_frames();
+    let c = t.markers.positions[t.markers.index_of("LASI").unwrap()][0];
+    for tr in &mut t.markers.positions {
+        for (k, p) in tr.iter_mut().enumerate() {
+            let q = rot_z(40.0 * k as f64 / n as f64);
+            let v = [p[0] - c[0], p[1] - c[1], p[2]];
+            *p = [c[0] + q[0][0] * v[0] + q[0][1] * v[1], c[1] + q[1][0] * v[0] + q[1][1] * v[1], v[2]];
+        }
+    }
+    let f = t.frame(&FrameOptions::default());
+    let h = f.heading_change_deg.unwrap();
+    assert!(h > 25.0, "{h}");
+    let w = f.warnings.iter().find(|w| w.check == "heading").expect("heading warning");
+    assert!(w.frames.is_some() && w.message.contains("turns by"), "{w}");
+    let (t0, t1) = (t.markers.time[200], t.markers.time[280]);
+    let f = t.frame(&FrameOptions { window_s: Some((t0, t1)), ..FrameOptions::default() });
+    assert!(f.warnings.iter().all(|w| w.check != "heading"), "{:?}", f.warnings);
+}
