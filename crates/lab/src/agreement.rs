@@ -14,6 +14,8 @@
 //! The stance is [`stance_mask`]: frames with the foot's vertical force ≥ max(25 N, 10 % of
 //! body weight).
 
+use crate::presets::strip_subject;
+use myodyn_mocap::c3d::C3d;
 use myodyn_signal::lowpass_zero_lag;
 
 /// Standard gravity used for body weight, m/s².
@@ -37,6 +39,24 @@ pub struct Agreement {
     pub n: usize,
     /// First and last stance frame (0-based indices).
     pub span: (usize, usize),
+}
+
+/// One component (0 = X, 1 = Y, 2 = Z) of a C3D point such as `LAnkleMoment`, per frame, in the
+/// file's own values (no unit conversion: Plug-in Gait moments stay in N·mm/kg); the label is
+/// matched without a subject prefix; invalid samples are NaN.
+///
+/// # Errors
+/// The label is absent (the message names the file) or the component is not 0..=2.
+pub fn point_component(c: &C3d, label: &str, component: usize) -> Result<Vec<f64>, String> {
+    if component > 2 {
+        return Err(format!("component {component}: expected 0 (X), 1 (Y) or 2 (Z)"));
+    }
+    let k = c
+        .point_labels
+        .iter()
+        .position(|l| strip_subject(l) == label)
+        .ok_or_else(|| format!("{}: no point labelled '{label}'", c.source.display()))?;
+    Ok(c.points[k].iter().map(|v| v[component]).collect())
 }
 
 /// Frames with vertical force ≥ max(25 N, 10 % of body weight).

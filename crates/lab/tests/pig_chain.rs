@@ -6,7 +6,7 @@
 //! bench/lab_walk/pig_compare.py (r 0.990 / 0.971 / 0.969, RMS 0.092 / 0.157 / 0.210 N·m/kg).
 mod common;
 use common::*;
-use myodyn_lab::agreement::{pig_agreement, stance_mask, G, ISSUE13_THRESHOLDS};
+use myodyn_lab::agreement::{pig_agreement, point_component, stance_mask, G, ISSUE13_THRESHOLDS};
 use myodyn_lab::feet::vertical_force;
 use myodyn_lab::frame::FrameOptions;
 use myodyn_lab::mass::body_mass_from_file;
@@ -116,6 +116,7 @@ fn vicon_walk_planar_moments_follow_plug_in_gait() {
         mh[k] = s.i * s.alpha[k] + mk[k] - cr(sub(hip[k], s.com[k]), fh) + cr(sub(knee[k], s.com[k]), fk);
     }
     let stance = stance_mask(&fz, mass);
+    assert!(point_component(&t.c3d, "NoSuchPoint", 0).unwrap_err().contains("no point labelled 'NoSuchPoint'"));
     // For checking bench/lab_walk/pig_compare.py's --myodyn route on a known input.
     if let Ok(path) = std::env::var("MYODYN_LAB_MOMENTS_CSV") {
         let mut s = String::from("time,hip_moment,knee_moment,ankle_moment\n");
@@ -128,8 +129,7 @@ fn vicon_walk_planar_moments_follow_plug_in_gait() {
         .iter()
         .zip([(&ma, "LAnkleMoment"), (&mk, "LKneeMoment"), (&mh, "LHipMoment")])
     {
-        let k = t.c3d.point_labels.iter().position(|l| l == label).unwrap();
-        let pig_x: Vec<f64> = t.c3d.points[k].iter().map(|v| v[0]).collect();
+        let pig_x = point_component(&t.c3d, label, 0).unwrap();
         let a = pig_agreement(rate, ours, &pig_x, *sign, mass, &stance, 6.0).unwrap();
         println!("{joint}: r = {:.3}, RMS = {:.3} N m/kg over {} stance frames", a.r, a.rms, a.n);
         assert!(a.r >= *rmin && a.rms <= *rmsmax, "{joint}: {a:?}");
