@@ -4,8 +4,10 @@
 //! - [`OutputSet`]: writes a whole run's files into a staging folder and moves them into place only
 //!   when all succeeded, so an output folder is complete or untouched.
 //! - [`plot`]: SVG line plots with shaded phases (the seeds' figures).
+//! - [`html`]: the self-contained `report.html` (plots, % cycle means, animated stick figure).
 #![warn(missing_docs)]
 
+pub mod html;
 pub mod plot;
 
 use std::fmt::Write as _;
@@ -33,6 +35,16 @@ pub enum ReportError {
         got: usize,
         /// Rows in `time`.
         expected: usize,
+    },
+    /// Bad input to a report (a normal-band file, or report data of mismatched lengths).
+    #[error("{input}{}: {message}", if *line > 0 { format!(", line {line}") } else { String::new() })]
+    Input {
+        /// File or input named.
+        input: String,
+        /// Line (1-based; 0 when not about a line).
+        line: usize,
+        /// What is wrong and what was expected.
+        message: String,
     },
     /// Plotting failure.
     #[error("plot {path}: {message}")]
