@@ -310,3 +310,49 @@ fn plug_in_gait_knee_flexion_over_its_cycles_is_sane() {
         assert!((m[0] - m[100]).abs() < 8.0);
     }
 }
+
+/// The plate route on the file's one plate (struck by the left foot): the strike and the
+/// foot off it finds, against the file's left events at 2.732 s and 3.38 s.
+#[test]
+fn plate_events_of_the_left_foot() {
+    let Some(c) = data() else { return };
+    let plates = c.force_platforms().unwrap();
+    let pd = plates[0].data(&c, &Default::default()).unwrap();
+    let fz: Vec<f64> = pd.force.iter().map(|f| f[2]).collect();
+    let valid = vec![true; fz.len()];
+    let ff = [myodyn_gait::events::FootForce { side: Side::Left, time: &pd.time, fz: &fz, valid: &valid }];
+    let ev = myodyn_gait::events::from_plates(&ff, Default::default()).unwrap();
+    println!("plate events (1 kHz analog, 20 N on / 10 N off): {ev:?}");
+    assert_eq!(ev.len(), 2, "{ev:?}");
+    assert_eq!((ev[0].kind, ev[1].kind), (EventKind::FootStrike, EventKind::FootOff));
+    let (ds, df) = ((ev[0].time - 2.732) * 100.0, (ev[1].time - 3.38) * 100.0);
+    println!("plate vs file: foot strike {ds:+.2} frames, foot off {df:+.2} frames");
+    // measured: −0.06 and +0.02 frames
+    assert!(ds.abs() <= 0.2 && df.abs() <= 0.2, "strike {ds:+.2}, off {df:+.2} frames");
+}
+
+/// Spatiotemporal parameters from the file's events and heel markers are those of an adult's
+/// normal walk.
+#[test]
+fn spatiotemporal_parameters_are_sane() {
+    let Some(c) = data() else { return };
+    let m = c.to_marker_set().unwrap();
+    let ev = file_events(&c);
+    let cy = cycles(&ev).unwrap();
+    let heel = |l: &str| -> Vec<[f64; 3]> { m.marker(l).unwrap().iter().map(|v| [-v[1], v[2], -v[0]]).collect() };
+    let (lh, rh) = (heel("LHEE"), heel("RHEE"));
+    let st = myodyn_gait::spatiotemporal::spatiotemporal(
+        &cy,
+        &m.time,
+        &[myodyn_gait::spatiotemporal::Heel { side: Side::Left, position: &lh }, myodyn_gait::spatiotemporal::Heel { side: Side::Right, position: &rh }],
+    )
+    .unwrap();
+    print!("{}", st.to_csv());
+    for side in Side::BOTH {
+        let (mn, _) = st.mean_sd(side);
+        let [stride_t, speed, cadence, stride, step, width, stance, swing, ds] = mn;
+        assert!((0.9..1.3).contains(&stride_t) && (1.0..1.8).contains(&speed) && (95.0..130.0).contains(&cadence), "{side}: {mn:?}");
+        assert!((1.2..1.9).contains(&stride) && (0.5..0.95).contains(&step) && (0.02..0.3).contains(&width), "{side}: {mn:?}");
+        assert!((48.0..66.0).contains(&stance) && (stance + swing - 100.0).abs() < 1e-9 && (5.0..25.0).contains(&ds), "{side}: {mn:?}");
+    }
+}
