@@ -36,6 +36,7 @@ if ! command -v chromium >/dev/null 2>&1; then
 fi
 mkdir -p "$OUT"
 (cd "$ROOT" && nice cargo run -q -p myodyn-gait --example gait_report -- "$OUT")
+(cd "$ROOT" && nice cargo run -q -p myodyn-report --example report_fixture -- "$OUT/fixture.html")
 
 CHROME=(chromium --headless --disable-gpu --no-sandbox --hide-scrollbars --no-first-run
         --user-data-dir="$OUT/.chromium-profile" --host-resolver-rules="MAP * ~NOTFOUND")
@@ -88,6 +89,21 @@ check_page() { # PAGE T1 T2 TAG
 
 check_page "$OUT/vicon/report.html" 1.5 3.0 vicon
 check_page "$OUT/winter/report.html" 0.4 0.9 winter
+
+# drawing rules on the synthetic fixture page
+check_page "$OUT/fixture.html" 0.5 1.5 fixture
+F="$OUT/fixture_b.html"
+# the line with a NaN gap is two pieces: a path with two move-to commands
+grep -o ' d="M[^"]*"' "$F" | grep -q 'M[^M]*M' || fail "fixture: the NaN gap is bridged (no path with two pieces)"
+# no "-0" tick label (the fixture's −0.6 … 0.3 range reaches zero as −5.6e−17 by 0.2-steps)
+if grep -qE '>-0(\.0+)?<' "$F"; then fail "fixture: a -0 tick label"; fi
+grep -q '>0.0<\|>0<' "$F" || fail "fixture: no zero tick label"
+grep -q 'stroke-dasharray="5 3"' "$F" || fail "fixture: no dashed legend swatch"
+for s in 'Knee flexion (°)' 'Hip extension moment (N·m/kg)' 'Ankle power (W/kg)' 'Left ± 1 SD' 'Right ± 1 SD' 'Normal (fixture)' 'another &lt;warning&gt; &amp; more'; do
+  grep -qF "$s" "$F" || fail "fixture: '$s' not on the page"
+done
+grep -q 'knee_flexion_deg' "$F" && fail "fixture: a raw column name is shown"
+echo "fixture: gaps, zero ticks, dashed swatches, band labels and human labels checked"
 
 # self-check: an injected script error must be caught
 if [ -f "$OUT/winter/report.html" ]; then
