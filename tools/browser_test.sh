@@ -48,7 +48,7 @@ dump() {
   timeout 120 "${CHROME[@]}" --enable-logging=stderr --v=0 --virtual-time-budget="$2" --dump-dom "$1" \
     >"$OUT/$3.html" 2>"$OUT/$3.log" || true
 }
-attr() { grep -o "$2=\"[^\"]*\"" "$1" | head -1 | sed 's/.*="\(.*\)"/\1/'; }
+attr() { { grep -o "$2=\"[^\"]*\"" "$1" || true; } | sed -n '1s/.*="\(.*\)"/\1/p'; }
 # errors NAME: prints the number of errors the page and chromium's console recorded
 errors() {
   local n c
@@ -73,7 +73,7 @@ check_page() { # PAGE T1 T2 TAG
     f1=$(attr "$OUT/${tag}_t${t}_a.html" data-frame); f2=$(attr "$OUT/${tag}_t${t}_b.html" data-frame)
     [ "$(errors "${tag}_t${t}_b")" = 0 ] || fail "$tag#t=$t: errors"
     [ -n "$f1" ] && [ "$f1" = "$f2" ] || fail "$tag#t=$t: not paused ($f1 then $f2)"
-    label=$(grep -o '<span id="tlabel">[^<]*' "$OUT/${tag}_t${t}_b.html" | sed 's/.*>//; s/ s$//')
+    label=$({ grep -o '<span id="tlabel">[^<]*' "$OUT/${tag}_t${t}_b.html" || true; } | sed -n '1{s/.*>//; s/ s$//; p}')
     awk -v a="$label" -v b="$t" 'BEGIN { d = a - b; if (a == "" || d > 0.01 || d < -0.01) exit 1 }' \
       || fail "$tag#t=$t: time label '$label' is not the frame nearest $t s"
     echo "$tag#t=$t: paused at data-frame $f2 (label $label s)"
@@ -90,11 +90,30 @@ check_page() { # PAGE T1 T2 TAG
 check_page "$OUT/vicon/report.html" 1.5 3.0 vicon
 check_page "$OUT/winter/report.html" 0.4 0.9 winter
 
+# 3D view: a mouse drag (synthetic pointer events) on the paused Vicon page rotates the figure
+if [ -f "$OUT/vicon/report.html" ]; then
+  sed 's#</body>#<script>setTimeout(function () {\
+  var s = document.querySelector("\#stick svg"), l = document.querySelector("\#stick svg g[stroke=\\"\#1f4e79\\"] line");\
+  var b = l.getAttribute("x1") + "," + l.getAttribute("y1");\
+  s.dispatchEvent(new PointerEvent("pointerdown", { clientX: 100, clientY: 100, pointerId: 7, bubbles: true }));\
+  s.dispatchEvent(new PointerEvent("pointermove", { clientX: 190, clientY: 130, pointerId: 7, bubbles: true }));\
+  s.dispatchEvent(new PointerEvent("pointerup", { clientX: 190, clientY: 130, pointerId: 7, bubbles: true }));\
+  document.body.setAttribute("data-rotation", b + "|" + l.getAttribute("x1") + "," + l.getAttribute("y1"));\
+}, 200);</script></body>#' "$OUT/vicon/report.html" >"$OUT/vicon/rotate.html"
+  dump "file://$OUT/vicon/rotate.html#t=2.0" 1000 rotate_dom
+  rot=$(attr "$OUT/rotate_dom.html" data-rotation)
+  [ "$(errors rotate_dom)" = 0 ] || fail "rotation: errors on the page"
+  before=${rot%|*}; after=${rot#*|}
+  if [ -n "$rot" ] && [ "$before" != "$after" ]; then echo "3D rotation: first segment moved from ($before) to ($after) on a drag"; else fail "3D rotation: a drag did not move the figure ($rot)"; fi
+fi
+
 # drawing rules on the synthetic fixture page
 check_page "$OUT/fixture.html" 0.5 1.5 fixture
 F="$OUT/fixture_b.html"
 # the line with a NaN gap is two pieces: a path with two move-to commands
-grep -o ' d="M[^"]*"' "$F" | grep -q 'M[^M]*M' || fail "fixture: the NaN gap is bridged (no path with two pieces)"
+# (grep -c, not grep -q: under pipefail an early-exiting grep -q makes the first grep fail on SIGPIPE)
+pieces=$(grep -o ' d="M[^"]*"' "$F" | grep -c 'M[^M]*M' || true)
+[ "${pieces:-0}" -ge 1 ] || fail "fixture: the NaN gap is bridged (no path with two pieces)"
 # no "-0" tick label (the fixture's −0.6 … 0.3 range reaches zero as −5.6e−17 by 0.2-steps)
 if grep -qE '>-0(\.0+)?<' "$F"; then fail "fixture: a -0 tick label"; fi
 grep -q '>0.0<\|>0<' "$F" || fail "fixture: no zero tick label"
@@ -102,7 +121,7 @@ grep -q 'stroke-dasharray="5 3"' "$F" || fail "fixture: no dashed legend swatch"
 for s in 'Knee flexion (°)' 'Hip extension moment (N·m/kg)' 'Ankle power (W/kg)' 'Left ± 1 SD' 'Right ± 1 SD' 'Normal (fixture)' 'another &lt;warning&gt; &amp; more'; do
   grep -qF "$s" "$F" || fail "fixture: '$s' not on the page"
 done
-grep -q 'knee_flexion_deg' "$F" && fail "fixture: a raw column name is shown"
+if grep -q 'knee_flexion_deg' "$F"; then fail "fixture: a raw column name is shown"; fi
 echo "fixture: gaps, zero ticks, dashed swatches, band labels and human labels checked"
 
 # self-check: an injected script error must be caught

@@ -390,7 +390,10 @@
   window.addEventListener('hashchange', fromHash);
   if (is3) {
     var drag = null;
-    svg.addEventListener('pointerdown', function (e) { drag = [e.clientX, e.clientY, yaw, pitch]; if (svg.setPointerCapture) svg.setPointerCapture(e.pointerId); });
+    svg.addEventListener('pointerdown', function (e) {
+      drag = [e.clientX, e.clientY, yaw, pitch];
+      try { svg.setPointerCapture(e.pointerId); } catch (err) { /* no capture for this pointer: rotation still follows moves over the figure */ }
+    });
     svg.addEventListener('pointermove', function (e) {
       if (!drag) return;
       yaw = drag[2] + (e.clientX - drag[0]) * 0.01;
