@@ -42,10 +42,18 @@ fn cycle_plots(nc: &myodyn_gait::cycles::NormalisedCycles) -> Vec<CyclePlot> {
                 .groups
                 .iter()
                 .map(|g| CycleCurve {
-                    label: format!("{} ({} cycles)", if g.side == Side::Left { "Left" } else { "Right" }, g.n[q].iter().max().unwrap_or(&0)),
+                    label: format!(
+                        "{} ({} cycles)",
+                        match g.side {
+                            Some(Side::Left) => "Left",
+                            Some(Side::Right) => "Right",
+                            None => "Both sides",
+                        },
+                        g.n[q].iter().max().unwrap_or(&0)
+                    ),
                     mean: g.mean[q].to_vec(),
                     sd: Some(g.sd[q].to_vec()),
-                    dashed: g.side == Side::Right,
+                    dashed: g.side == Some(Side::Right),
                 })
                 .collect(),
             normal: None,

@@ -313,37 +313,34 @@ impl NormalisedCycles {
 
     /// Mean, SD and count per side over the cycles (see [`MeanCurves`]).
     pub fn mean(&self) -> MeanCurves {
+        self.mean_groups(false)
+    }
+
+    /// As [`NormalisedCycles::mean`], plus a group pooling the cycles of both sides
+    /// (`side` = `both` in the CSV), for "mean over cycles, sides and trials".
+    pub fn mean_pooled(&self) -> MeanCurves {
+        self.mean_groups(true)
+    }
+
+    fn mean_groups(&self, pooled: bool) -> MeanCurves {
         let mut groups = Vec::new();
-        for side in Side::BOTH {
-            let cyc: Vec<&NormalisedCycle> = self
-                .cycles
-                .iter()
-                .filter(|c| c.cycle.side == side)
-                .collect();
+        let mut which: Vec<Option<Side>> = Side::BOTH.iter().map(|s| Some(*s)).collect();
+        if pooled {
+            which.push(None);
+        }
+        for side in which {
+            let cyc: Vec<&NormalisedCycle> = self.cycles.iter().filter(|c| side.is_none_or(|s| c.cycle.side == s)).collect();
             if cyc.is_empty() {
                 continue;
             }
-            let mut g = MeanGroup {
-                side,
-                mean: Vec::new(),
-                sd: Vec::new(),
-                n: Vec::new(),
-            };
+            let mut g = MeanGroup { side, mean: Vec::new(), sd: Vec::new(), n: Vec::new() };
+            let mut v = Vec::with_capacity(cyc.len());
             for q in 0..self.names.len() {
-                let (mut m, mut sd, mut nn) = (
-                    [f64::NAN; N_POINTS],
-                    [f64::NAN; N_POINTS],
-                    [0usize; N_POINTS],
-                );
+                let (mut m, mut sd, mut nn) = ([f64::NAN; N_POINTS], [f64::NAN; N_POINTS], [0usize; N_POINTS]);
                 for p in 0..N_POINTS {
-                    let v: Vec<f64> = cyc
-                        .iter()
-                        .map(|c| c.values[q][p])
-                        .filter(|x| x.is_finite())
-                        .collect();
-                    let (mu, s) = mean_sd(&v);
-                    m[p] = mu;
-                    sd[p] = s;
+                    v.clear();
+                    v.extend(cyc.iter().map(|c| c.values[q][p]).filter(|x| x.is_finite()));
+                    (m[p], sd[p]) = mean_sd(&v);
                     nn[p] = v.len();
                 }
                 g.mean.push(m);
@@ -352,10 +349,7 @@ impl NormalisedCycles {
             }
             groups.push(g);
         }
-        MeanCurves {
-            names: self.names.clone(),
-            groups,
-        }
+        MeanCurves { names: self.names.clone(), groups }
     }
 }
 
@@ -373,11 +367,11 @@ pub fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, (ss / (n - 1) as f64).sqrt())
 }
 
-/// Mean curves of one side.
+/// Mean curves of one side (or of both sides pooled).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeanGroup {
-    /// Side.
-    pub side: Side,
+    /// Side; `None` for both sides pooled ([`NormalisedCycles::mean_pooled`]).
+    pub side: Option<Side>,
     /// `mean[q][p]`.
     pub mean: Vec<[f64; N_POINTS]>,
     /// `sd[q][p]` (n − 1; NaN where n < 2).
@@ -391,12 +385,13 @@ pub struct MeanGroup {
 pub struct MeanCurves {
     /// Quantity names.
     pub names: Vec<String>,
-    /// One group per side that has cycles (left first).
+    /// One group per side that has cycles (left first), then the pooled group if asked for.
     pub groups: Vec<MeanGroup>,
 }
 
 impl MeanCurves {
-    /// `gait_cycles_mean.csv`: `side,percent,` then `<q>_mean,<q>_sd,<q>_n` per quantity.
+    /// `gait_cycles_mean.csv`: `side,percent,` then `<q>_mean,<q>_sd,<q>_n` per quantity;
+    /// `side` is `left`, `right` or `both` (pooled).
     pub fn to_csv(&self) -> String {
         let mut s = String::from("side,percent");
         for n in &self.names {
@@ -405,7 +400,7 @@ impl MeanCurves {
         s.push('\n');
         for g in &self.groups {
             for p in 0..N_POINTS {
-                s.push_str(&format!("{},{}", g.side, p));
+                s.push_str(&format!("{},{}", g.side.map_or("both", Side::as_str), p));
                 for q in 0..self.names.len() {
                     s.push_str(&format!(
                         ",{},{},{}",
@@ -422,7 +417,12 @@ impl MeanCurves {
 
     /// Group of one side.
     pub fn side(&self, side: Side) -> Option<&MeanGroup> {
-        self.groups.iter().find(|g| g.side == side)
+        self.groups.iter().find(|g| g.side == Some(side))
+    }
+
+    /// The pooled group (both sides), if computed.
+    pub fn pooled(&self) -> Option<&MeanGroup> {
+        self.groups.iter().find(|g| g.side.is_none())
     }
 
     /// Index of a quantity.

@@ -66,11 +66,11 @@ pub fn spatiotemporal(
     for h in heels {
         check_series(&format!("{} heel", h.side), time, h.position.len())?;
     }
+    // x and z columns of each side's heel, extracted once
+    let cols: Vec<(Side, [Vec<f64>; 3])> =
+        heels.iter().map(|h| (h.side, [0, 1, 2].map(|k| h.position.iter().map(|p| p[k]).collect()))).collect();
     let heel_at = |side: Side, t: f64, k: usize| -> f64 {
-        heels.iter().find(|h| h.side == side).map_or(f64::NAN, |h| {
-            let col: Vec<f64> = h.position.iter().map(|p| p[k]).collect();
-            interp(time, &col, t)
-        })
+        cols.iter().find(|(s, _)| *s == side).map_or(f64::NAN, |(_, c)| interp(time, &c[k], t))
     };
     let mut out = Spatiotemporal::default();
     for c in cycles {

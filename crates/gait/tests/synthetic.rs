@@ -206,6 +206,15 @@ fn mean_and_sd_over_cycles_follow_the_textbook_formulas() {
         .collect();
     assert_eq!(left, vec![1, 2, 3, 4]);
     assert_eq!(all.mean().side(Side::Left).unwrap().n[0][10], 4);
+    // both sides pooled: 2 left + 1 right cycles of q; SD over {10 s, 20 s, r s}
+    let pm = nc.mean_pooled();
+    let both = pm.pooled().unwrap();
+    assert_eq!(both.n[0][25], 3);
+    let r25 = nc.curve(Side::Right, 1, "q_deg").unwrap()[25];
+    let (m3, s3) = myodyn_gait::cycles::mean_sd(&[10.0, 20.0, r25]);
+    assert!((both.mean[0][25] - m3).abs() < 2e-3 && (both.sd[0][25] - s3).abs() < 2e-3);
+    assert!(pm.to_csv().contains("\nboth,100,"));
+    assert!(mc.pooled().is_none());
 }
 
 #[test]
