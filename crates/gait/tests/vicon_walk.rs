@@ -356,3 +356,42 @@ fn spatiotemporal_parameters_are_sane() {
         assert!((48.0..66.0).contains(&stance) && (stance + swing - 100.0).abs() < 1e-9 && (5.0..25.0).contains(&ds), "{side}: {mn:?}");
     }
 }
+
+/// Independent route: ezc3d + numpy.interp (tools/golden/gait_numpy.py) resample the file's
+/// knee angles over the file's cycles; ours must agree per cycle, and in mean and SD.
+#[test]
+fn knee_cycles_match_numpy_interp_golden() {
+    let Some(c) = data() else { return };
+    let golden = include_str!("golden/vicon_knee_numpy.csv");
+    let ev = file_events(&c);
+    let cy = cycles(&ev).unwrap();
+    let time: Vec<f64> = (0..c.n_frames).map(|i| c.frame_time(i)).collect();
+    let col = |label: &str| -> Vec<f64> {
+        let i = c.point_labels.iter().position(|l| l == label).unwrap();
+        c.points[i].iter().map(|p| p[0]).collect()
+    };
+    let (lk, rk) = (col("LKneeAngles"), col("RKneeAngles"));
+    let sides = [
+        SideSeries { side: Side::Left, time: &time, quantities: vec![Quantity { name: "knee_flexion_deg", values: &lk, kinetic: false }] },
+        SideSeries { side: Side::Right, time: &time, quantities: vec![Quantity { name: "knee_flexion_deg", values: &rk, kinetic: false }] },
+    ];
+    let nc = normalise(&cy, &sides, "").unwrap();
+    let mean = nc.mean();
+    let (mut worst, mut rows) = (0.0f64, 0);
+    for line in golden.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let side = if f[0] == "left" { Side::Left } else { Side::Right };
+        let p: usize = f[2].parse().unwrap();
+        let want: f64 = f[3].parse().unwrap();
+        let got = match f[1] {
+            "mean" => mean.side(side).unwrap().mean[0][p],
+            "sd" => mean.side(side).unwrap().sd[0][p],
+            k => nc.curve(side, k.parse().unwrap(), "knee_flexion_deg").unwrap()[p],
+        };
+        worst = worst.max((got - want).abs());
+        rows += 1;
+    }
+    println!("knee flexion vs ezc3d + numpy.interp: {rows} values, max |diff| {worst:.2e} deg");
+    assert_eq!(rows, 7 * 101 + 4 * 101);
+    assert!(worst < 1e-9, "max diff {worst} deg");
+}
