@@ -15,7 +15,7 @@ use myodyn_gait::cycles::{cycles, normalise, Quantity, SideSeries};
 use myodyn_gait::events::{events_csv, from_labelled, EventKind, GaitEvent, LabelledEvent};
 use myodyn_gait::spatiotemporal::{spatiotemporal, Heel, COLUMNS};
 use myodyn_gait::Side;
-use myodyn_report::html::{render_html, CycleCurve, CyclePlot, GrfVector, Line, ReportData, StickFigure, TimeSeriesPlot};
+use myodyn_report::html::{render_html, CycleCurve, LEFT_COLOR, RIGHT_COLOR, CyclePlot, GrfVector, Line, ReportData, StickFigure, TimeSeriesPlot};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -54,6 +54,11 @@ fn cycle_plots(nc: &myodyn_gait::cycles::NormalisedCycles) -> Vec<CyclePlot> {
                     mean: g.mean[q].to_vec(),
                     sd: Some(g.sd[q].to_vec()),
                     dashed: g.side == Some(Side::Right),
+                    color: match g.side {
+                        Some(Side::Left) => Some(LEFT_COLOR.into()),
+                        Some(Side::Right) => Some(RIGHT_COLOR.into()),
+                        None => None,
+                    },
                 })
                 .collect(),
             normal: None,
@@ -138,8 +143,8 @@ fn vicon(out: &Path) -> Res<()> {
                 y_label: "Knee flexion (°)".into(),
                 time: m.time.clone(),
                 lines: vec![
-                    Line { label: Some("Left".into()), ..Line::new("knee_flexion_deg", lk.clone()) },
-                    Line { label: Some("Right".into()), dashed: true, ..Line::new("knee_flexion_deg", rk.clone()) },
+                    Line { label: Some("Left".into()), color: Some(LEFT_COLOR.into()), ..Line::new("knee_flexion_deg", lk.clone()) },
+                    Line { label: Some("Right".into()), dashed: true, color: Some(RIGHT_COLOR.into()), ..Line::new("knee_flexion_deg", rk.clone()) },
                 ],
             },
             TimeSeriesPlot {

@@ -6,7 +6,7 @@
 //!
 //! `cargo run -p myodyn-report --example report_fixture -- OUT.html`
 
-use myodyn_report::html::{render_html, Band, CycleCurve, CyclePlot, GrfVector, Line, ReportData, StickFigure, TimeSeriesPlot};
+use myodyn_report::html::{render_html, Band, LEFT_COLOR, RIGHT_COLOR, CycleCurve, CyclePlot, GrfVector, Line, ReportData, StickFigure, TimeSeriesPlot};
 use serde_json::json;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -45,8 +45,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             quantity: "ankle_power_w_per_kg".into(),
             title: String::new(),
             curves: vec![
-                CycleCurve { label: "Left".into(), mean: mean(1.0), sd: Some(vec![0.2; 101]), dashed: false },
-                CycleCurve { label: "Right".into(), mean: mean(0.8), sd: Some(vec![0.1; 101]), dashed: true },
+                CycleCurve { label: "Left".into(), mean: mean(1.0), sd: Some(vec![0.2; 101]), dashed: false, color: Some(LEFT_COLOR.into()) },
+                CycleCurve { label: "Right".into(), mean: mean(0.8), sd: Some(vec![0.1; 101]), dashed: true, color: Some(RIGHT_COLOR.into()) },
             ],
             normal: Some(Band { label: "Normal (fixture)".into(), lower: mean(1.2).iter().map(|v| v - 0.3).collect(), upper: mean(1.2).iter().map(|v| v + 0.3).collect() }),
         }],

@@ -28,14 +28,21 @@ pub struct Line {
     pub values: Vec<f64>,
     /// Dashed (e.g. a reference).
     pub dashed: bool,
+    /// Colour `#rrggbb`; `None` for the page's palette (distinct colours in order).
+    pub color: Option<String>,
 }
 
 impl Line {
-    /// A solid line named by its column.
+    /// A solid line named by its column, in the palette's colour.
     pub fn new(name: impl Into<String>, values: Vec<f64>) -> Self {
-        Self { name: name.into(), label: None, values, dashed: false }
+        Self { name: name.into(), label: None, values, dashed: false, color: None }
     }
 }
+
+/// Gait-lab convention colours: left red, right green.
+pub const LEFT_COLOR: &str = "#d62728";
+/// Gait-lab convention colours: left red, right green.
+pub const RIGHT_COLOR: &str = "#2ca02c";
 
 /// A plot over time.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +68,8 @@ pub struct CycleCurve {
     pub sd: Option<Vec<f64>>,
     /// Dashed line.
     pub dashed: bool,
+    /// Colour `#rrggbb` of the line and its band; `None` for the palette.
+    pub color: Option<String>,
 }
 
 /// A band (lower, upper) over 0–100 %.
@@ -286,13 +295,22 @@ fn check_len(what: &str, got: usize, expected: usize) -> Result<(), ReportError>
     Ok(())
 }
 
+fn check_color(what: &str, c: &Option<String>) -> Result<Value, ReportError> {
+    match c {
+        None => Ok(Value::Null),
+        Some(c) if c.len() == 7 && c.starts_with('#') && c[1..].chars().all(|x| x.is_ascii_hexdigit()) => Ok(json!(c)),
+        Some(c) => Err(ReportError::Input { input: "report data".into(), line: 0, message: format!("{what}: colour '{c}' is not #rrggbb") }),
+    }
+}
+
 fn data_json(d: &ReportData) -> Result<Value, ReportError> {
     let mut series = Vec::new();
     for (pi, p) in d.series.iter().enumerate() {
         let mut lines = Vec::new();
         for l in &p.lines {
             check_len(&format!("time-series plot {} '{}', line '{}'", pi + 1, p.title, l.name), l.values.len(), p.time.len())?;
-            lines.push(json!({"label": l.label.clone().unwrap_or_else(|| human_label(&l.name)), "y": jvec(&l.values), "dashed": l.dashed}));
+            let color = check_color(&format!("time-series plot {} '{}', line '{}'", pi + 1, p.title, l.name), &l.color)?;
+            lines.push(json!({"label": l.label.clone().unwrap_or_else(|| human_label(&l.name)), "y": jvec(&l.values), "dashed": l.dashed, "color": color}));
         }
         series.push(json!({"title": p.title, "ylabel": p.y_label, "x": jvec(&p.time), "lines": lines}));
     }
@@ -305,7 +323,8 @@ fn data_json(d: &ReportData) -> Result<Value, ReportError> {
             if let Some(sd) = &c.sd {
                 check_len(&format!("{name}, curve '{}' sd", c.label), sd.len(), 101)?;
             }
-            curves.push(json!({"label": c.label, "y": jvec(&c.mean), "sd": c.sd.as_ref().map(|s| jvec(s)), "dashed": c.dashed}));
+            let color = check_color(&format!("{name}, curve '{}'", c.label), &c.color)?;
+            curves.push(json!({"label": c.label, "y": jvec(&c.mean), "sd": c.sd.as_ref().map(|s| jvec(s)), "dashed": c.dashed, "color": color}));
         }
         let normal = match &p.normal {
             Some(b) => {
@@ -436,5 +455,11 @@ mod tests {
         bad.series[0].lines[0].values.pop();
         let e = render_html(&bad).unwrap_err().to_string();
         assert!(e.contains("line 'knee_flexion_deg'") && e.contains("1 values, expected 2"), "{e}");
+        let mut col = d.clone();
+        col.series[0].lines[0].color = Some(LEFT_COLOR.into());
+        assert!(render_html(&col).unwrap().contains("\"color\":\"#d62728\""));
+        col.series[0].lines[0].color = Some("red\" onload=\"x".into());
+        let e = render_html(&col).unwrap_err().to_string();
+        assert!(e.contains("is not #rrggbb"), "{e}");
     }
 }

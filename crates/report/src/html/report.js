@@ -199,7 +199,7 @@
     var xr = extent([p.x], Infinity, -Infinity);
     cursors.push(plot(sdiv, {
       title: p.title, xlabel: 'Time (s)', ylabel: p.ylabel, x0: xr[0], x1: xr[1], cursor: true, bands: [],
-      lines: p.lines.map(function (l, i) { return { label: l.label, x: p.x, y: l.y, dashed: l.dashed, color: PALETTE[i % PALETTE.length] }; })
+      lines: p.lines.map(function (l, i) { return { label: l.label, x: p.x, y: l.y, dashed: l.dashed, color: l.color || PALETTE[i % PALETTE.length] }; })
     }));
   });
 
@@ -211,7 +211,7 @@
     var bands = [], lines = [];
     if (p.normal) bands.push({ label: p.normal.label, x: PCT, lo: p.normal.lo, hi: p.normal.hi, color: '#888888', opacity: 0.28 });
     p.curves.forEach(function (c, i) {
-      var col = PALETTE[i % PALETTE.length];
+      var col = c.color || PALETTE[i % PALETTE.length];
       if (c.sd) {
         var lo = c.y.map(function (m, j) { return finite(m) && finite(c.sd[j]) ? m - c.sd[j] : null; });
         var hi = c.y.map(function (m, j) { return finite(m) && finite(c.sd[j]) ? m + c.sd[j] : null; });
