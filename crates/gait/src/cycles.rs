@@ -48,6 +48,8 @@ impl Cycle {
 /// Cycles from events (any order): consecutive foot strikes of each side. Left cycles come
 /// first, then right, each in time order. Two foot strikes of one side at the same time are an
 /// error naming them.
+///
+/// (events) => (cycles with their foot off and the other side's foot off and foot strike)
 pub fn cycles(events: &[GaitEvent]) -> Result<Vec<Cycle>, GaitError> {
     check_events(events)?;
     let mut out = Vec::new();
@@ -329,14 +331,27 @@ impl NormalisedCycles {
             which.push(None);
         }
         for side in which {
-            let cyc: Vec<&NormalisedCycle> = self.cycles.iter().filter(|c| side.is_none_or(|s| c.cycle.side == s)).collect();
+            let cyc: Vec<&NormalisedCycle> = self
+                .cycles
+                .iter()
+                .filter(|c| side.is_none_or(|s| c.cycle.side == s))
+                .collect();
             if cyc.is_empty() {
                 continue;
             }
-            let mut g = MeanGroup { side, mean: Vec::new(), sd: Vec::new(), n: Vec::new() };
+            let mut g = MeanGroup {
+                side,
+                mean: Vec::new(),
+                sd: Vec::new(),
+                n: Vec::new(),
+            };
             let mut v = Vec::with_capacity(cyc.len());
             for q in 0..self.names.len() {
-                let (mut m, mut sd, mut nn) = ([f64::NAN; N_POINTS], [f64::NAN; N_POINTS], [0usize; N_POINTS]);
+                let (mut m, mut sd, mut nn) = (
+                    [f64::NAN; N_POINTS],
+                    [f64::NAN; N_POINTS],
+                    [0usize; N_POINTS],
+                );
                 for p in 0..N_POINTS {
                     v.clear();
                     v.extend(cyc.iter().map(|c| c.values[q][p]).filter(|x| x.is_finite()));
@@ -349,7 +364,10 @@ impl NormalisedCycles {
             }
             groups.push(g);
         }
-        MeanCurves { names: self.names.clone(), groups }
+        MeanCurves {
+            names: self.names.clone(),
+            groups,
+        }
     }
 }
 

@@ -67,10 +67,19 @@ pub fn spatiotemporal(
         check_series(&format!("{} heel", h.side), time, h.position.len())?;
     }
     // x and z columns of each side's heel, extracted once
-    let cols: Vec<(Side, [Vec<f64>; 3])> =
-        heels.iter().map(|h| (h.side, [0, 1, 2].map(|k| h.position.iter().map(|p| p[k]).collect()))).collect();
+    let cols: Vec<(Side, [Vec<f64>; 3])> = heels
+        .iter()
+        .map(|h| {
+            (
+                h.side,
+                [0, 1, 2].map(|k| h.position.iter().map(|p| p[k]).collect()),
+            )
+        })
+        .collect();
     let heel_at = |side: Side, t: f64, k: usize| -> f64 {
-        cols.iter().find(|(s, _)| *s == side).map_or(f64::NAN, |(_, c)| interp(time, &c[k], t))
+        cols.iter()
+            .find(|(s, _)| *s == side)
+            .map_or(f64::NAN, |(_, c)| interp(time, &c[k], t))
     };
     let mut out = Spatiotemporal::default();
     for c in cycles {

@@ -129,9 +129,10 @@ fn cycles_from_the_files_events_equal_them() {
 /// heel's forward speed has fallen to the pelvis's, a little before contact, and the toe-behind
 /// minimum a little after toe off, so foot strikes come early and foot offs late. Measured on
 /// this file (frames at 100 Hz): foot strikes −3 … −5 (left), −5 … −11 (right); foot offs +1 … +2
-/// (left), +4 … +5 (right). The target of ±2 frames is NOT met by this method here; the
-/// right foot strikes are 6–8 frames after even a heel-speed-below-0.8 m/s criterion, so the
-/// file's own right events sit late relative to every kinematic criterion tried. The test pins
+/// (left), +4 … +5 (right). The target of ±2 frames is NOT met by this method here.
+/// Three of the five right foot strikes of the file are 6–8 frames after the heel's forward
+/// speed falls below 0.8 m/s, and the file's events give a right stance of 52.5 % against 59.9 %
+/// on the left: the file's right foot strikes look late. The test pins
 /// the method's signature (sign of the bias, no missed or spurious event) and a 12-frame bound.
 #[test]
 fn kinematic_events_match_the_files_within_zenis_bias() {
@@ -320,15 +321,26 @@ fn plate_events_of_the_left_foot() {
     let pd = plates[0].data(&c, &Default::default()).unwrap();
     let fz: Vec<f64> = pd.force.iter().map(|f| f[2]).collect();
     let valid = vec![true; fz.len()];
-    let ff = [myodyn_gait::events::FootForce { side: Side::Left, time: &pd.time, fz: &fz, valid: &valid }];
+    let ff = [myodyn_gait::events::FootForce {
+        side: Side::Left,
+        time: &pd.time,
+        fz: &fz,
+        valid: &valid,
+    }];
     let ev = myodyn_gait::events::from_plates(&ff, Default::default()).unwrap();
     println!("plate events (1 kHz analog, 20 N on / 10 N off): {ev:?}");
     assert_eq!(ev.len(), 2, "{ev:?}");
-    assert_eq!((ev[0].kind, ev[1].kind), (EventKind::FootStrike, EventKind::FootOff));
+    assert_eq!(
+        (ev[0].kind, ev[1].kind),
+        (EventKind::FootStrike, EventKind::FootOff)
+    );
     let (ds, df) = ((ev[0].time - 2.732) * 100.0, (ev[1].time - 3.38) * 100.0);
     println!("plate vs file: foot strike {ds:+.2} frames, foot off {df:+.2} frames");
     // measured: −0.06 and +0.02 frames
-    assert!(ds.abs() <= 0.2 && df.abs() <= 0.2, "strike {ds:+.2}, off {df:+.2} frames");
+    assert!(
+        ds.abs() <= 0.2 && df.abs() <= 0.2,
+        "strike {ds:+.2}, off {df:+.2} frames"
+    );
 }
 
 /// Spatiotemporal parameters from the file's events and heel markers are those of an adult's
@@ -339,21 +351,51 @@ fn spatiotemporal_parameters_are_sane() {
     let m = c.to_marker_set().unwrap();
     let ev = file_events(&c);
     let cy = cycles(&ev).unwrap();
-    let heel = |l: &str| -> Vec<[f64; 3]> { m.marker(l).unwrap().iter().map(|v| [-v[1], v[2], -v[0]]).collect() };
+    let heel = |l: &str| -> Vec<[f64; 3]> {
+        m.marker(l)
+            .unwrap()
+            .iter()
+            .map(|v| [-v[1], v[2], -v[0]])
+            .collect()
+    };
     let (lh, rh) = (heel("LHEE"), heel("RHEE"));
     let st = myodyn_gait::spatiotemporal::spatiotemporal(
         &cy,
         &m.time,
-        &[myodyn_gait::spatiotemporal::Heel { side: Side::Left, position: &lh }, myodyn_gait::spatiotemporal::Heel { side: Side::Right, position: &rh }],
+        &[
+            myodyn_gait::spatiotemporal::Heel {
+                side: Side::Left,
+                position: &lh,
+            },
+            myodyn_gait::spatiotemporal::Heel {
+                side: Side::Right,
+                position: &rh,
+            },
+        ],
     )
     .unwrap();
     print!("{}", st.to_csv());
     for side in Side::BOTH {
         let (mn, _) = st.mean_sd(side);
         let [stride_t, speed, cadence, stride, step, width, stance, swing, ds] = mn;
-        assert!((0.9..1.3).contains(&stride_t) && (1.0..1.8).contains(&speed) && (95.0..130.0).contains(&cadence), "{side}: {mn:?}");
-        assert!((1.2..1.9).contains(&stride) && (0.5..0.95).contains(&step) && (0.02..0.3).contains(&width), "{side}: {mn:?}");
-        assert!((48.0..66.0).contains(&stance) && (stance + swing - 100.0).abs() < 1e-9 && (5.0..25.0).contains(&ds), "{side}: {mn:?}");
+        assert!(
+            (0.9..1.3).contains(&stride_t)
+                && (1.0..1.8).contains(&speed)
+                && (95.0..130.0).contains(&cadence),
+            "{side}: {mn:?}"
+        );
+        assert!(
+            (1.2..1.9).contains(&stride)
+                && (0.5..0.95).contains(&step)
+                && (0.02..0.3).contains(&width),
+            "{side}: {mn:?}"
+        );
+        assert!(
+            (48.0..66.0).contains(&stance)
+                && (stance + swing - 100.0).abs() < 1e-9
+                && (5.0..25.0).contains(&ds),
+            "{side}: {mn:?}"
+        );
     }
 }
 
@@ -372,21 +414,43 @@ fn knee_cycles_match_numpy_interp_golden() {
     };
     let (lk, rk) = (col("LKneeAngles"), col("RKneeAngles"));
     let sides = [
-        SideSeries { side: Side::Left, time: &time, quantities: vec![Quantity { name: "knee_flexion_deg", values: &lk, kinetic: false }] },
-        SideSeries { side: Side::Right, time: &time, quantities: vec![Quantity { name: "knee_flexion_deg", values: &rk, kinetic: false }] },
+        SideSeries {
+            side: Side::Left,
+            time: &time,
+            quantities: vec![Quantity {
+                name: "knee_flexion_deg",
+                values: &lk,
+                kinetic: false,
+            }],
+        },
+        SideSeries {
+            side: Side::Right,
+            time: &time,
+            quantities: vec![Quantity {
+                name: "knee_flexion_deg",
+                values: &rk,
+                kinetic: false,
+            }],
+        },
     ];
     let nc = normalise(&cy, &sides, "").unwrap();
     let mean = nc.mean();
     let (mut worst, mut rows) = (0.0f64, 0);
     for line in golden.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let side = if f[0] == "left" { Side::Left } else { Side::Right };
+        let side = if f[0] == "left" {
+            Side::Left
+        } else {
+            Side::Right
+        };
         let p: usize = f[2].parse().unwrap();
         let want: f64 = f[3].parse().unwrap();
         let got = match f[1] {
             "mean" => mean.side(side).unwrap().mean[0][p],
             "sd" => mean.side(side).unwrap().sd[0][p],
-            k => nc.curve(side, k.parse().unwrap(), "knee_flexion_deg").unwrap()[p],
+            k => nc
+                .curve(side, k.parse().unwrap(), "knee_flexion_deg")
+                .unwrap()[p],
         };
         worst = worst.max((got - want).abs());
         rows += 1;

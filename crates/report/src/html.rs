@@ -35,7 +35,13 @@ pub struct Line {
 impl Line {
     /// A solid line named by its column, in the palette's colour.
     pub fn new(name: impl Into<String>, values: Vec<f64>) -> Self {
-        Self { name: name.into(), label: None, values, dashed: false, color: None }
+        Self {
+            name: name.into(),
+            label: None,
+            values,
+            dashed: false,
+            color: None,
+        }
     }
 }
 
@@ -168,7 +174,9 @@ pub fn human_label(column: &str) -> String {
     let (stem, unit) = UNITS
         .iter()
         .find(|(suf, _)| column.len() > suf.len() && column.ends_with(suf))
-        .map_or((column, None), |(suf, u)| (&column[..column.len() - suf.len()], Some(*u)));
+        .map_or((column, None), |(suf, u)| {
+            (&column[..column.len() - suf.len()], Some(*u))
+        });
     let words: Vec<String> = stem
         .split('_')
         .filter(|w| !w.is_empty())
@@ -177,7 +185,9 @@ pub fn human_label(column: &str) -> String {
             "grf" | "cop" | "com" | "emg" => w.to_ascii_uppercase(),
             _ if i == 0 => {
                 let mut c = w.chars();
-                c.next().map_or(String::new(), |f| f.to_uppercase().collect::<String>() + c.as_str())
+                c.next().map_or(String::new(), |f| {
+                    f.to_uppercase().collect::<String>() + c.as_str()
+                })
             }
             _ => w.to_string(),
         })
@@ -194,24 +204,47 @@ pub fn human_label(column: &str) -> String {
 /// and `<q>_upper`. A `side` column, if present, must hold a single value. `source` names the
 /// text in errors and in the band labels (`Normal (<source>)`).
 pub fn parse_normal_bands(text: &str, source: &str) -> Result<Vec<(String, Band)>, ReportError> {
-    let bad = |line: usize, msg: String| ReportError::Input { input: source.to_string(), line, message: msg };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let (_, head) = lines.next().ok_or_else(|| bad(1, "empty file; expected a header with 'percent'".into()))?;
+    let bad = |line: usize, msg: String| ReportError::Input {
+        input: source.to_string(),
+        line,
+        message: msg,
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, head) = lines
+        .next()
+        .ok_or_else(|| bad(1, "empty file; expected a header with 'percent'".into()))?;
     let cols: Vec<&str> = head.split(',').map(str::trim).collect();
-    let ip = cols.iter().position(|c| *c == "percent").ok_or_else(|| bad(1, format!("no 'percent' column; columns: {}", cols.join(", "))))?;
+    let ip = cols.iter().position(|c| *c == "percent").ok_or_else(|| {
+        bad(
+            1,
+            format!("no 'percent' column; columns: {}", cols.join(", ")),
+        )
+    })?;
     let iside = cols.iter().position(|c| *c == "side");
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut side_seen: Option<String> = None;
     for (ln, l) in lines {
         let f: Vec<&str> = l.split(',').map(str::trim).collect();
         if f.len() != cols.len() {
-            return Err(bad(ln + 1, format!("{} fields, the header has {}", f.len(), cols.len())));
+            return Err(bad(
+                ln + 1,
+                format!("{} fields, the header has {}", f.len(), cols.len()),
+            ));
         }
         if let Some(is) = iside {
             match &side_seen {
                 None => side_seen = Some(f[is].to_string()),
                 Some(s) if s != f[is] => {
-                    return Err(bad(ln + 1, format!("side '{}' after '{s}': a normal band file holds one side (or none)", f[is])))
+                    return Err(bad(
+                        ln + 1,
+                        format!(
+                            "side '{}' after '{s}': a normal band file holds one side (or none)",
+                            f[is]
+                        ),
+                    ))
                 }
                 _ => {}
             }
@@ -222,36 +255,64 @@ pub fn parse_normal_bands(text: &str, source: &str) -> Result<Vec<(String, Band)
                 r.push(f64::NAN);
                 continue;
             }
-            r.push(v.parse::<f64>().map_err(|_| bad(ln + 1, format!("column '{}': '{v}' is not a number", cols[k])))?);
+            r.push(v.parse::<f64>().map_err(|_| {
+                bad(
+                    ln + 1,
+                    format!("column '{}': '{v}' is not a number", cols[k]),
+                )
+            })?);
         }
         rows.push(r);
     }
     if rows.len() != 101 {
-        return Err(bad(0, format!("{} data rows; expected 101 (percent 0 to 100)", rows.len())));
+        return Err(bad(
+            0,
+            format!("{} data rows; expected 101 (percent 0 to 100)", rows.len()),
+        ));
     }
     for (i, r) in rows.iter().enumerate() {
         if (r[ip] - i as f64).abs() > 1e-9 {
             return Err(bad(i + 2, format!("percent is {}, expected {i}", r[ip])));
         }
     }
-    let col = |name: &str| cols.iter().position(|c| *c == name).map(|k| rows.iter().map(|r| r[k]).collect::<Vec<f64>>());
+    let col = |name: &str| {
+        cols.iter()
+            .position(|c| *c == name)
+            .map(|k| rows.iter().map(|r| r[k]).collect::<Vec<f64>>())
+    };
     let mut out = Vec::new();
     for c in &cols {
         let label = format!("Normal ({source})");
         if let Some(q) = c.strip_suffix("_mean") {
             let m = col(c).unwrap_or_default();
-            let sd = col(&format!("{q}_sd")).ok_or_else(|| bad(1, format!("'{c}' without '{q}_sd'")))?;
+            let sd =
+                col(&format!("{q}_sd")).ok_or_else(|| bad(1, format!("'{c}' without '{q}_sd'")))?;
             out.push((
                 q.to_string(),
-                Band { label, lower: m.iter().zip(&sd).map(|(a, b)| a - b).collect(), upper: m.iter().zip(&sd).map(|(a, b)| a + b).collect() },
+                Band {
+                    label,
+                    lower: m.iter().zip(&sd).map(|(a, b)| a - b).collect(),
+                    upper: m.iter().zip(&sd).map(|(a, b)| a + b).collect(),
+                },
             ));
         } else if let Some(q) = c.strip_suffix("_lower") {
-            let up = col(&format!("{q}_upper")).ok_or_else(|| bad(1, format!("'{c}' without '{q}_upper'")))?;
-            out.push((q.to_string(), Band { label, lower: col(c).unwrap_or_default(), upper: up }));
+            let up = col(&format!("{q}_upper"))
+                .ok_or_else(|| bad(1, format!("'{c}' without '{q}_upper'")))?;
+            out.push((
+                q.to_string(),
+                Band {
+                    label,
+                    lower: col(c).unwrap_or_default(),
+                    upper: up,
+                },
+            ));
         }
     }
     if out.is_empty() {
-        return Err(bad(1, "no '<quantity>_mean'/'_sd' or '_lower'/'_upper' columns".into()));
+        return Err(bad(
+            1,
+            "no '<quantity>_mean'/'_sd' or '_lower'/'_upper' columns".into(),
+        ));
     }
     Ok(out)
 }
@@ -290,7 +351,11 @@ fn jvec(v: &[f64]) -> Value {
 
 fn check_len(what: &str, got: usize, expected: usize) -> Result<(), ReportError> {
     if got != expected {
-        return Err(ReportError::Input { input: "report data".into(), line: 0, message: format!("{what}: {got} values, expected {expected}") });
+        return Err(ReportError::Input {
+            input: "report data".into(),
+            line: 0,
+            message: format!("{what}: {got} values, expected {expected}"),
+        });
     }
     Ok(())
 }
@@ -298,8 +363,18 @@ fn check_len(what: &str, got: usize, expected: usize) -> Result<(), ReportError>
 fn check_color(what: &str, c: &Option<String>) -> Result<Value, ReportError> {
     match c {
         None => Ok(Value::Null),
-        Some(c) if c.len() == 7 && c.starts_with('#') && c[1..].chars().all(|x| x.is_ascii_hexdigit()) => Ok(json!(c)),
-        Some(c) => Err(ReportError::Input { input: "report data".into(), line: 0, message: format!("{what}: colour '{c}' is not #rrggbb") }),
+        Some(c)
+            if c.len() == 7
+                && c.starts_with('#')
+                && c[1..].chars().all(|x| x.is_ascii_hexdigit()) =>
+        {
+            Ok(json!(c))
+        }
+        Some(c) => Err(ReportError::Input {
+            input: "report data".into(),
+            line: 0,
+            message: format!("{what}: colour '{c}' is not #rrggbb"),
+        }),
     }
 }
 
@@ -308,18 +383,41 @@ fn data_json(d: &ReportData) -> Result<Value, ReportError> {
     for (pi, p) in d.series.iter().enumerate() {
         let mut lines = Vec::new();
         for l in &p.lines {
-            check_len(&format!("time-series plot {} '{}', line '{}'", pi + 1, p.title, l.name), l.values.len(), p.time.len())?;
-            let color = check_color(&format!("time-series plot {} '{}', line '{}'", pi + 1, p.title, l.name), &l.color)?;
+            check_len(
+                &format!(
+                    "time-series plot {} '{}', line '{}'",
+                    pi + 1,
+                    p.title,
+                    l.name
+                ),
+                l.values.len(),
+                p.time.len(),
+            )?;
+            let color = check_color(
+                &format!(
+                    "time-series plot {} '{}', line '{}'",
+                    pi + 1,
+                    p.title,
+                    l.name
+                ),
+                &l.color,
+            )?;
             lines.push(json!({"label": l.label.clone().unwrap_or_else(|| human_label(&l.name)), "y": jvec(&l.values), "dashed": l.dashed, "color": color}));
         }
-        series.push(json!({"title": p.title, "ylabel": p.y_label, "x": jvec(&p.time), "lines": lines}));
+        series.push(
+            json!({"title": p.title, "ylabel": p.y_label, "x": jvec(&p.time), "lines": lines}),
+        );
     }
     let mut cycles = Vec::new();
     for (pi, p) in d.cycle_plots.iter().enumerate() {
         let name = format!("cycle plot {} '{}'", pi + 1, p.quantity);
         let mut curves = Vec::new();
         for c in &p.curves {
-            check_len(&format!("{name}, curve '{}' mean", c.label), c.mean.len(), 101)?;
+            check_len(
+                &format!("{name}, curve '{}' mean", c.label),
+                c.mean.len(),
+                101,
+            )?;
             if let Some(sd) = &c.sd {
                 check_len(&format!("{name}, curve '{}' sd", c.label), sd.len(), 101)?;
             }
@@ -334,7 +432,11 @@ fn data_json(d: &ReportData) -> Result<Value, ReportError> {
             }
             None => Value::Null,
         };
-        let title = if p.title.is_empty() { human_label(&p.quantity) } else { p.title.clone() };
+        let title = if p.title.is_empty() {
+            human_label(&p.quantity)
+        } else {
+            p.title.clone()
+        };
         cycles.push(json!({"title": title, "ylabel": human_label(&p.quantity), "curves": curves, "normal": normal}));
     }
     let stick = match &d.stick {
@@ -342,18 +444,33 @@ fn data_json(d: &ReportData) -> Result<Value, ReportError> {
         Some(s) => {
             let nf = s.time.len();
             if s.dims != 2 && s.dims != 3 {
-                return Err(ReportError::Input { input: "stick figure".into(), line: 0, message: format!("dims = {}, expected 2 or 3", s.dims) });
+                return Err(ReportError::Input {
+                    input: "stick figure".into(),
+                    line: 0,
+                    message: format!("dims = {}, expected 2 or 3", s.dims),
+                });
             }
-            check_len("stick figure labels vs points", s.points.len(), s.labels.len())?;
+            check_len(
+                "stick figure labels vs points",
+                s.points.len(),
+                s.labels.len(),
+            )?;
             for (i, p) in s.points.iter().enumerate() {
-                check_len(&format!("stick figure point '{}' frames", s.labels[i]), p.len(), nf)?;
+                check_len(
+                    &format!("stick figure point '{}' frames", s.labels[i]),
+                    p.len(),
+                    nf,
+                )?;
             }
             for &(a, b) in &s.segments {
                 if a >= s.labels.len() || b >= s.labels.len() {
                     return Err(ReportError::Input {
                         input: "stick figure".into(),
                         line: 0,
-                        message: format!("segment ({a}, {b}) names a point beyond the {} labels", s.labels.len()),
+                        message: format!(
+                            "segment ({a}, {b}) names a point beyond the {} labels",
+                            s.labels.len()
+                        ),
                     });
                 }
             }
@@ -364,21 +481,46 @@ fn data_json(d: &ReportData) -> Result<Value, ReportError> {
             let pts: Vec<Value> = s
                 .points
                 .iter()
-                .map(|p| Value::Array(p.iter().flat_map(|v| v[..k].iter().map(|&x| jnum(x)).collect::<Vec<_>>()).collect()))
+                .map(|p| {
+                    Value::Array(
+                        p.iter()
+                            .flat_map(|v| v[..k].iter().map(|&x| jnum(x)).collect::<Vec<_>>())
+                            .collect(),
+                    )
+                })
                 .collect();
             let grf: Vec<Value> = s
                 .grf
                 .iter()
-                .map(|g| Value::Array(g.iter().map(|v| Value::Array(v.cop[..k].iter().chain(&v.force[..k]).map(|&x| jnum(x)).collect())).collect()))
+                .map(|g| {
+                    Value::Array(
+                        g.iter()
+                            .map(|v| {
+                                Value::Array(
+                                    v.cop[..k]
+                                        .iter()
+                                        .chain(&v.force[..k])
+                                        .map(|&x| jnum(x))
+                                        .collect(),
+                                )
+                            })
+                            .collect(),
+                    )
+                })
                 .collect();
             json!({"t": jvec(&s.time), "labels": s.labels, "pts": pts, "seg": s.segments.iter().map(|&(a, b)| json!([a, b])).collect::<Vec<_>>(), "grf": grf, "dims": s.dims})
         }
     };
-    Ok(json!({"title": d.title, "summary": d.summary, "warnings": d.warnings, "series": series, "cycles": cycles, "stick": stick}))
+    Ok(
+        json!({"title": d.title, "summary": d.summary, "warnings": d.warnings, "series": series, "cycles": cycles, "stick": stick}),
+    )
 }
 
 fn escape_html(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 const TEMPLATE: &str = include_str!("html/report.html");
@@ -390,10 +532,17 @@ const SCRIPT: &str = include_str!("html/report.js");
 pub fn render_html(d: &ReportData) -> Result<String, ReportError> {
     let data = data_json(d)?.to_string();
     // inside <script>: no "</" may appear, and U+2028/9 are line breaks to old parsers
-    let data = data.replace("</", "<\\/").replace('\u{2028}', "\\u2028").replace('\u{2029}', "\\u2029");
-    let (head, rest) = TEMPLATE.split_once("__TITLE__").expect("template has __TITLE__");
+    let data = data
+        .replace("</", "<\\/")
+        .replace('\u{2028}', "\\u2028")
+        .replace('\u{2029}', "\\u2029");
+    let (head, rest) = TEMPLATE
+        .split_once("__TITLE__")
+        .expect("template has __TITLE__");
     let (mid, rest) = rest.split_once("__DATA__").expect("template has __DATA__");
-    let (mid2, tail) = rest.split_once("__SCRIPT__").expect("template has __SCRIPT__");
+    let (mid2, tail) = rest
+        .split_once("__SCRIPT__")
+        .expect("template has __SCRIPT__");
     Ok([head, &escape_html(&d.title), mid, &data, mid2, SCRIPT, tail].concat())
 }
 
@@ -404,7 +553,10 @@ mod tests {
     #[test]
     fn human_labels() {
         assert_eq!(human_label("knee_flexion_deg"), "Knee flexion (°)");
-        assert_eq!(human_label("hip_extension_moment_nm_per_kg"), "Hip extension moment (N·m/kg)");
+        assert_eq!(
+            human_label("hip_extension_moment_nm_per_kg"),
+            "Hip extension moment (N·m/kg)"
+        );
         assert_eq!(human_label("ankle_power_w_per_kg"), "Ankle power (W/kg)");
         assert_eq!(human_label("grf_vertical_bw"), "GRF vertical (BW)");
         assert_eq!(human_label("knee_moment"), "Knee moment");
@@ -413,7 +565,9 @@ mod tests {
 
     #[test]
     fn normal_bands_parse_and_reject_bad_files() {
-        let mut t = String::from("side,percent,knee_flexion_deg_mean,knee_flexion_deg_sd,x_lower,x_upper\n");
+        let mut t = String::from(
+            "side,percent,knee_flexion_deg_mean,knee_flexion_deg_sd,x_lower,x_upper\n",
+        );
         for p in 0..=100 {
             t.push_str(&format!("left,{p},{},2,0,1\n", p as f64 / 10.0));
         }
@@ -423,14 +577,30 @@ mod tests {
         assert_eq!((b[0].1.lower[50], b[0].1.upper[50]), (3.0, 7.0));
         assert_eq!(b[0].1.label, "Normal (lab.csv)");
         let mut d = ReportData {
-            cycle_plots: vec![CyclePlot { quantity: "knee_flexion_deg".into(), title: String::new(), curves: vec![], normal: None }],
+            cycle_plots: vec![CyclePlot {
+                quantity: "knee_flexion_deg".into(),
+                title: String::new(),
+                curves: vec![],
+                normal: None,
+            }],
             ..Default::default()
         };
         assert_eq!(d.attach_normal_bands(b), vec!["x".to_string()]);
         assert!(d.cycle_plots[0].normal.is_some());
-        let e = parse_normal_bands(&t.replace("left,7,", "left,7x,"), "lab.csv").unwrap_err().to_string();
-        assert!(e.contains("lab.csv") && e.contains("line 9") && e.contains("'percent'"), "{e}");
-        let e = parse_normal_bands(&t.replace("right", "left").replacen("left,3,", "right,3,", 1), "n.csv").unwrap_err().to_string();
+        let e = parse_normal_bands(&t.replace("left,7,", "left,7x,"), "lab.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("lab.csv") && e.contains("line 9") && e.contains("'percent'"),
+            "{e}"
+        );
+        let e = parse_normal_bands(
+            &t.replace("right", "left")
+                .replacen("left,3,", "right,3,", 1),
+            "n.csv",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("one side"), "{e}");
         assert!(parse_normal_bands("percent,a_mean\n", "n").is_err());
     }
@@ -441,20 +611,38 @@ mod tests {
             title: "walk <1>".into(),
             summary: json!({"note": "</script><script>alert(1)</script>"}),
             warnings: vec!["w".into()],
-            series: vec![TimeSeriesPlot { title: "a".into(), y_label: "b".into(), time: vec![0.0, 0.1], lines: vec![Line::new("knee_flexion_deg", vec![1.0, f64::NAN])] }],
+            series: vec![TimeSeriesPlot {
+                title: "a".into(),
+                y_label: "b".into(),
+                time: vec![0.0, 0.1],
+                lines: vec![Line::new("knee_flexion_deg", vec![1.0, f64::NAN])],
+            }],
             ..Default::default()
         };
         let h = render_html(&d).unwrap();
         assert!(h.contains("<title>walk &lt;1&gt;</title>"));
-        assert_eq!(h.matches("</script>").count(), 2, "only the page's own two script elements close");
+        assert_eq!(
+            h.matches("</script>").count(),
+            2,
+            "only the page's own two script elements close"
+        );
         // the only URL is the SVG namespace name, which is not fetched
         let no_ns = h.replace("'http://www.w3.org/2000/svg'", "");
-        assert!(!no_ns.contains("http://") && !no_ns.contains("https://") && !h.contains(" src=") && !h.contains("<link"), "no external resource");
+        assert!(
+            !no_ns.contains("http://")
+                && !no_ns.contains("https://")
+                && !h.contains(" src=")
+                && !h.contains("<link"),
+            "no external resource"
+        );
         assert!(h.contains("[1.0,null]"), "NaN is a gap (null)");
         let mut bad = d.clone();
         bad.series[0].lines[0].values.pop();
         let e = render_html(&bad).unwrap_err().to_string();
-        assert!(e.contains("line 'knee_flexion_deg'") && e.contains("1 values, expected 2"), "{e}");
+        assert!(
+            e.contains("line 'knee_flexion_deg'") && e.contains("1 values, expected 2"),
+            "{e}"
+        );
         let mut col = d.clone();
         col.series[0].lines[0].color = Some(LEFT_COLOR.into());
         assert!(render_html(&col).unwrap().contains("\"color\":\"#d62728\""));
