@@ -12,6 +12,7 @@ pub mod cmd_c3d;
 pub mod demo;
 pub mod forward;
 pub mod jump;
+pub mod lab_trial;
 pub mod muscles;
 pub mod osim_run;
 pub mod output;

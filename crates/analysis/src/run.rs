@@ -214,6 +214,12 @@ pub struct LegRun {
     pub muscles: Option<crate::muscles::MuscleRun>,
     /// Facts for summary.json.
     pub facts: serde_json::Value,
+    /// Body mass used (kg).
+    pub mass_kg: f64,
+    /// Where the body mass came from (None: the study).
+    pub body_mass_source: Option<String>,
+    /// Warnings of the stages (lab frame, plates to feet, checks).
+    pub warnings: Vec<String>,
 }
 
 /// `(study, trial in memory: marker trajectories and, with [forces], the ground-reaction table)
@@ -271,11 +277,23 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
     if let Some(m) = &muscles {
         facts["muscles"] = m.summary(&r, study.plots());
     }
-    Ok(LegRun { result: r, ground, forward, muscles, facts })
+    Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings: Vec::new() })
 }
 
 /// `(study) => (the planar leg's analysis)`: reads the study's files and runs [`analyse_leg`].
 pub fn analyse_leg_study(study: &Study, study_path: &Path) -> Result<LegRun> {
+    let is_c3d = study.markers.file.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
+    if is_c3d {
+        let inp = crate::lab_trial::c3d_leg_inputs(study, study_path)?;
+        let mut run = analyse_leg(&inp.study, study_path, &inp.markers, inp.forces.as_ref())?;
+        run.warnings.extend(inp.warnings);
+        run.body_mass_source = Some(inp.body_mass.1.clone());
+        if let (Some(f), serde_json::Value::Object(extra)) = (run.facts.as_object_mut(), inp.facts) {
+            f.extend(extra);
+        }
+        run.mass_kg = inp.body_mass.0;
+        return Ok(run);
+    }
     let markers = read_markers(study)?;
     let forces = match &study.forces {
         Some(fs) => Some(read_forces(fs)?),
@@ -303,7 +321,7 @@ impl LegRun {
             report.push_str("forward dynamics, landmark drift (simulated − measured):\n");
             report.push_str(&f.summary());
         }
-        let mut warnings = Vec::new();
+        let mut warnings = self.warnings.clone();
         if let Some(m) = &self.muscles {
             m.stage(out, r, self.ground.as_ref(), plots)?;
             let failed = m.frames.iter().filter(|f| !f.is_solved()).count();
@@ -322,7 +340,7 @@ impl LegRun {
             }
             phases.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
         }
-        let mass = study.subject.mass_kg.map(|m| (m, "study ([subject] mass_kg)".to_string()));
+        let mass = Some((self.mass_kg, self.body_mass_source.clone().unwrap_or_else(|| "study ([subject] mass_kg)".to_string())));
         Ok(crate::runner::Staged { report, warnings, body_mass: mass, phases, nan_tables: vec!["muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv", "forward_trajectory.csv"] })
     }
 }

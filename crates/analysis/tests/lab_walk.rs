@@ -1,0 +1,107 @@
+//! Issue 13 end to end: a lab's own Vicon walk (Z up, walking along −Y, one plate struck by the
+//! left foot) straight from its C3D into the pinned planar-leg study. The sagittal moments per
+//! kg over the left stance on the plate follow Plug-in Gait's moments stored in the same file.
+use myodyn_lab::agreement::{pig_agreement, point_component, stance_mask, ISSUE13_THRESHOLDS};
+use std::path::{Path, PathBuf};
+
+fn walk() -> Option<PathBuf> {
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/c3d/c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"));
+    if p.exists() {
+        Some(p)
+    } else {
+        println!("SKIPPED (data absent): {}", p.display());
+        None
+    }
+}
+
+fn study(c3d: &Path, mass: bool) -> String {
+    format!(
+        r#"
+[subject]
+{}
+[model]
+builtin = "leg3"
+side = "left"
+[markers]
+file = "{f}"
+landmarks = {{ hip = "LHJC_CGM_2.4", knee = "LKJC_CGM_2.4", ankle = "LAJC_CGM_2.4", toe = "LTOE" }}
+cutoff_hz = 6.0
+[forces]
+file = "{f}"
+"#,
+        if mass { "mass_kg = 77.625" } else { "" },
+        f = c3d.display()
+    )
+}
+
+fn run(text: &str) -> (tempfile::TempDir, myodyn_analysis::runner::RunOutcome) {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("study.toml");
+    std::fs::write(&p, text).unwrap();
+    let s = myodyn_analysis::study::Study::load(&p).unwrap();
+    let r = myodyn_analysis::runner::run(&s, &p, &dir.path().join("out"), None).unwrap();
+    (dir, r)
+}
+
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut l = csv.lines();
+    let h: Vec<&str> = l.next().unwrap().split(',').collect();
+    let k = h.iter().position(|c| *c == name).unwrap_or_else(|| panic!("{name}"));
+    l.map(|r| r.split(',').nth(k).unwrap().parse().unwrap()).collect()
+}
+
+#[test]
+fn vicon_walk_from_c3d_follows_plug_in_gait() {
+    let Some(c3d) = walk() else { return };
+    // mass omitted: the file's PROCESSING:Bodymass
+    let (dir, r) = run(&study(&c3d, false));
+    let (m, src) = r.body_mass.clone().unwrap();
+    assert_eq!(m, 77.625, "{src}");
+    assert!(src.contains("Bodymass"), "{src}");
+    let out = dir.path().join("out");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["body_mass_kg"], 77.625);
+    assert!(summary["warnings"].is_array());
+    assert!(summary["lab_frame"]["description"].as_str().unwrap().starts_with("forward -y"), "{}", summary["lab_frame"]);
+    let contacts = summary["plates_to_feet"].as_array().unwrap();
+    assert!(contacts.iter().any(|c| c["side"] == "left" && c["used"] == true), "{contacts:?}");
+    let jm = std::fs::read_to_string(out.join("joint_moments.csv")).unwrap();
+    let time = column(&jm, "time");
+    // the moments' frames are the file's: t = (frame − 1) / rate, first frame 63 at 100 Hz
+    assert!((time[0] - 0.62).abs() < 1e-9, "{}", time[0]);
+    // the stance on the plate: the analysed foot's vertical force at the frames (kinematics.csv
+    // has no force; take it from the plate through the library's own stage)
+    let c = myodyn_mocap::c3d::read(&c3d).unwrap();
+    let n = time.len();
+    let grf = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(grf.contains("plates_to_feet"));
+    let fz = plate_vertical_at_frames(&c, &time);
+    let stance = stance_mask(&fz, m);
+    assert!(stance.iter().filter(|&&s| s).count() > 40);
+    let rate = 100.0;
+    let mut report = String::new();
+    for ((joint, sign, rmin, rmsmax), label) in ISSUE13_THRESHOLDS.iter().zip(["LAnkleMoment", "LKneeMoment", "LHipMoment"]) {
+        let ours = column(&jm, &format!("{joint}_moment"));
+        assert_eq!(ours.len(), n);
+        let pig = point_component(&c, label, 0).unwrap();
+        let a = pig_agreement(rate, &ours, &pig, *sign, m, &stance, 6.0).unwrap();
+        report.push_str(&format!("{joint}: r = {:.3}, RMS = {:.3} N·m/kg ({} frames); ", a.r, a.rms, a.n));
+        assert!(a.r >= *rmin && a.rms <= *rmsmax, "{joint}: {a:?}");
+    }
+    println!("{report}");
+    // the same with the mass given
+    let (_d2, r2) = run(&study(&c3d, true));
+    assert_eq!(r2.body_mass.unwrap().1, "study ([subject] mass_kg)");
+}
+
+/// Vertical force (N, +Z on the subject) of the file's one plate, at the marker times.
+fn plate_vertical_at_frames(c: &myodyn_mocap::c3d::C3d, time: &[f64]) -> Vec<f64> {
+    let pf = c.force_platforms().unwrap();
+    let d = pf[0].data(c, &Default::default()).unwrap();
+    time.iter()
+        .map(|&t| {
+            let i = d.time.partition_point(|&x| x < t - 1e-9).min(d.time.len() - 1);
+            d.force[i][2]
+        })
+        .collect()
+}
