@@ -257,7 +257,11 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         frame_rate: fl(11),
         events: hevents,
     };
-    let parameters = params::parse_parameters(&b, processor, pstart, n_pblocks, &mut warnings)?;
+    // the parameter list may run past its declared blocks, up to the data start
+    let dstart_hdr = (header.data_start_block as usize).saturating_sub(1) * 512;
+    let plimit = if dstart_hdr > pstart { dstart_hdr } else { data.len() };
+    let parameters =
+        params::parse_parameters(&b, processor, pstart, n_pblocks, plimit, &mut warnings)?;
     let prm = |g: &str, n: &str| parameters.get(g, n);
 
     // --- points: counts, rate, scale, units
@@ -373,33 +377,9 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
             format!("{n_channels} analog channels: at most 1,000,000 accepted"),
         ));
     }
-    let samples_per_frame = if n_channels == 0 {
-        0
-    } else if hdr_total % n_channels == 0 && hdr_total > 0 {
-        hdr_total / n_channels
-    } else {
-        return Err(b.err(4, format!(
-            "the header's {hdr_total} analog values per frame are not a multiple of ANALOG:USED = {n_channels}"
-        )));
-    };
-    let analog_rate_hz = match prm("ANALOG", "RATE").and_then(|q| q.first_f64()) {
-        Some(r) if r.is_finite() && r > 0.0 => r,
-        _ => {
-            let r = point_rate_hz * samples_per_frame as f64;
-            if n_channels > 0 {
-                warnings.push(format!("ANALOG:RATE missing; {r} Hz assumed (POINT:RATE x {samples_per_frame} samples per frame)"));
-            }
-            r
-        }
-    };
-    if n_channels > 0
-        && (analog_rate_hz / point_rate_hz - samples_per_frame as f64).abs()
-            > 1e-3 * samples_per_frame as f64
-    {
-        warnings.push(format!(
-            "ANALOG:RATE {analog_rate_hz} Hz / POINT:RATE {point_rate_hz} Hz differs from the {samples_per_frame} analog samples per frame stored; the stored layout is used"
-        ));
-    }
+    let analog_rate_param = prm("ANALOG", "RATE")
+        .and_then(|q| q.first_f64())
+        .filter(|r| r.is_finite() && *r > 0.0);
     let unsigned = prm("ANALOG", "FORMAT")
         .and_then(|q| q.as_strings().first().cloned())
         .is_some_and(|s| s.trim().eq_ignore_ascii_case("UNSIGNED"));
@@ -454,19 +434,8 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
     let mut aunits = parameters.strings_continued("ANALOG", "UNITS");
     aunits.truncate(n_channels);
 
-    // --- frames and data
+    // --- frames and data layout
     let (first, last) = (header.first_frame as usize, header.last_frame as usize);
-    let mut n_frames = if last >= first { last - first + 1 } else { 0 };
-    if last < first {
-        warnings.push(format!(
-            "the header's last frame {last} is before its first frame {first}; no frames"
-        ));
-    }
-    if let Some(fr) = prm("POINT", "FRAMES").and_then(|q| q.as_u16s().first().copied()) {
-        if fr as usize > n_frames && n_frames == 65535 {
-            n_frames = fr as usize;
-        }
-    }
     let data_block = header.data_start_block as usize;
     if data_block == 0 {
         return Err(b.err(
@@ -485,23 +454,57 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
     } else {
         2
     };
-    let per_frame_values = 4 * n_points + n_channels * samples_per_frame;
-    let frame_bytes = per_frame_values * elem;
-    let needed = dstart.checked_add(frame_bytes.saturating_mul(n_frames));
-    match needed {
-        Some(end) if end <= data.len() => {}
+    let layout = decide_layout(&LayoutInputs {
+        first,
+        last,
+        point_frames: prm("POINT", "FRAMES").and_then(|q| q.as_u16s().first().copied()),
+        hdr_total,
+        hdr_spf: header.analog_samples_per_frame as usize,
+        n_points,
+        n_channels,
+        point_rate_hz,
+        analog_rate_hz: analog_rate_param,
+        elem,
+        data_bytes: data.len().saturating_sub(dstart),
+    })
+    .map_err(|m| b.err(4, m))?;
+    warnings.extend(layout.warnings.iter().cloned());
+    let (n_frames, samples_per_frame) = match (layout.n_frames, layout.samples_per_frame) {
+        (Some(f), Some(s)) => (f, s),
         _ => {
+            let frame_bytes = layout.frame_bytes;
+            let n_frames = layout.wanted_frames;
             let complete = data
                 .len()
                 .saturating_sub(dstart)
                 .checked_div(frame_bytes)
                 .unwrap_or(n_frames);
             return Err(MocapError::byte(path, (dstart + complete * frame_bytes) as u64, format!(
-                "the file ends inside frame {} of {n_frames} ({frame_bytes} bytes per frame from byte {dstart}): truncated data",
-                complete + 1
+                "the file ends inside frame {} of {n_frames} ({frame_bytes} bytes per frame from byte {dstart}): truncated data{}",
+                complete + 1, layout.why
             )));
         }
+    };
+    let analog_rate_hz = match analog_rate_param {
+        Some(r) => r,
+        None => {
+            let r = point_rate_hz * samples_per_frame as f64;
+            if n_channels > 0 {
+                warnings.push(format!("ANALOG:RATE missing; {r} Hz assumed (POINT:RATE x {samples_per_frame} samples per frame)"));
+            }
+            r
+        }
+    };
+    if n_channels > 0
+        && (analog_rate_hz / point_rate_hz - samples_per_frame as f64).abs()
+            > 1e-3 * samples_per_frame as f64
+    {
+        warnings.push(format!(
+            "ANALOG:RATE {analog_rate_hz} Hz / POINT:RATE {point_rate_hz} Hz differs from the {samples_per_frame} analog samples per frame stored; the stored layout is used"
+        ));
     }
+    let per_frame_values = 4 * n_points + n_channels * samples_per_frame;
+    let frame_bytes = per_frame_values * elem;
     let abs_scale = point_scale.abs();
     let mut points: Vec<Vec<[f64; 3]>> = (0..n_points)
         .map(|_| Vec::with_capacity(n_frames))
@@ -806,4 +809,174 @@ impl C3d {
     pub fn force_platforms(&self) -> Result<Vec<ForcePlatform>> {
         platform::platforms(self)
     }
+}
+
+/// What the frame count and the analog layout are decided from (see [`decide_layout`]).
+struct LayoutInputs {
+    first: usize,
+    last: usize,
+    point_frames: Option<u32>,
+    hdr_total: usize,
+    hdr_spf: usize,
+    n_points: usize,
+    n_channels: usize,
+    point_rate_hz: f64,
+    analog_rate_hz: Option<f64>,
+    elem: usize,
+    data_bytes: usize,
+}
+
+/// The decision of [`decide_layout`]: `n_frames`/`samples_per_frame` are `None` when no
+/// candidate fits the data (then `frame_bytes`/`wanted_frames` describe the preferred one).
+struct Layout {
+    n_frames: Option<usize>,
+    samples_per_frame: Option<usize>,
+    frame_bytes: usize,
+    wanted_frames: usize,
+    why: String,
+    warnings: Vec<String>,
+}
+
+/// (header words 3, 4, 5, 10; POINT:FRAMES; ANALOG:RATE / POINT:RATE; data size) =>
+/// (frame count, analog samples per frame, warnings).
+///
+/// As ezc3d does (and as the C3D User Guide recommends, "determine the frame count from the
+/// POINT:FRAMES parameter"), the parameters are preferred: frames = `POINT:FRAMES` (if not 0),
+/// else the header's `last − first + 1`; samples per frame = ⌊`ANALOG:RATE` / `POINT:RATE`⌋,
+/// else header word 10, else header word 3 ÷ `ANALOG:USED`. The preferred pair is used if the
+/// data hold that many whole frames; otherwise the first other pair that fills the data
+/// exactly (to the block padding), else the first that fits. Disagreeing sources are warned.
+fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
+    let mut warnings = Vec::new();
+    let hdr_frames = (i.last >= i.first).then(|| i.last - i.first + 1);
+    let mut frames_c: Vec<(usize, &str)> = Vec::new();
+    if let Some(f) = i.point_frames.filter(|&f| f > 0) {
+        frames_c.push((f as usize, "POINT:FRAMES"));
+    }
+    match hdr_frames {
+        Some(h) if !frames_c.iter().any(|c| c.0 == h) => frames_c.push((h, "the header")),
+        _ => {}
+    }
+    if frames_c.is_empty() {
+        warnings.push(format!(
+            "the header's last frame {} is before its first frame {} and POINT:FRAMES is missing or 0; no frames",
+            i.last, i.first
+        ));
+        frames_c.push((0, "the header"));
+    }
+    let mut spf_c: Vec<(usize, String)> = Vec::new();
+    let mut spf_desc: Vec<String> = Vec::new();
+    if i.n_channels == 0 {
+        spf_c.push((0, String::new()));
+    } else {
+        if let Some(ar) = i.analog_rate_hz {
+            let r = ar / i.point_rate_hz;
+            if r.is_finite() && (1.0..1e6).contains(&(r + 1e-6)) {
+                let k = (r + 1e-6).floor() as usize;
+                spf_desc.push(format!("ANALOG:RATE / POINT:RATE = {ar} / {} Hz gives {k}", i.point_rate_hz));
+                spf_c.push((k, "ANALOG:RATE / POINT:RATE".into()));
+            }
+        }
+        if i.hdr_spf > 0 {
+            spf_desc.push(format!("header word 10 gives {}", i.hdr_spf));
+            if !spf_c.iter().any(|c| c.0 == i.hdr_spf) {
+                spf_c.push((i.hdr_spf, "header word 10".into()));
+            }
+        }
+        if i.hdr_total > 0 {
+            if i.hdr_total % i.n_channels == 0 {
+                let k = i.hdr_total / i.n_channels;
+                spf_desc.push(format!(
+                    "header word 3 / ANALOG:USED = {} / {} gives {k}",
+                    i.hdr_total, i.n_channels
+                ));
+                if !spf_c.iter().any(|c| c.0 == k) {
+                    spf_c.push((k, "header word 3 / ANALOG:USED".into()));
+                }
+            } else {
+                spf_desc.push(format!(
+                    "header word 3 = {} is not a multiple of ANALOG:USED = {}",
+                    i.hdr_total, i.n_channels
+                ));
+            }
+        }
+        if spf_c.is_empty() {
+            return Err(format!(
+                "{} analog channels but no analog samples per frame: ANALOG:RATE is missing and header words 3 ({}) and 10 ({}) give none",
+                i.n_channels, i.hdr_total, i.hdr_spf
+            ));
+        }
+    }
+    let frame_bytes = |spf: usize| (4 * i.n_points + i.n_channels * spf) * i.elem;
+    let needed = |nf: usize, spf: usize| frame_bytes(spf).checked_mul(nf);
+    let fits = |nf: usize, spf: usize| needed(nf, spf).is_some_and(|n| n <= i.data_bytes);
+    let exact = |nf: usize, spf: usize| {
+        needed(nf, spf).is_some_and(|n| n <= i.data_bytes && i.data_bytes - n < 512 + frame_bytes(spf))
+    };
+    let (pf, ps) = (frames_c[0].0, spf_c[0].0);
+    let mut chosen = None;
+    if fits(pf, ps) {
+        chosen = Some((0, 0));
+    } else {
+        'outer: for pass in 0..2 {
+            for (si, s) in spf_c.iter().enumerate() {
+                for (fi, f) in frames_c.iter().enumerate() {
+                    if (pass == 0 && exact(f.0, s.0)) || (pass == 1 && fits(f.0, s.0)) {
+                        chosen = Some((fi, si));
+                        break 'outer;
+                    }
+                }
+            }
+        }
+    }
+    let whole = |spf: usize| i.data_bytes.checked_div(frame_bytes(spf)).unwrap_or(usize::MAX);
+    let Some((fi, si)) = chosen else {
+        let why = if frames_c.len() > 1 || spf_c.len() > 1 {
+            format!(
+                " (frame counts tried: {}; analog samples per frame tried: {})",
+                frames_c.iter().map(|c| format!("{} from {}", c.0, c.1)).collect::<Vec<_>>().join(", "),
+                spf_c.iter().map(|c| c.0.to_string()).collect::<Vec<_>>().join(", ")
+            )
+        } else {
+            String::new()
+        };
+        return Ok(Layout {
+            n_frames: None,
+            samples_per_frame: None,
+            frame_bytes: frame_bytes(ps),
+            wanted_frames: pf,
+            why,
+            warnings,
+        });
+    };
+    let (nf, spf) = (frames_c[fi].0, spf_c[si].0);
+    if frames_c.len() > 1 {
+        let hdr = match hdr_frames {
+            Some(h) => format!("the header's frames {}..{} give {h}", i.first, i.last),
+            None => format!("the header's last frame {} is before its first frame {}", i.last, i.first),
+        };
+        let pfr = i.point_frames.map_or("missing".to_string(), |v| v.to_string());
+        warnings.push(format!(
+            "POINT:FRAMES = {pfr} but {hdr}; {nf} frames read (from {}; the data hold {} whole frames)",
+            frames_c[fi].1,
+            whole(spf)
+        ));
+    }
+    let disagree = spf_c.len() > 1 || spf_desc.iter().any(|d| d.contains("not a multiple"));
+    if i.n_channels > 0 && disagree {
+        warnings.push(format!(
+            "analog samples per frame: {}; {spf} used ({}{})",
+            spf_desc.join(", "),
+            spf_c[si].1,
+            if si == 0 { ", consistent with the data size" } else { ": the preferred source does not fit the data size" }
+        ));
+    }
+    Ok(Layout {
+        n_frames: Some(nf),
+        samples_per_frame: Some(spf),
+        frame_bytes: frame_bytes(spf),
+        wanted_frames: nf,
+        why: String::new(),
+        warnings,
+    })
 }

@@ -191,29 +191,29 @@ impl Parameters {
 }
 
 /// Parses the parameter section that starts at byte `start` (its 4-byte header already
-/// checked) and spans `n_blocks` 512-byte blocks. Problems that still let the rest be read
-/// are pushed to `warnings`.
+/// checked) and declares `n_blocks` 512-byte blocks. As ezc3d does, the list is read until its
+/// end marker (a zero name length or group id, or a zero offset to the next item), which may
+/// lie past the declared blocks (some writers, e.g. Peak Performance, declare too few): the
+/// reading stops at `limit` (the data start, or the end of the file). A problem past the
+/// declared blocks ends the list with a warning instead of an error. Problems that still let
+/// the rest be read are pushed to `warnings`.
 pub(crate) fn parse_parameters(
     b: &Bytes<'_>,
     proc_: Processor,
     start: usize,
     n_blocks: usize,
+    limit: usize,
     warnings: &mut Vec<String>,
 ) -> Result<Parameters> {
-    let mut end = start + n_blocks.max(1) * 512;
-    if end > b.data.len() {
-        warnings.push(format!(
-            "the parameter section claims {n_blocks} blocks (to byte {end}) but the file has {} bytes; reading to the end of the file",
-            b.data.len()
-        ));
-        end = b.data.len();
-    }
+    let declared_end = start + n_blocks.max(1) * 512;
+    let end = limit.min(b.data.len()).max(start + 4);
+    let mut past_declared = false;
     let mut groups: Vec<Group> = Vec::new();
     let mut raw_params: Vec<(u8, Parameter)> = Vec::new();
     let mut pos = start + 4;
     loop {
         if pos + 2 > end {
-            warnings.push(format!("the parameter list runs to the end of its section (byte {pos}) without an end marker"));
+            warnings.push(format!("the parameter list runs to byte {pos} (the data start or the end of the file) without an end marker"));
             break;
         }
         let nlen = b.data[pos] as i8;
@@ -221,6 +221,91 @@ pub(crate) fn parse_parameters(
         if nlen == 0 || gid == 0 {
             break;
         }
+        if pos >= declared_end && !past_declared {
+            past_declared = true;
+            warnings.push(format!(
+                "the parameter section declares {n_blocks} blocks (to byte {declared_end}) but its list goes on at byte {pos}; read on to its end marker"
+            ));
+        }
+        let item = parse_item(b, proc_, pos, nlen, gid);
+        let (next, off_pos) = match item {
+            Ok((next, off_pos, Item::Group(g))) => {
+                groups.push(g);
+                (next, off_pos)
+            }
+            Ok((next, off_pos, Item::Param(gid, p))) => {
+                raw_params.push((gid, p));
+                (next, off_pos)
+            }
+            Err(e) if past_declared => {
+                warnings.push(format!(
+                    "the parameter list past the declared blocks ends at byte {pos}: {}",
+                    e.message
+                ));
+                break;
+            }
+            Err(e) => return Err(e),
+        };
+        if next == 0 {
+            break;
+        }
+        if next < 0 {
+            warnings.push(format!("negative offset {next} to the next parameter at byte {off_pos}; the parameter list ends there"));
+            break;
+        }
+        pos = off_pos + next as usize;
+    }
+    let mut params = Vec::with_capacity(raw_params.len());
+    for (gid, mut p) in raw_params {
+        match groups.iter().find(|g| g.id == gid) {
+            Some(g) => p.group = g.name.clone(),
+            None => {
+                warnings.push(format!("parameter '{}' belongs to group {gid}, which the file does not define; ignored", p.name));
+                continue;
+            }
+        }
+        if params
+            .iter()
+            .any(|q: &Parameter| q.group == p.group && q.name == p.name)
+        {
+            warnings.push(format!(
+                "parameter {}:{} is defined twice; the first definition is used",
+                p.group, p.name
+            ));
+        }
+        params.push(p);
+    }
+    let mut seen: Vec<&str> = Vec::new();
+    for g in &groups {
+        if seen.iter().any(|s| s.eq_ignore_ascii_case(&g.name)) {
+            warnings.push(format!(
+                "group {} is defined twice; parameters of both are kept",
+                g.name
+            ));
+        }
+        seen.push(&g.name);
+    }
+    Ok(Parameters {
+        groups,
+        params,
+        section_offset: start,
+    })
+}
+
+enum Item {
+    Group(Group),
+    Param(u8, Parameter),
+}
+
+/// (bytes at `pos`: one group or parameter record) => (offset to the next item, position of
+/// that offset word, the item).
+fn parse_item(
+    b: &Bytes<'_>,
+    proc_: Processor,
+    pos: usize,
+    nlen: i8,
+    gid: i8,
+) -> Result<(i64, usize, Item)> {
         let locked = nlen < 0;
         let n = nlen.unsigned_abs() as usize;
         let name_bytes = b.slice(pos + 2, n, "a parameter name")?;
@@ -236,11 +321,11 @@ pub(crate) fn parse_parameters(
         if gid < 0 {
             let dlen = b.u8(q, "a group description length")? as usize;
             let desc = b.slice(q + 1, dlen, "a group description")?;
-            groups.push(Group {
+            return Ok((next, off_pos, Item::Group(Group {
                 id: gid.unsigned_abs(),
                 name,
                 description: String::from_utf8_lossy(desc).trim().to_string(),
-            });
+            })));
         } else {
             let ty = b.u8(q, "a parameter data type")? as i8;
             let elem = match ty {
@@ -300,7 +385,7 @@ pub(crate) fn parse_parameters(
                 }
                 _ => String::new(),
             };
-            raw_params.push((
+            Ok((next, off_pos, Item::Param(
                 gid as u8,
                 Parameter {
                     group: String::new(),
@@ -311,50 +396,6 @@ pub(crate) fn parse_parameters(
                     locked,
                     offset: pos,
                 },
-            ));
+            )))
         }
-        if next == 0 {
-            break;
-        }
-        if next < 0 {
-            warnings.push(format!("negative offset {next} to the next parameter at byte {off_pos}; the parameter list ends there"));
-            break;
-        }
-        pos = off_pos + next as usize;
-    }
-    let mut params = Vec::with_capacity(raw_params.len());
-    for (gid, mut p) in raw_params {
-        match groups.iter().find(|g| g.id == gid) {
-            Some(g) => p.group = g.name.clone(),
-            None => {
-                warnings.push(format!("parameter '{}' belongs to group {gid}, which the file does not define; ignored", p.name));
-                continue;
-            }
-        }
-        if params
-            .iter()
-            .any(|q: &Parameter| q.group == p.group && q.name == p.name)
-        {
-            warnings.push(format!(
-                "parameter {}:{} is defined twice; the first definition is used",
-                p.group, p.name
-            ));
-        }
-        params.push(p);
-    }
-    let mut seen: Vec<&str> = Vec::new();
-    for g in &groups {
-        if seen.iter().any(|s| s.eq_ignore_ascii_case(&g.name)) {
-            warnings.push(format!(
-                "group {} is defined twice; parameters of both are kept",
-                g.name
-            ));
-        }
-        seen.push(&g.name);
-    }
-    Ok(Parameters {
-        groups,
-        params,
-        section_offset: start,
-    })
 }
