@@ -99,15 +99,59 @@ impl MarkerSet {
 }
 
 /// Power of ten that converts a length written in `unit` to metres (`mm` → -3, `cm` → -2,
-/// `m` → 0), or `None` for an unknown unit. Accepted spellings (case-insensitive, surrounding
-/// blanks ignored): `mm`, `millimeter(s)`, `millimetre(s)`, `cm`, `centimeter(s)`,
-/// `centimetre(s)`, `m`, `meter(s)`, `metre(s)`.
+/// `m` → 0), or `None` for an unknown unit. The one unit parser of the crate (C3D
+/// `POINT:UNITS`, TRC `Units`, both readers and writers). Case-insensitive, surrounding blanks
+/// ignored; vendors truncate the names (C3D character parameters have fixed widths, e.g.
+/// `'mete'`), so besides `mm`, `cm` and `m` it accepts any word of at least three letters that
+/// begins `meter(s)` / `metre(s)` (`met`, `mete`, `metr`, `meters`, ...), and `milli` / `centi`
+/// followed by such a beginning, possibly empty (`milli`, `millim`, `millimet`,
+/// `millimetres`, `centi`, `centimet`, ...).
 pub fn length_unit_exp10(unit: &str) -> Option<i32> {
     let u = unit.trim().to_ascii_lowercase();
+    let metre_prefix = |w: &str, min: usize| {
+        w.len() >= min && ("meters".starts_with(w) || "metres".starts_with(w))
+    };
     match u.as_str() {
-        "mm" | "millimeter" | "millimeters" | "millimetre" | "millimetres" => Some(-3),
-        "cm" | "centimeter" | "centimeters" | "centimetre" | "centimetres" => Some(-2),
-        "m" | "meter" | "meters" | "metre" | "metres" => Some(0),
+        "mm" => Some(-3),
+        "cm" => Some(-2),
+        "m" => Some(0),
+        w if metre_prefix(w, 3) => Some(0),
+        w if w.strip_prefix("milli").is_some_and(|r| metre_prefix(r, 0)) => Some(-3),
+        w if w.strip_prefix("centi").is_some_and(|r| metre_prefix(r, 0)) => Some(-2),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::length_unit_exp10;
+
+    #[test]
+    fn truncated_unit_names() {
+        for (u, e) in [
+            ("mm", -3),
+            (" MM ", -3),
+            ("m", 0),
+            ("mete", 0),
+            ("METE", 0),
+            ("met", 0),
+            ("meter", 0),
+            ("meters", 0),
+            ("metre", 0),
+            ("Metres", 0),
+            ("cm", -2),
+            ("centimet", -2),
+            ("centi", -2),
+            ("centimeters", -2),
+            ("milli", -3),
+            ("millim", -3),
+            ("millimetre", -3),
+            ("millimeters", -3),
+        ] {
+            assert_eq!(length_unit_exp10(u), Some(e), "{u}");
+        }
+        for u in ["", "me", "km", "inch", "mmm", "meterss", "millis", "metress", "mil"] {
+            assert_eq!(length_unit_exp10(u), None, "{u}");
+        }
     }
 }

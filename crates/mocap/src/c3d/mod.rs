@@ -14,7 +14,11 @@
 //!   unsigned 16-bit integers according to `ANALOG:FORMAT` (`"UNSIGNED"`, else signed), or as
 //!   floats; offsets of unsigned files are read as unsigned;
 //! * **labels** `POINT:LABELS`, `LABELS2`, `LABELS3`, ... (more than 255 points) and the same
-//!   for `ANALOG`; repeated labels are kept as they are;
+//!   for `ANALOG`; the names used ([`C3d::point_labels`], [`Analog::labels`]) are the labels
+//!   trimmed, an empty one named `M017` (`A017` for a channel: the letter and the 1-based
+//!   index in three digits), and a repeated one renamed `RKNE_2`, `RKNE_3`, ... in file order
+//!   (the first keeps its name), each with a warning; the labels as written stay in
+//!   [`C3d::point_file_labels`] / [`Analog::file_labels`] and the descriptions by index;
 //! * **events** of the `EVENT` group (`TIMES` as minutes, seconds) and of the header.
 //!
 //! Lenient where real files break the spec, with a message in [`C3d::warnings`]:
@@ -106,8 +110,11 @@ pub struct Analog {
     pub rate_hz: f64,
     /// Samples per 3D frame.
     pub samples_per_frame: usize,
-    /// Channel labels (`ANALOG:LABELS`, `LABELS2`, ...).
+    /// Channel names: `ANALOG:LABELS`, `LABELS2`, ... trimmed, made unique and non-empty as
+    /// the point labels are (empty → `A017`; repeats → `RGLU_2`, ...).
     pub labels: Vec<String>,
+    /// Channel labels exactly as the file writes them (repeats and empty labels kept).
+    pub file_labels: Vec<String>,
     /// Channel descriptions.
     pub descriptions: Vec<String>,
     /// Units as written in `ANALOG:UNITS` (may be empty or wrong; see the platform module).
@@ -147,8 +154,15 @@ pub struct C3d {
     pub point_scale: f64,
     /// `POINT:UNITS` (or `"mm"` when missing).
     pub point_units: String,
-    /// Point labels.
+    /// Point names: the labels of the file, trimmed, made unique and non-empty (see the module
+    /// docs: an empty label becomes `M` + its 1-based index in three digits, `M017`; the
+    /// second, third, ... point with a label already used becomes `RKNE_2`, `RKNE_3`, ... in
+    /// file order, the first keeping its name). Every consumer (marker set, TRC) uses these.
     pub point_labels: Vec<String>,
+    /// Point labels exactly as the file writes them (trailing blanks removed; repeats and empty
+    /// labels kept), index for index with `point_labels`. To find every point the file labels
+    /// `RKNE`, whatever its unique name, use [`C3d::points_labelled`] or [`C3d::find_point`].
+    pub point_file_labels: Vec<String>,
     /// Point descriptions (may be shorter than the labels).
     pub point_descriptions: Vec<String>,
     /// `points[point][frame]` = `[x, y, z]` in `point_units`, NaN for an invalid sample.
@@ -350,6 +364,8 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         }
     }
     point_labels.truncate(n_points);
+    let point_file_labels = point_labels;
+    let point_labels = unique_names(&point_file_labels, "M", "point", &mut warnings);
     let mut point_descriptions = parameters.strings_continued("POINT", "DESCRIPTIONS");
     point_descriptions.truncate(n_points);
 
@@ -429,6 +445,8 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         }
     }
     alabels.truncate(n_channels);
+    let analog_file_labels = alabels;
+    let alabels = unique_names(&analog_file_labels, "A", "analog", &mut warnings);
     let mut adesc = parameters.strings_continued("ANALOG", "DESCRIPTIONS");
     adesc.truncate(n_channels);
     let mut aunits = parameters.strings_continued("ANALOG", "UNITS");
@@ -595,6 +613,34 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         pos += frame_bytes;
     }
 
+    // --- implausible point samples → missing
+    let non_markers: Vec<String> = ["ANGLES", "FORCES", "MOMENTS", "POWERS", "SCALARS", "REACTIONS"]
+        .iter()
+        .flat_map(|n| parameters.strings_continued("POINT", n))
+        .map(|l| l.trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect();
+    let is_marker: Vec<bool> = point_file_labels
+        .iter()
+        .map(|l| !non_markers.iter().any(|n| n == l.trim()))
+        .collect();
+    clean_points(
+        &mut PointsRef {
+            points: &mut points,
+            residuals: &mut residuals,
+            masks: &mut camera_masks,
+        },
+        &CleanSpec {
+            names: &point_labels,
+            is_marker: &is_marker,
+            rate_hz: point_rate_hz,
+            unit_m: length_unit_exp10(&point_units).map_or(1e-3, |e| 10f64.powi(e)),
+            units: if length_unit_exp10(&point_units).is_some() { &point_units } else { "mm" },
+            first_frame: first,
+        },
+        &mut warnings,
+    );
+
     // --- events
     let mut events = Vec::new();
     if parameters.has_group("EVENT") {
@@ -665,6 +711,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         point_scale,
         point_units,
         point_labels,
+        point_file_labels,
         point_descriptions,
         points,
         residuals,
@@ -673,6 +720,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
             rate_hz: analog_rate_hz,
             samples_per_frame,
             labels: alabels,
+            file_labels: analog_file_labels,
             descriptions: adesc,
             units: aunits,
             scale,
@@ -728,7 +776,7 @@ impl C3d {
                 &self.source,
                 self.parameters.offset_of("POINT", "UNITS"),
                 format!(
-                    "POINT:UNITS is '{}': expected mm, cm or m",
+                    "POINT:UNITS is '{}': expected mm, cm or m (also spelt out or truncated: 'mete', 'millim', 'centimet', ...)",
                     self.point_units
                 ),
             )
@@ -800,9 +848,65 @@ impl C3d {
         }
     }
 
-    /// Index of the first analog channel with this label.
+    /// Index of the analog channel with this name (`RGLU`, `RGLU_2`, ... see [`Analog::labels`]).
     pub fn analog_index(&self, label: &str) -> Option<usize> {
         self.analog.labels.iter().position(|l| l == label)
+    }
+
+    /// Indices (file order) of every analog channel whose label *as written in the file* is
+    /// `label` (compared trimmed), i.e. all the repeats whatever their unique names.
+    pub fn analog_channels_labelled(&self, label: &str) -> Vec<usize> {
+        let l = label.trim();
+        (0..self.analog.file_labels.len())
+            .filter(|&i| self.analog.file_labels[i].trim() == l)
+            .collect()
+    }
+
+    /// Indices (file order) of every point whose label *as written in the file* is `label`
+    /// (compared trimmed): for a label the file repeats (`RKNE` twice) both points, named
+    /// `RKNE` and `RKNE_2` in [`C3d::point_labels`]; pick among them by
+    /// [`C3d::point_descriptions`] (or use [`C3d::find_point`]).
+    pub fn points_labelled(&self, label: &str) -> Vec<usize> {
+        let l = label.trim();
+        (0..self.point_file_labels.len())
+            .filter(|&i| self.point_file_labels[i].trim() == l)
+            .collect()
+    }
+
+    /// The point with file label `label` and, if given, description `description` (trimmed,
+    /// case-insensitive). Without a description the label must name one point only. A unique
+    /// name (`RKNE_2`) is also accepted as `label`. The error lists the candidates.
+    pub fn find_point(&self, label: &str, description: Option<&str>) -> Result<usize> {
+        let mut cands = self.points_labelled(label);
+        if cands.is_empty() {
+            if let Some(i) = self.point_labels.iter().position(|l| l == label.trim()) {
+                cands.push(i);
+            }
+        }
+        let err = |m: String| MocapError::new(&self.source, crate::error::Location::None, m);
+        let desc = |i: usize| self.point_descriptions.get(i).map_or("", |d| d.trim());
+        match (description, cands.len()) {
+            (_, 0) => Err(err(format!(
+                "no point labelled '{label}'; the labels are: {}",
+                self.point_labels.join(", ")
+            ))),
+            (None, 1) => Ok(cands[0]),
+            (None, n) => Err(err(format!(
+                "the label '{label}' names {n} points ({}); say which by its description ({})",
+                cands.iter().map(|&i| self.point_labels[i].as_str()).collect::<Vec<_>>().join(", "),
+                cands.iter().map(|&i| format!("'{}'", desc(i))).collect::<Vec<_>>().join(", ")
+            ))),
+            (Some(d), _) => cands
+                .iter()
+                .copied()
+                .find(|&i| desc(i).eq_ignore_ascii_case(d.trim()))
+                .ok_or_else(|| {
+                    err(format!(
+                        "no point labelled '{label}' is described '{d}'; the descriptions are: {}",
+                        cands.iter().map(|&i| format!("'{}'", desc(i))).collect::<Vec<_>>().join(", ")
+                    ))
+                }),
+        }
     }
 
     /// Force platforms of the `FORCE_PLATFORM` group (see [`platform`]).
@@ -979,4 +1083,211 @@ fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
         why: String::new(),
         warnings,
     })
+}
+
+/// (labels as written in the file) => (names: trimmed, non-empty, unique), with a warning for
+/// each kind of change. An empty label becomes `prefix` + its 1-based index in three digits;
+/// the k-th use of a label (k ≥ 2, file order) becomes `label_k` (the next free suffix if that
+/// name is taken too).
+fn unique_names(file: &[String], prefix: &str, kind: &str, warnings: &mut Vec<String>) -> Vec<String> {
+    use std::collections::HashSet;
+    let mut named_empty = Vec::new();
+    let base: Vec<String> = file
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let t = l.trim();
+            if t.is_empty() {
+                let n = format!("{prefix}{:03}", i + 1);
+                named_empty.push(n.clone());
+                n
+            } else {
+                t.to_string()
+            }
+        })
+        .collect();
+    let all: HashSet<&str> = base.iter().map(String::as_str).collect();
+    let mut taken: HashSet<String> = HashSet::with_capacity(base.len());
+    let mut renamed = Vec::new();
+    let mut out = Vec::with_capacity(base.len());
+    for (i, b) in base.iter().enumerate() {
+        if taken.insert(b.clone()) {
+            out.push(b.clone());
+            continue;
+        }
+        let mut k = 2;
+        let name = loop {
+            let c = format!("{b}_{k}");
+            if !taken.contains(&c) && !all.contains(c.as_str()) {
+                break c;
+            }
+            k += 1;
+        };
+        taken.insert(name.clone());
+        renamed.push(format!("{b} -> {name} ({kind} {})", i + 1));
+        out.push(name);
+    }
+    if !named_empty.is_empty() {
+        warnings.push(format!(
+            "{} empty {kind} label(s) named after their index: {}",
+            named_empty.len(),
+            named_empty.join(", ")
+        ));
+    }
+    if !renamed.is_empty() {
+        warnings.push(format!(
+            "{} repeated {kind} label(s) renamed in file order (the first keeps its name; the labels as written are kept in the file labels): {}",
+            renamed.len(),
+            renamed.join(", ")
+        ));
+    }
+    out
+}
+
+/// Bound on a marker coordinate, in metres (1e5 mm).
+pub const MAX_COORDINATE_M: f64 = 100.0;
+/// Bound on a marker's speed between two valid samples, m/s.
+pub const MAX_SPEED_M_S: f64 = 50.0;
+
+struct PointsRef<'a> {
+    points: &'a mut [Vec<[f64; 3]>],
+    residuals: &'a mut [Vec<f64>],
+    masks: &'a mut [Vec<u8>],
+}
+
+struct CleanSpec<'a> {
+    names: &'a [String],
+    is_marker: &'a [bool],
+    rate_hz: f64,
+    unit_m: f64,
+    units: &'a str,
+    first_frame: usize,
+}
+
+/// "3-5, 9, 12-20" from sorted 0-based frame indices (shown as file frame numbers), at most
+/// `max` ranges then "and N more ranges".
+fn frame_ranges(idx: &[usize], first_frame: usize, max: usize) -> String {
+    let mut ranges: Vec<(usize, usize)> = Vec::new();
+    for &i in idx {
+        match ranges.last_mut() {
+            Some(r) if r.1 + 1 == i => r.1 = i,
+            _ => ranges.push((i, i)),
+        }
+    }
+    let mut parts: Vec<String> = ranges
+        .iter()
+        .take(max)
+        .map(|&(a, b)| {
+            if a == b {
+                format!("{}", a + first_frame)
+            } else {
+                format!("{}-{}", a + first_frame, b + first_frame)
+            }
+        })
+        .collect();
+    if ranges.len() > max {
+        parts.push(format!("and {} more ranges", ranges.len() - max));
+    }
+    parts.join(", ")
+}
+
+/// (points in file units, names, rate, units) => (points with implausible samples set
+/// missing: NaN, residual −1, mask 0; one warning per point, frame numbers as ranges).
+///
+/// A sample is implausible if a coordinate is not finite (any point), or, for markers (points
+/// not listed in `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS`, `REACTIONS`), if a
+/// coordinate is beyond ±[`MAX_COORDINATE_M`] or the marker moves faster than
+/// [`MAX_SPEED_M_S`] from the last accepted sample (distance over the time between the two
+/// frames). The first accepted sample is the first valid one whose next valid sample is within
+/// the speed bound of it (valid samples before it are flagged), so a corrupt first frame does
+/// not condemn the rest; the allowance grows with the gap, so the check recovers after a jump.
+/// Samples at exactly (0, 0, 0) (a missing-sample convention of some writers) are left as
+/// they are and out of the speed check.
+fn clean_points(p: &mut PointsRef<'_>, spec: &CleanSpec<'_>, warnings: &mut Vec<String>) {
+    let bound = MAX_COORDINATE_M / spec.unit_m;
+    let vmax = MAX_SPEED_M_S / spec.unit_m;
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let mut reports = Vec::new();
+    let (mut more_points, mut more_samples) = (0usize, 0usize);
+    for pt in 0..p.points.len() {
+        let marker = spec.is_marker.get(pt).copied().unwrap_or(true);
+        let traj = &p.points[pt];
+        let mut range_bad = Vec::new();
+        let mut valid = Vec::with_capacity(traj.len());
+        for (f, v) in traj.iter().enumerate() {
+            if v.iter().all(|c| c.is_nan()) {
+                continue; // missing already
+            }
+            if v.iter().any(|c| !c.is_finite()) || (marker && v.iter().any(|c| c.abs() > bound)) {
+                range_bad.push(f);
+            } else if *v != [0.0; 3] {
+                valid.push(f);
+            }
+            // exactly (0, 0, 0) with a valid residual is how some writers (Qualisys) mark a
+            // missing sample: kept as written (as ezc3d reads it), left out of the speed check
+        }
+        let mut speed_bad = Vec::new();
+        if marker && valid.len() > 1 && spec.rate_hz > 0.0 {
+            let ok = |a: usize, b: usize| {
+                dist(traj[a], traj[b]) <= vmax * (b - a) as f64 / spec.rate_hz
+            };
+            let anchor = (0..valid.len() - 1)
+                .find(|&k| ok(valid[k], valid[k + 1]))
+                .unwrap_or(0);
+            speed_bad.extend_from_slice(&valid[..anchor]);
+            let mut r = valid[anchor];
+            for &k in &valid[anchor + 1..] {
+                if ok(r, k) {
+                    r = k;
+                } else {
+                    speed_bad.push(k);
+                }
+            }
+        }
+        if range_bad.is_empty() && speed_bad.is_empty() {
+            continue;
+        }
+        for &f in range_bad.iter().chain(&speed_bad) {
+            p.points[pt][f] = [f64::NAN; 3];
+            p.residuals[pt][f] = -1.0;
+            p.masks[pt][f] = 0;
+        }
+        let n = range_bad.len() + speed_bad.len();
+        if reports.len() >= 20 {
+            more_points += 1;
+            more_samples += n;
+            continue;
+        }
+        let name = spec.names.get(pt).map_or("?", String::as_str);
+        let mut why = Vec::new();
+        if !range_bad.is_empty() {
+            why.push(format!(
+                "{} beyond ±{} {} or not finite at frames {}",
+                if marker { "coordinates" } else { "values" },
+                crate::textio::fmt_f64(bound),
+                spec.units,
+                frame_ranges(&range_bad, spec.first_frame, 8)
+            ));
+        }
+        if !speed_bad.is_empty() {
+            why.push(format!(
+                "moving faster than {MAX_SPEED_M_S} m/s at frames {}",
+                frame_ranges(&speed_bad, spec.first_frame, 8)
+            ));
+        }
+        reports.push(format!(
+            "{} '{name}' (point {}): {n} implausible sample(s) set missing: {}",
+            if marker { "marker" } else { "point" },
+            pt + 1,
+            why.join("; ")
+        ));
+    }
+    warnings.extend(reports);
+    if more_points > 0 {
+        warnings.push(format!(
+            "and {more_points} more points with {more_samples} implausible samples set missing"
+        ));
+    }
 }

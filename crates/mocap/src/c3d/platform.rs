@@ -18,7 +18,9 @@
 //!   **Type 3** (Kistler): eight channels fx12, fx34, fy14, fy23, fz1..fz4 with
 //!   `ORIGIN = (a, b, az0)`: F = (fx12+fx34, fy14+fy23, Σfz), Mx = b (fz1+fz2−fz3−fz4),
 //!   My = a (fz2+fz3−fz1−fz4), Mz = b (fx34−fx12) + a (fy14−fy23), plus F × (0, 0, az0);
-//!   the `FPCOPPOLY` correction (12 coefficients per plate) is applied to the CoP.
+//!   the `FPCOPPOLY` correction (12 coefficients P0..P11 per plate) is applied to the CoP,
+//!   see [`kistler_cop_offset_mm`]: the coefficients are Kistler's, for the CoP **in mm**
+//!   (ezc3d evaluates the polynomial in `POINT:UNITS`, the same for the usual mm files).
 //!   **Type 1**: channels Fx, Fy, Fz, CoPx, CoPy, Tz (plate frame, CoP relative to the
 //!   centre); the moment about the centre is CoP × F + Tz ẑ. (ezc3d returns the negative of
 //!   this moment for type 1; there is no type-1 sample file to check either.)
@@ -143,6 +145,22 @@ pub struct PlatformData {
     pub moment_plate: Vec<[f64; 3]>,
     /// Plate-frame moment about the sensor origin, N·m.
     pub moment_origin_plate: Vec<[f64; 3]>,
+    /// What looks wrong with this plate's output (e.g. a reaction that points down: see
+    /// [`ForcePlatform::data`]).
+    pub warnings: Vec<String>,
+}
+
+/// Kistler's CoP correction (type-3 plates, `FORCE_PLATFORM:FPCOPPOLY` = P0..P11), with the
+/// uncorrected CoP `(x, y)` in mm, plate frame, relative to the plate centre:
+/// `dx = (P0 y⁴ + P1 y² + P2) x³ + (P3 y⁴ + P4 y² + P5) x`,
+/// `dy = (P6 x⁴ + P7 x² + P8) y³ + (P9 x⁴ + P10 x² + P11) y`, in mm; the corrected CoP is
+/// `(x − dx, y − dy)` (Kistler's documentation, as ezc3d applies it, pyomeca/ezc3d#253).
+pub fn kistler_cop_offset_mm(p: &[f64; 12], x: f64, y: f64) -> (f64, f64) {
+    let dx = (p[0] * y.powi(4) + p[1] * y.powi(2) + p[2]) * x.powi(3)
+        + (p[3] * y.powi(4) + p[4] * y.powi(2) + p[5]) * x;
+    let dy = (p[6] * x.powi(4) + p[7] * x.powi(2) + p[8]) * y.powi(3)
+        + (p[9] * x.powi(4) + p[10] * x.powi(2) + p[11]) * y;
+    (dx, dy)
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -486,6 +504,47 @@ impl ForcePlatform {
         Ok(self.derive(c.point_rate_hz, time, f, mo, mc, opts.threshold_n))
     }
 
+    /// The lab axis the plate normal lies along (0, 1, 2 for X, Y, Z): the lab vertical the
+    /// plate's vertical force is measured along; up is its positive direction (Z-up and Y-up
+    /// labs).
+    pub fn vertical_axis(&self) -> usize {
+        let z = [self.rotation[0][2], self.rotation[1][2], self.rotation[2][2]];
+        (0..3)
+            .max_by(|&a, &b| z[a].abs().total_cmp(&z[b].abs()))
+            .unwrap_or(2)
+    }
+
+    /// (lab-frame forces on the subject) => a warning if the plate is loaded (|vertical| ≥
+    /// `threshold_n`, at least 20 N) and the vertical force points down at every loaded
+    /// sample: a ground reaction pushes the subject up, so the plate's sign or calibration is
+    /// probably wrong.
+    fn sign_check(&self, force: &[[f64; 3]], threshold_n: f64) -> Vec<String> {
+        let ax = self.vertical_axis();
+        let thr = threshold_n.max(20.0);
+        let (mut loaded, mut up, mut peak) = (0usize, 0usize, 0.0f64);
+        for f in force {
+            let v = f[ax];
+            if v.abs() >= thr {
+                loaded += 1;
+                if v > 0.0 {
+                    up += 1;
+                }
+                if v < peak {
+                    peak = v;
+                }
+            }
+        }
+        if loaded == 0 || up > 0 {
+            return Vec::new();
+        }
+        vec![format!(
+            "force platform {}: the reaction on the subject points down (negative along lab {}, the plate normal) at all {loaded} loaded samples (|F| >= {thr} N), peak {:.1} N; the plate's sign or calibration is probably wrong (check FORCE_PLATFORM:CORNERS order, CAL_MATRIX and ANALOG:SCALE signs)",
+            self.index + 1,
+            ["X", "Y", "Z"][ax],
+            peak
+        )]
+    }
+
     fn derive(
         &self,
         rate_hz: f64,
@@ -517,18 +576,15 @@ impl ForcePlatform {
             // For type 1 this recovers the channels' CoP exactly (M_c = CoP x F + Tz z).
             let mut p = [-mc[s][1] / fz, mc[s][0] / fz, 0.0];
             if self.kind == PlatformType::Type3 && self.cop_poly.iter().any(|&c| c != 0.0) {
-                let c = &self.cop_poly;
-                let (x, y) = (p[0], p[1]);
-                let xo = (c[0] * y.powi(4) + c[1] * y.powi(2) + c[2]) * x.powi(3)
-                    + (c[3] * y.powi(4) + c[4] * y.powi(2) + c[5]) * x;
-                let yo = (c[6] * x.powi(4) + c[7] * x.powi(2) + c[8]) * y.powi(3)
-                    + (c[9] * x.powi(4) + c[10] * x.powi(2) + c[11]) * y;
-                p[0] -= xo;
-                p[1] -= yo;
+                // Kistler's correction: coefficients for the CoP in mm, offsets in mm
+                let (dx, dy) = kistler_cop_offset_mm(&self.cop_poly, p[0] * 1e3, p[1] * 1e3);
+                p[0] -= dx * 1e-3;
+                p[1] -= dy * 1e-3;
             }
             free.push(rot(r, add(mc[s], cross(f[s], p))));
             cop.push(add(rot(r, p), self.centre));
         }
+        let warnings = self.sign_check(&force, threshold_n);
         PlatformData {
             rate_hz,
             time,
@@ -539,6 +595,7 @@ impl ForcePlatform {
             free_moment: free,
             threshold_n,
             n_cop_undefined: undefined,
+            warnings,
             force_plate: f,
             moment_plate: mc,
             moment_origin_plate: mo,
