@@ -1053,7 +1053,12 @@ fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
             warnings,
         });
     };
-    let (nf, spf) = (frames_c[fi].0, spf_c[si].0);
+    let (mut nf, spf) = (frames_c[fi].0, spf_c[si].0);
+    if frame_bytes(spf) == 0 {
+        // nothing stored per frame: the data size bounds nothing, so take the smallest count
+        // (at most the header's 16-bit range) rather than allocate times for a corrupt count
+        nf = frames_c.iter().map(|c| c.0).min().unwrap_or(0).min(65535);
+    }
     if frames_c.len() > 1 {
         let hdr = match hdr_frames {
             Some(h) => format!("the header's frames {}..{} give {h}", i.first, i.last),
@@ -1196,11 +1201,13 @@ fn frame_ranges(idx: &[usize], first_frame: usize, max: usize) -> String {
 ///
 /// A sample is implausible if a coordinate is not finite (any point), or, for markers (points
 /// not listed in `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS`, `REACTIONS`), if a
-/// coordinate is beyond ±[`MAX_COORDINATE_M`] or the marker moves faster than
-/// [`MAX_SPEED_M_S`] from the last accepted sample (distance over the time between the two
-/// frames). The first accepted sample is the first valid one whose next valid sample is within
-/// the speed bound of it (valid samples before it are flagged), so a corrupt first frame does
-/// not condemn the rest; the allowance grows with the gap, so the check recovers after a jump.
+/// coordinate is beyond ±[`MAX_COORDINATE_M`] or the sample belongs to a stretch that moves
+/// faster than [`MAX_SPEED_M_S`] away from the rest: the valid samples are cut into segments
+/// wherever two consecutive ones are further apart than the bound allows over the time between
+/// them; the longest segment is trusted, and so is every other segment that joins the
+/// trusted ones within the bound (going outwards in time); the others are set missing. A
+/// one-frame spike or a stretch of corrupt frames is thus removed whatever its length, as long
+/// as it is shorter than the good data.
 /// Samples at exactly (0, 0, 0) (a missing-sample convention of some writers) are left as
 /// they are and out of the speed check.
 fn clean_points(p: &mut PointsRef<'_>, spec: &CleanSpec<'_>, warnings: &mut Vec<String>) {
@@ -1231,18 +1238,46 @@ fn clean_points(p: &mut PointsRef<'_>, spec: &CleanSpec<'_>, warnings: &mut Vec<
         let mut speed_bad = Vec::new();
         if marker && valid.len() > 1 && spec.rate_hz > 0.0 {
             let ok = |a: usize, b: usize| {
+                let (a, b) = (a.min(b), a.max(b));
                 dist(traj[a], traj[b]) <= vmax * (b - a) as f64 / spec.rate_hz
             };
-            let anchor = (0..valid.len() - 1)
-                .find(|&k| ok(valid[k], valid[k + 1]))
-                .unwrap_or(0);
-            speed_bad.extend_from_slice(&valid[..anchor]);
-            let mut r = valid[anchor];
-            for &k in &valid[anchor + 1..] {
-                if ok(r, k) {
-                    r = k;
+            // segments of valid samples split where consecutive ones are too far apart
+            let mut segs: Vec<(usize, usize)> = vec![(0, 0)]; // index ranges into `valid`
+            for k in 1..valid.len() {
+                if ok(valid[k - 1], valid[k]) {
+                    if let Some(s) = segs.last_mut() {
+                        s.1 = k;
+                    }
                 } else {
-                    speed_bad.push(k);
+                    segs.push((k, k));
+                }
+            }
+            if segs.len() > 1 {
+                // the longest segment is trusted; others are trusted if they join a trusted
+                // sample within the speed bound (over the time between them)
+                let best = (0..segs.len())
+                    .max_by_key(|&j| (segs[j].1 - segs[j].0, std::cmp::Reverse(j)))
+                    .unwrap_or(0);
+                let mut trusted = vec![false; segs.len()];
+                trusted[best] = true;
+                let mut r = valid[segs[best].1];
+                for j in best + 1..segs.len() {
+                    if ok(r, valid[segs[j].0]) {
+                        trusted[j] = true;
+                        r = valid[segs[j].1];
+                    }
+                }
+                let mut l = valid[segs[best].0];
+                for j in (0..best).rev() {
+                    if ok(valid[segs[j].1], l) {
+                        trusted[j] = true;
+                        l = valid[segs[j].0];
+                    }
+                }
+                for (j, &(a, b)) in segs.iter().enumerate() {
+                    if !trusted[j] {
+                        speed_bad.extend_from_slice(&valid[a..=b]);
+                    }
                 }
             }
         }
