@@ -210,12 +210,31 @@ fn frame_count_from_point_frames_when_the_header_disagrees() {
     let c = s.parse();
     assert_eq!(c.n_frames, 40);
     assert!(c.warnings.iter().any(|w| w.contains("POINT:FRAMES = 400")), "{:?}", c.warnings);
+    // NDI Optotrak (ezc3d's test file Optotrak.c3d): header and POINT:FRAMES say 1149, the
+    // data end exactly after 29 whole frames (no block padding): 29 frames
+    let mut s = Spec::new(vec!["A", "B"], walk(2, 29));
+    s.hdr_last = Some(1149);
+    s.point_frames = Some(1149);
+    let c = s.parse();
+    assert_eq!(c.n_frames, 29);
+    assert_eq!(c.points[1][28], [128.0, 256.0, 900.0]);
+    assert!(c.warnings.iter().any(|w| w.contains("exactly after 29 whole frames")), "{:?}", c.warnings);
+    // ... or after whole frames and the zero padding of the last block
+    let mut b = s.bytes();
+    b.resize(b.len().div_ceil(512) * 512, 0);
+    let c = c3d::parse(Path::new("t.c3d"), &b).unwrap();
+    assert_eq!(c.n_frames, 29);
     // both too large: truncated data is an error naming the frame
     let mut s = Spec::new(vec!["A"], walk(1, 40));
     s.point_frames = Some(400);
     s.hdr_last = Some(300);
-    let e = c3d::parse(Path::new("t.c3d"), &s.bytes()).unwrap_err();
-    assert!(e.message.contains("frame 41 of 400") && e.message.contains("truncated"), "{e}");
+    // ... and the data end inside a frame: truncated data is an error naming the frame
+    let mut b = s.bytes();
+    b.truncate(b.len() - 3);
+    let e = c3d::parse(Path::new("t.c3d"), &b).unwrap_err();
+    assert!(e.message.contains("frame 40 of 400") && e.message.contains("truncated"), "{e}");
+    // (with whole frames only, the data size gives the count)
+    assert_eq!(s.parse().n_frames, 40);
 }
 
 #[test]

@@ -484,6 +484,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         analog_rate_hz: analog_rate_param,
         elem,
         data_bytes: data.len().saturating_sub(dstart),
+        tail: data.get(dstart..).unwrap_or(&[]),
     })
     .map_err(|m| b.err(4, m))?;
     warnings.extend(layout.warnings.iter().cloned());
@@ -916,7 +917,7 @@ impl C3d {
 }
 
 /// What the frame count and the analog layout are decided from (see [`decide_layout`]).
-struct LayoutInputs {
+struct LayoutInputs<'a> {
     first: usize,
     last: usize,
     point_frames: Option<u32>,
@@ -928,6 +929,8 @@ struct LayoutInputs {
     analog_rate_hz: Option<f64>,
     elem: usize,
     data_bytes: usize,
+    /// The data section (from the data start to the end of the file).
+    tail: &'a [u8],
 }
 
 /// The decision of [`decide_layout`]: `n_frames`/`samples_per_frame` are `None` when no
@@ -949,7 +952,9 @@ struct Layout {
 /// else the header's `last − first + 1`; samples per frame = ⌊`ANALOG:RATE` / `POINT:RATE`⌋,
 /// else header word 10, else header word 3 ÷ `ANALOG:USED`. The preferred pair is used if the
 /// data hold that many whole frames; otherwise the first other pair that fills the data
-/// exactly (to the block padding), else the first that fits. Disagreeing sources are warned.
+/// exactly (to the block padding), else the first that fits; if none fits but the data end
+/// exactly after whole frames (possibly followed by the zero padding of the last block), that
+/// many frames are read (a wrong count, not truncated data). Disagreeing sources are warned.
 fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
     let mut warnings = Vec::new();
     let hdr_frames = (i.last >= i.first).then(|| i.last - i.first + 1);
@@ -1034,6 +1039,30 @@ fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
         }
     }
     let whole = |spf: usize| i.data_bytes.checked_div(frame_bytes(spf)).unwrap_or(usize::MAX);
+    if chosen.is_none() && frame_bytes(ps) > 0 {
+        // Every count is too large, but the data end exactly after whole frames (or after
+        // whole frames and the zero padding of the last 512-byte block): the writer's count
+        // is wrong, not the data (ezc3d reads the whole frames up to the end of the file).
+        let fb = frame_bytes(ps);
+        // the fewest whole frames after which only zero bytes (less than a block) remain
+        let tail = &i.tail[..i.data_bytes.min(i.tail.len())];
+        let mut n = tail.len() / fb;
+        let zero_end = tail.len() - tail.iter().rev().take_while(|&&b| b == 0).count();
+        while n > 0 && (n - 1) * fb >= zero_end && tail.len() - (n - 1) * fb < 512 {
+            n -= 1;
+        }
+        let rest = &tail[n * fb..];
+        let padded = rest.len() < 512 && rest.iter().all(|&b| b == 0);
+        if n > 0 && (rest.is_empty() || padded) {
+            warnings.push(format!(
+                "the frame count ({}) exceeds the data, which end exactly after {n} whole frames ({fb} bytes per frame{}); {n} frames read",
+                frames_c.iter().map(|c| format!("{} from {}", c.0, c.1)).collect::<Vec<_>>().join(", "),
+                if rest.is_empty() { String::new() } else { format!(", then {} zero bytes of block padding", rest.len()) }
+            ));
+            frames_c.push((n, "the data size"));
+            chosen = Some((frames_c.len() - 1, 0));
+        }
+    }
     let Some((fi, si)) = chosen else {
         let why = if frames_c.len() > 1 || spf_c.len() > 1 {
             format!(
@@ -1059,7 +1088,7 @@ fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
         // (at most the header's 16-bit range) rather than allocate times for a corrupt count
         nf = frames_c.iter().map(|c| c.0).min().unwrap_or(0).min(65535);
     }
-    if frames_c.len() > 1 {
+    if frames_c.len() > 1 && frames_c[fi].1 != "the data size" {
         let hdr = match hdr_frames {
             Some(h) => format!("the header's frames {}..{} give {h}", i.first, i.last),
             None => format!("the header's last frame {} is before its first frame {}", i.last, i.first),
