@@ -160,18 +160,38 @@ pub fn convert(c3d_path: &Path, trc_out: Option<&Path>, mot_out: Option<&Path>, 
     anyhow::ensure!(trc_out.is_some() || mot_out.is_some(), "nothing to do: give --trc and/or --mot");
     anyhow::ensure!(threshold_n.is_finite() && threshold_n >= 0.0, "the CoP threshold must be a non-negative number of newtons, got {threshold_n}");
     let c = c3d::read(c3d_path)?;
+    // everything that can fail is computed before anything is written
+    let grf = match mot_out {
+        Some(_) => {
+            let pfs = c.force_platforms()?;
+            anyhow::ensure!(!pfs.is_empty(), "{}: the file has no force platforms (no FORCE_PLATFORM group, or FORCE_PLATFORM:USED = 0), so there is no ground reaction to write: drop --mot{}", c3d_path.display(), if trc_out.is_some() { " (nothing was written)" } else { "" });
+            let opts = PlatformOptions { threshold_n, offset_window_s: None };
+            let mut plate_warnings = Vec::new();
+            for pf in &pfs {
+                plate_warnings.extend(pf.data(&c, &opts)?.warnings);
+            }
+            let (s, zeroed) = grf_storage(&c, threshold_n)?;
+            Some((s, zeroed, plate_warnings))
+        }
+        None => None,
+    };
+    let markers = match trc_out {
+        Some(_) => Some(c.to_marker_set()?),
+        None => None,
+    };
     let mut report = String::new();
     for w in &c.warnings {
         writeln!(report, "warning: {w}")?;
     }
-    if let Some(out) = trc_out {
-        let m = c.to_marker_set()?;
+    if let (Some(out), Some(m)) = (trc_out, markers) {
         trc::write(out, &m, "mm").with_context(|| format!("writing {}", out.display()))?;
         let missing: usize = m.missing_counts().iter().sum();
         writeln!(report, "wrote {}: {} markers x {} frames at {} Hz (mm), {} missing samples", out.display(), m.labels.len(), m.n_frames(), m.rate_hz, missing)?;
     }
-    if let Some(out) = mot_out {
-        let (s, zeroed) = grf_storage(&c, threshold_n)?;
+    if let (Some(out), Some((s, zeroed, plate_warnings))) = (mot_out, grf) {
+        for w in &plate_warnings {
+            writeln!(report, "warning: {w}")?;
+        }
         sto::write(out, &s).with_context(|| format!("writing {}", out.display()))?;
         writeln!(report, "wrote {}: {} plates x {} rows at {} Hz; rows with |Fz| < {threshold_n} N (no CoP, load written as 0) per plate: {:?}", out.display(), zeroed.len(), s.n_rows(), c.analog.rate_hz, zeroed)?;
     }
@@ -190,6 +210,61 @@ mod tests {
             println!("SKIPPED (data absent): {}", p.display());
             None
         }
+    }
+
+    /// A minimal Intel float C3D with 2 markers x 3 frames and no FORCE_PLATFORM group.
+    fn no_plates_c3d() -> Vec<u8> {
+        let mut p: Vec<u8> = vec![1, 0x50, 1, 84];
+        let item = |p: &mut Vec<u8>, gid: i8, name: &str, body: &[u8]| {
+            p.push(name.len() as u8);
+            p.push(gid as u8);
+            p.extend(name.as_bytes());
+            p.extend(((2 + body.len()) as i16).to_le_bytes());
+            p.extend(body);
+        };
+        item(&mut p, -1, "POINT", &[0]);
+        item(&mut p, 1, "USED", &[2, 0, 2, 0, 0]);
+        item(&mut p, 1, "SCALE", &[4, 0, 0, 0, 0x80, 0xbf, 0]);
+        item(&mut p, 1, "RATE", &[4, 0, 0, 0, 0xc8, 0x42, 0]);
+        item(&mut p, 1, "LABELS", &[0xff, 2, 1, 2, b'A', b'B', 0]);
+        item(&mut p, 1, "UNITS", &[0xff, 1, 2, b'm', b'm', 0]);
+        item(&mut p, -2, "ANALOG", &[0]);
+        item(&mut p, 2, "USED", &[2, 0, 0, 0, 0]);
+        p.extend([0, 0]);
+        p.resize(512, 0);
+        let mut h = vec![0u8; 512];
+        h[0] = 2;
+        h[1] = 0x50;
+        h[2..4].copy_from_slice(&2u16.to_le_bytes());
+        h[6..8].copy_from_slice(&1u16.to_le_bytes());
+        h[8..10].copy_from_slice(&3u16.to_le_bytes());
+        h[12..16].copy_from_slice(&(-1.0f32).to_le_bytes());
+        h[16..18].copy_from_slice(&3u16.to_le_bytes());
+        h[20..24].copy_from_slice(&100f32.to_le_bytes());
+        h.extend(p);
+        for f in 0..3 {
+            for m in 0..2 {
+                for v in [f as f32, m as f32, 900.0, 0.0] {
+                    h.extend(v.to_le_bytes());
+                }
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn convert_refuses_mot_without_plates_before_writing() {
+        let dir = tempfile::tempdir().unwrap();
+        let src = dir.path().join("noplates.c3d");
+        std::fs::write(&src, no_plates_c3d()).unwrap();
+        let (t, m) = (dir.path().join("a.trc"), dir.path().join("b.mot"));
+        let e = convert(&src, Some(&t), Some(&m), 20.0).unwrap_err().to_string();
+        assert!(e.contains("no force platforms") && e.contains("drop --mot"), "{e}");
+        assert!(!t.exists() && !m.exists(), "nothing may be written");
+        // without --mot the markers convert
+        let r = convert(&src, Some(&t), None, 20.0).unwrap();
+        assert!(r.contains("2 markers x 3 frames"), "{r}");
+        assert_eq!(trc::read(&t).unwrap().labels, ["A", "B"]);
     }
 
     #[test]

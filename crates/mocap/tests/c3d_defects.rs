@@ -270,7 +270,15 @@ fn analog_samples_per_frame_from_the_rates_and_the_data_size() {
     let c = s2.parse();
     assert_eq!(c.analog.samples_per_frame, 4);
     assert_eq!(c.points[1][19], [119.0, 238.0, 900.0]);
-    assert!(c.warnings.iter().any(|w| w.contains("does not fit the data size")), "{:?}", c.warnings);
+    assert!(c.warnings.iter().any(|w| w.contains("does not match the data size")), "{:?}", c.warnings);
+    // the ratio too small (2 per frame would also "fit"): the header's 4 fills the data
+    let mut s4 = s.clone();
+    s4.analog_rate = Some(200.0);
+    s4.hdr_word3 = Some(8);
+    s4.hdr_word10 = Some(4);
+    let c = s4.parse();
+    assert_eq!(c.analog.samples_per_frame, 4);
+    assert_eq!(c.points[0][19], [19.0, 238.0, 900.0]);
     // no ANALOG:RATE: header word 10
     let mut s3 = s.clone();
     s3.analog_rate = None;

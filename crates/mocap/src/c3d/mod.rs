@@ -28,6 +28,19 @@
 //! → 1 and 0 for the rest; missing `GEN_SCALE` → 1; fewer labels than points → `"P<n>"` /
 //! `"A<n>"`. Anything that would make the numbers wrong (truncated data, unknown processor,
 //! zero scale on integer points) is an error naming the byte offset.
+//!
+//! Where the sources disagree, as ezc3d and the C3D User Guide decide (each with a warning):
+//! the **frame count** is `POINT:FRAMES` (else the header's last − first + 1), the **analog
+//! samples per frame** ⌊`ANALOG:RATE` / `POINT:RATE`⌋ (else header word 10, else word 3 ÷
+//! `ANALOG:USED`), each checked against the data size (see `decide_layout`); the **parameter
+//! list** is read to its end marker even past the declared block count (up to the data
+//! start); **unit names** may be truncated (`'mete'`, see [`length_unit_exp10`]).
+//!
+//! **Implausible marker samples** (a coordinate beyond ±100 m or not finite, or a stretch
+//! moving faster than 50 m/s away from the rest of the trajectory) are set missing (NaN,
+//! residual −1) with one warning per marker listing the frames as ranges; points listed in
+//! `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS`, `REACTIONS` are not markers and
+//! only lose non-finite samples. See `clean_points`.
 
 mod bytes;
 mod params;
@@ -950,9 +963,11 @@ struct Layout {
 /// As ezc3d does (and as the C3D User Guide recommends, "determine the frame count from the
 /// POINT:FRAMES parameter"), the parameters are preferred: frames = `POINT:FRAMES` (if not 0),
 /// else the header's `last − first + 1`; samples per frame = ⌊`ANALOG:RATE` / `POINT:RATE`⌋,
-/// else header word 10, else header word 3 ÷ `ANALOG:USED`. The preferred pair is used if the
-/// data hold that many whole frames; otherwise the first other pair that fills the data
-/// exactly (to the block padding), else the first that fits; if none fits but the data end
+/// else header word 10, else header word 3 ÷ `ANALOG:USED`. The preferred pair is used if it
+/// fills the data (what is left is less than a frame, or less than a block of zero padding);
+/// otherwise the first
+/// other pair that does, else the preferred pair if the data hold that many whole frames, else
+/// the first pair that fits (a count too small always fits, hence the order); if none fits but the data end
 /// exactly after whole frames (possibly followed by the zero padding of the last block), that
 /// many frames are read (a wrong count, not truncated data). Disagreeing sources are warned.
 fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
@@ -1019,18 +1034,30 @@ fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
     let frame_bytes = |spf: usize| (4 * i.n_points + i.n_channels * spf) * i.elem;
     let needed = |nf: usize, spf: usize| frame_bytes(spf).checked_mul(nf);
     let fits = |nf: usize, spf: usize| needed(nf, spf).is_some_and(|n| n <= i.data_bytes);
+    // fills the data: what is left is less than one frame, or zero padding of the last block
     let exact = |nf: usize, spf: usize| {
-        needed(nf, spf).is_some_and(|n| n <= i.data_bytes && i.data_bytes - n < 512 + frame_bytes(spf))
+        needed(nf, spf).is_some_and(|n| {
+            n <= i.data_bytes
+                && (i.data_bytes - n < frame_bytes(spf)
+                    || (i.data_bytes - n < 512
+                        && i.tail.get(n..i.data_bytes).is_some_and(|r| r.iter().all(|&b| b == 0))))
+        })
     };
     let (pf, ps) = (frames_c[0].0, spf_c[0].0);
+    // a too small count always "fits", so a pair that fills the data (to the padding) wins
+    // over one that merely fits: preferred exact, any exact, preferred fits, any fits
     let mut chosen = None;
-    if fits(pf, ps) {
+    if exact(pf, ps) {
         chosen = Some((0, 0));
     } else {
-        'outer: for pass in 0..2 {
+        'outer: for pass in 0..3 {
+            if pass == 1 && fits(pf, ps) {
+                chosen = Some((0, 0));
+                break;
+            }
             for (si, s) in spf_c.iter().enumerate() {
                 for (fi, f) in frames_c.iter().enumerate() {
-                    if (pass == 0 && exact(f.0, s.0)) || (pass == 1 && fits(f.0, s.0)) {
+                    if (pass == 0 && exact(f.0, s.0)) || (pass == 2 && fits(f.0, s.0)) {
                         chosen = Some((fi, si));
                         break 'outer;
                     }
@@ -1106,7 +1133,7 @@ fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
             "analog samples per frame: {}; {spf} used ({}{})",
             spf_desc.join(", "),
             spf_c[si].1,
-            if si == 0 { ", consistent with the data size" } else { ": the preferred source does not fit the data size" }
+            if si == 0 { ", consistent with the data size" } else { ": the preferred source does not match the data size" }
         ));
     }
     Ok(Layout {
