@@ -19,7 +19,11 @@ fn num(x: f64) -> Value {
 }
 
 fn v3(v: &[[f64; 3]], k: f64) -> Value {
-    Value::Array(v.iter().map(|p| json!([num(p[0] * k), num(p[1] * k), num(p[2] * k)])).collect())
+    Value::Array(
+        v.iter()
+            .map(|p| json!([num(p[0] * k), num(p[1] * k), num(p[2] * k)]))
+            .collect(),
+    )
 }
 
 fn main() {
@@ -42,7 +46,13 @@ fn main() {
             // back to the file's units (ezc3d reports positions in POINT:UNITS)
             let k = 1.0 / c.length_scale().unwrap_or(1.0);
             for pf in &pfs {
-                match pf.data(&c, &PlatformOptions { threshold_n: 0.0, offset_window_s: None }) {
+                match pf.data(
+                    &c,
+                    &PlatformOptions {
+                        threshold_n: 0.0,
+                        offset_window_s: None,
+                    },
+                ) {
                     Ok(d) => plates.push(json!({
                         "type": pf.kind.number(),
                         "force": if with_data { v3(&d.force, 1.0) } else { Value::Null },

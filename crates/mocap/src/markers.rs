@@ -150,7 +150,9 @@ mod tests {
         ] {
             assert_eq!(length_unit_exp10(u), Some(e), "{u}");
         }
-        for u in ["", "me", "km", "inch", "mmm", "meterss", "millis", "metress", "mil"] {
+        for u in [
+            "", "me", "km", "inch", "mmm", "meterss", "millis", "metress", "mil",
+        ] {
             assert_eq!(length_unit_exp10(u), None, "{u}");
         }
     }

@@ -33,14 +33,29 @@ impl P {
         self.out.push(0);
     }
     fn f32s(&mut self, gid: i8, name: &str, dims: &[u8], v: &[f32]) {
-        self.param(gid, name, 4, dims, &v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<_>>());
+        self.param(
+            gid,
+            name,
+            4,
+            dims,
+            &v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<_>>(),
+        );
     }
     fn i16s(&mut self, gid: i8, name: &str, dims: &[u8], v: &[i16]) {
-        self.param(gid, name, 2, dims, &v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<_>>());
+        self.param(
+            gid,
+            name,
+            2,
+            dims,
+            &v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<_>>(),
+        );
     }
     fn strs(&mut self, gid: i8, name: &str, v: &[&str]) {
         let w = v.iter().map(|s| s.len()).max().unwrap_or(1).max(1);
-        let data: Vec<u8> = v.iter().flat_map(|s| format!("{s:<w$}").into_bytes()).collect();
+        let data: Vec<u8> = v
+            .iter()
+            .flat_map(|s| format!("{s:<w$}").into_bytes())
+            .collect();
         self.param(gid, name, -1, &[w as u8, v.len() as u8], &data);
     }
 }
@@ -103,12 +118,19 @@ impl Spec {
         let n_frames = self.frames.len();
         let n_points = self.labels.len();
         let n_ch = self.alabels.len();
-        let mut p = P { out: vec![1, 0x50, 0, 84] };
+        let mut p = P {
+            out: vec![1, 0x50, 0, 84],
+        };
         p.group(1, "POINT");
         p.i16s(1, "USED", &[], &[n_points as i16]);
         p.f32s(1, "SCALE", &[], &[-1.0]);
         p.f32s(1, "RATE", &[], &[self.point_rate]);
-        p.i16s(1, "FRAMES", &[], &[self.point_frames.unwrap_or(n_frames as i16)]);
+        p.i16s(
+            1,
+            "FRAMES",
+            &[],
+            &[self.point_frames.unwrap_or(n_frames as i16)],
+        );
         p.strs(1, "LABELS", &self.labels);
         if !self.descs.is_empty() {
             p.strs(1, "DESCRIPTIONS", &self.descs);
@@ -118,7 +140,13 @@ impl Spec {
             p.strs(1, "ANGLES", &self.angles);
         }
         if self.padding_param > 0 {
-            p.param(1, "PADDING", -1, &[self.padding_param as u8, 4], &vec![b'x'; 4 * self.padding_param]);
+            p.param(
+                1,
+                "PADDING",
+                -1,
+                &[self.padding_param as u8, 4],
+                &vec![b'x'; 4 * self.padding_param],
+            );
         }
         p.group(2, "ANALOG");
         p.i16s(2, "USED", &[], &[n_ch as i16]);
@@ -136,7 +164,12 @@ impl Spec {
             p.group(3, "FORCE_PLATFORM");
             p.i16s(3, "USED", &[], &[1]);
             p.i16s(3, "TYPE", &[1], &[pl.kind]);
-            p.i16s(3, "CHANNEL", &[nch as u8, 1], &(1..=nch).collect::<Vec<_>>());
+            p.i16s(
+                3,
+                "CHANNEL",
+                &[nch as u8, 1],
+                &(1..=nch).collect::<Vec<_>>(),
+            );
             p.f32s(3, "CORNERS", &[3, 4, 1], &pl.corners);
             p.f32s(3, "ORIGIN", &[3, 1], &pl.origin);
             if let Some(poly) = &pl.poly {
@@ -152,9 +185,15 @@ impl Spec {
         let mut h = vec![0u8; 512];
         h[0] = 2;
         h[1] = 0x50;
-        let w = |h: &mut Vec<u8>, word: usize, v: u16| h[2 * (word - 1)..2 * word].copy_from_slice(&v.to_le_bytes());
+        let w = |h: &mut Vec<u8>, word: usize, v: u16| {
+            h[2 * (word - 1)..2 * word].copy_from_slice(&v.to_le_bytes())
+        };
         w(&mut h, 2, n_points as u16);
-        w(&mut h, 3, self.hdr_word3.unwrap_or((n_ch * self.spf) as u16));
+        w(
+            &mut h,
+            3,
+            self.hdr_word3.unwrap_or((n_ch * self.spf) as u16),
+        );
         w(&mut h, 4, 1);
         w(&mut h, 5, self.hdr_last.unwrap_or(n_frames as u16));
         h[12..16].copy_from_slice(&(-1.0f32).to_le_bytes());
@@ -187,7 +226,11 @@ impl Spec {
 /// A smooth walk: marker m at frame f is (100 m + f, 200 + 2 f, 900) mm.
 fn walk(n_markers: usize, n_frames: usize) -> Vec<Vec<[f32; 3]>> {
     (0..n_frames)
-        .map(|f| (0..n_markers).map(|m| [100.0 * m as f32 + f as f32, 200.0 + 2.0 * f as f32, 900.0]).collect())
+        .map(|f| {
+            (0..n_markers)
+                .map(|m| [100.0 * m as f32 + f as f32, 200.0 + 2.0 * f as f32, 900.0])
+                .collect()
+        })
         .collect()
 }
 
@@ -199,7 +242,13 @@ fn frame_count_from_point_frames_when_the_header_disagrees() {
     let c = s.parse();
     assert_eq!(c.n_frames, 29);
     assert_eq!(c.points[1][28], [100.0 + 28.0, 200.0 + 56.0, 900.0]);
-    assert!(c.warnings.iter().any(|w| w.contains("POINT:FRAMES = 29") && w.contains("1149")), "{:?}", c.warnings);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("POINT:FRAMES = 29") && w.contains("1149")),
+        "{:?}",
+        c.warnings
+    );
     // Kyowa Dengyo: header 152, POINT:FRAMES 145
     let mut s = Spec::new(vec!["A"], walk(1, 145));
     s.hdr_last = Some(152);
@@ -209,7 +258,11 @@ fn frame_count_from_point_frames_when_the_header_disagrees() {
     s.point_frames = Some(400);
     let c = s.parse();
     assert_eq!(c.n_frames, 40);
-    assert!(c.warnings.iter().any(|w| w.contains("POINT:FRAMES = 400")), "{:?}", c.warnings);
+    assert!(
+        c.warnings.iter().any(|w| w.contains("POINT:FRAMES = 400")),
+        "{:?}",
+        c.warnings
+    );
     // NDI Optotrak (ezc3d's test file Optotrak.c3d): header and POINT:FRAMES say 1149, the
     // data end exactly after 29 whole frames (no block padding): 29 frames
     let mut s = Spec::new(vec!["A", "B"], walk(2, 29));
@@ -218,7 +271,13 @@ fn frame_count_from_point_frames_when_the_header_disagrees() {
     let c = s.parse();
     assert_eq!(c.n_frames, 29);
     assert_eq!(c.points[1][28], [128.0, 256.0, 900.0]);
-    assert!(c.warnings.iter().any(|w| w.contains("exactly after 29 whole frames")), "{:?}", c.warnings);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("exactly after 29 whole frames")),
+        "{:?}",
+        c.warnings
+    );
     // ... or after whole frames and the zero padding of the last block
     let mut b = s.bytes();
     b.resize(b.len().div_ceil(512) * 512, 0);
@@ -232,7 +291,10 @@ fn frame_count_from_point_frames_when_the_header_disagrees() {
     let mut b = s.bytes();
     b.truncate(b.len() - 3);
     let e = c3d::parse(Path::new("t.c3d"), &b).unwrap_err();
-    assert!(e.message.contains("frame 40 of 400") && e.message.contains("truncated"), "{e}");
+    assert!(
+        e.message.contains("frame 40 of 400") && e.message.contains("truncated"),
+        "{e}"
+    );
     // (with whole frames only, the data size gives the count)
     assert_eq!(s.parse().n_frames, 40);
 }
@@ -245,7 +307,10 @@ fn analog_samples_per_frame_from_the_rates_and_the_data_size() {
     let mut s = Spec::new(vec!["M1", "M2"], walk(2, n));
     s.alabels = vec!["EMG1", "EMG2"];
     s.spf = 4;
-    s.analog = vec![(0..4 * n).map(|i| i as f32).collect(), (0..4 * n).map(|i| -(i as f32)).collect()];
+    s.analog = vec![
+        (0..4 * n).map(|i| i as f32).collect(),
+        (0..4 * n).map(|i| -(i as f32)).collect(),
+    ];
     s.analog_rate = Some(400.0);
     s.hdr_word3 = Some(2);
     s.hdr_word10 = Some(1);
@@ -253,11 +318,17 @@ fn analog_samples_per_frame_from_the_rates_and_the_data_size() {
     assert_eq!(c.analog.samples_per_frame, 4);
     assert_eq!(c.n_frames, n);
     for f in 0..n {
-        assert_eq!(c.points[0][f], [f as f64, 200.0 + 2.0 * f as f64, 900.0], "frame {f}");
+        assert_eq!(
+            c.points[0][f],
+            [f as f64, 200.0 + 2.0 * f as f64, 900.0],
+            "frame {f}"
+        );
     }
     assert_eq!(c.analog.samples[1][79], -79.0);
     assert!(
-        c.warnings.iter().any(|w| w.contains("analog samples per frame") && w.contains("4 used")),
+        c.warnings
+            .iter()
+            .any(|w| w.contains("analog samples per frame") && w.contains("4 used")),
         "{:?}",
         c.warnings
     );
@@ -270,7 +341,13 @@ fn analog_samples_per_frame_from_the_rates_and_the_data_size() {
     let c = s2.parse();
     assert_eq!(c.analog.samples_per_frame, 4);
     assert_eq!(c.points[1][19], [119.0, 238.0, 900.0]);
-    assert!(c.warnings.iter().any(|w| w.contains("does not match the data size")), "{:?}", c.warnings);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("does not match the data size")),
+        "{:?}",
+        c.warnings
+    );
     // the ratio too small (2 per frame would also "fit"): the header's 4 fills the data
     let mut s4 = s.clone();
     s4.analog_rate = Some(200.0);
@@ -308,7 +385,13 @@ fn empty_and_repeated_labels_get_unique_names() {
     assert_eq!(c.analog.labels, ["RGLU", "RGLU_2"]);
     assert_eq!(c.analog_index("RGLU_2"), Some(1));
     assert!(c.warnings.iter().any(|w| w.contains("M002")));
-    assert!(c.warnings.iter().any(|w| w.contains("RKNE -> RKNE_3 (point 3)")), "{:?}", c.warnings);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("RKNE -> RKNE_3 (point 3)")),
+        "{:?}",
+        c.warnings
+    );
     // the TRC writer accepts the names and a TRC read back has them
     let m = c.to_marker_set().unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -319,7 +402,13 @@ fn empty_and_repeated_labels_get_unique_names() {
 
 #[test]
 fn truncated_unit_names() {
-    for (u, k) in [("mete", 1.0), ("METERS", 1.0), ("millim", 1e-3), ("centimet", 1e-2), (" mm ", 1e-3)] {
+    for (u, k) in [
+        ("mete", 1.0),
+        ("METERS", 1.0),
+        ("millim", 1e-3),
+        ("centimet", 1e-2),
+        (" mm ", 1e-3),
+    ] {
         let mut s = Spec::new(vec!["A"], vec![vec![[1.0, 2.0, 3.0]]; 2]);
         s.units = u;
         let c = s.parse();
@@ -344,12 +433,17 @@ fn parameters_past_the_declared_blocks_are_read() {
     s.padding_param = 150; // 600 bytes
     s.plate = Some(Plate {
         kind: 2,
-        corners: [200., 300., 0., -200., 300., 0., -200., -300., 0., 200., -300., 0.],
+        corners: [
+            200., 300., 0., -200., 300., 0., -200., -300., 0., 200., -300., 0.,
+        ],
         origin: [0., 0., -40.],
         poly: None,
     });
     let bytes = s.bytes();
-    let at = bytes.windows(14).position(|w| w == b"FORCE_PLATFORM").unwrap();
+    let at = bytes
+        .windows(14)
+        .position(|w| w == b"FORCE_PLATFORM")
+        .unwrap();
     let declared = ((at - 512) / 512) as u8; // blocks before the one holding the group
     assert!(declared >= 1 && bytes[512 + 2] > declared);
     let mut cut = bytes.clone();
@@ -359,7 +453,13 @@ fn parameters_past_the_declared_blocks_are_read() {
     let c = c3d::parse(Path::new("peak.c3d"), &cut).unwrap();
     let pf = c.force_platforms().unwrap();
     assert_eq!(pf.len(), 1);
-    assert!(c.warnings.iter().any(|w| w.contains(&format!("declares {declared} blocks"))), "{:?}", c.warnings);
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains(&format!("declares {declared} blocks"))),
+        "{:?}",
+        c.warnings
+    );
     assert_eq!(c.points[0][3], [3.0, 206.0, 900.0]);
 }
 
@@ -369,8 +469,8 @@ fn implausible_marker_samples_are_set_missing_and_reported() {
     let mut frames = walk(3, n);
     frames[3][0] = [-5.8e31, 1.0, 2.0]; // beyond 1e5 mm
     frames[7][0][2] = f32::INFINITY;
-    for f in 20..31 {
-        frames[f][1][0] += 1000.0; // 1 m jump at 100 Hz: 100 m/s, frames 21..31 (1-based)
+    for fr in &mut frames[20..31] {
+        fr[1][0] += 1000.0; // 1 m jump at 100 Hz: 100 m/s, frames 21..31 (1-based)
     }
     frames[40][2] = [2.0e5, 0.0, 0.0]; // an angle listed in POINT:ANGLES: kept
     let mut s = Spec::new(vec!["A", "B", "LKneeAngles"], frames);
@@ -385,17 +485,37 @@ fn implausible_marker_samples_are_set_missing_and_reported() {
     assert_eq!(c.points[1][19][0], 119.0);
     assert_eq!(c.points[1][31][0], 131.0);
     assert_eq!(c.points[2][40], [2.0e5, 0.0, 0.0]);
-    let wa = c.warnings.iter().find(|w| w.contains("marker 'A'")).unwrap();
-    assert!(wa.contains("2 implausible") && wa.contains("frames 4, 8") && wa.contains("100000 mm"), "{wa}");
-    let wb = c.warnings.iter().find(|w| w.contains("marker 'B'")).unwrap();
+    let wa = c
+        .warnings
+        .iter()
+        .find(|w| w.contains("marker 'A'"))
+        .unwrap();
+    assert!(
+        wa.contains("2 implausible") && wa.contains("frames 4, 8") && wa.contains("100000 mm"),
+        "{wa}"
+    );
+    let wb = c
+        .warnings
+        .iter()
+        .find(|w| w.contains("marker 'B'"))
+        .unwrap();
     assert!(wb.contains("faster than 50 m/s at frames 21-31"), "{wb}");
     assert!(!c.warnings.iter().any(|w| w.contains("LKneeAngles")));
     // the bound is converted to the file's units
-    let mut s = Spec::new(vec!["A"], (0..5).map(|f| vec![[0.001 * f as f32, 1.0, 150.0]]).collect());
+    let mut s = Spec::new(
+        vec!["A"],
+        (0..5)
+            .map(|f| vec![[0.001 * f as f32, 1.0, 150.0]])
+            .collect(),
+    );
     s.units = "m";
     let c = s.parse();
     assert!(c.points[0].iter().all(|v| v[2].is_nan()));
-    assert!(c.warnings.iter().any(|w| w.contains("beyond ±100 m")), "{:?}", c.warnings);
+    assert!(
+        c.warnings.iter().any(|w| w.contains("beyond ±100 m")),
+        "{:?}",
+        c.warnings
+    );
     // empty TRC fields, not numbers
     let mut s = Spec::new(vec!["A"], walk(1, 4));
     s.frames[2][0] = [1e30, 0.0, 0.0];
@@ -405,7 +525,11 @@ fn implausible_marker_samples_are_set_missing_and_reported() {
     trc::write(&out, &m, "mm").unwrap();
     let text = std::fs::read_to_string(&out).unwrap();
     let row3 = text.lines().find(|l| l.starts_with("3\t")).unwrap();
-    assert_eq!(row3.split('\t').skip(2).collect::<Vec<_>>(), ["", "", ""], "{row3}");
+    assert_eq!(
+        row3.split('\t').skip(2).collect::<Vec<_>>(),
+        ["", "", ""],
+        "{row3}"
+    );
     assert!(!text.contains("e30") && !text.contains("e+30"));
 }
 
@@ -415,7 +539,9 @@ fn implausible_marker_samples_are_set_missing_and_reported() {
 #[test]
 fn kistler_cop_correction_in_mm() {
     let (a, b, az0) = (120.0f64, 200.0f64, -45.0f64); // mm
-    let poly: [f32; 12] = [1e-9, 2e-13, 3e-6, 4e-9, 5e-9, 0.02, -1e-9, -2e-13, 2e-6, -3e-9, 6e-9, -0.015];
+    let poly: [f32; 12] = [
+        1e-9, 2e-13, 3e-6, 4e-9, 5e-9, 0.02, -1e-9, -2e-13, 2e-6, -3e-9, 6e-9, -0.015,
+    ];
     // fx12, fx34, fy14, fy23, fz1..fz4 at 3 samples
     let ch: [[f64; 8]; 3] = [
         [10.0, 12.0, -5.0, -7.0, 400.0, 50.0, 60.0, 390.0],
@@ -426,11 +552,15 @@ fn kistler_cop_correction_in_mm() {
     let mut s = Spec::new(vec!["A"], walk(1, 3));
     s.alabels = vec!["fx12", "fx34", "fy14", "fy23", "fz1", "fz2", "fz3", "fz4"];
     s.spf = 1;
-    s.analog = (0..8).map(|k| ch.iter().map(|r| r[k] as f32).collect()).collect();
+    s.analog = (0..8)
+        .map(|k| ch.iter().map(|r| r[k] as f32).collect())
+        .collect();
     s.analog_rate = Some(100.0);
     s.plate = Some(Plate {
         kind: 3,
-        corners: [300., 250., 0., -300., 250., 0., -300., -250., 0., 300., -250., 0.],
+        corners: [
+            300., 250., 0., -300., 250., 0., -300., -250., 0., 300., -250., 0.,
+        ],
         origin: [a as f32, b as f32, az0 as f32],
         poly: Some(poly),
     });
@@ -446,32 +576,60 @@ fn kistler_cop_correction_in_mm() {
         let mz = b * (-fx12 + fx34) + a * (fy14 - fy23);
         let (mx1, my1) = (mx + fy * az0, my - fx * az0);
         let (ax, ay) = (-my1 / fz, mx1 / fz);
-        let dx = p[0] * ax.powi(3) * ay.powi(4) + p[1] * ax.powi(3) * ay.powi(2) + p[2] * ax.powi(3)
-            + p[3] * ax * ay.powi(4) + p[4] * ax * ay.powi(2) + p[5] * ax;
-        let dy = p[6] * ay.powi(3) * ax.powi(4) + p[7] * ay.powi(3) * ax.powi(2) + p[8] * ay.powi(3)
-            + p[9] * ay * ax.powi(4) + p[10] * ay * ax.powi(2) + p[11] * ay;
+        let dx = p[0] * ax.powi(3) * ay.powi(4)
+            + p[1] * ax.powi(3) * ay.powi(2)
+            + p[2] * ax.powi(3)
+            + p[3] * ax * ay.powi(4)
+            + p[4] * ax * ay.powi(2)
+            + p[5] * ax;
+        let dy = p[6] * ay.powi(3) * ax.powi(4)
+            + p[7] * ay.powi(3) * ax.powi(2)
+            + p[8] * ay.powi(3)
+            + p[9] * ay * ax.powi(4)
+            + p[10] * ay * ax.powi(2)
+            + p[11] * ay;
         let (cx, cy) = (ax - dx, ay - dy); // mm
         max_dx = max_dx.max(dx.abs()).max(dy.abs());
         let tz = mz - fy * cx + fx * cy; // N·mm
-        assert!((d.cop[i][0] * 1e3 - cx).abs() < 1e-9 && (d.cop[i][1] * 1e3 - cy).abs() < 1e-9, "{i}: {:?} vs {cx} {cy}", d.cop[i]);
-        assert!((d.free_moment[i][2] * 1e3 - tz).abs() < 1e-6, "{i}: {} vs {tz}", d.free_moment[i][2] * 1e3);
+        assert!(
+            (d.cop[i][0] * 1e3 - cx).abs() < 1e-9 && (d.cop[i][1] * 1e3 - cy).abs() < 1e-9,
+            "{i}: {:?} vs {cx} {cy}",
+            d.cop[i]
+        );
+        assert!(
+            (d.free_moment[i][2] * 1e3 - tz).abs() < 1e-6,
+            "{i}: {} vs {tz}",
+            d.free_moment[i][2] * 1e3
+        );
     }
-    assert!(max_dx > 2.0, "the correction must matter in this test: {max_dx} mm");
+    assert!(
+        max_dx > 2.0,
+        "the correction must matter in this test: {max_dx} mm"
+    );
     // the same plate in metres: same CoP in metres
     let mut sm = s.clone();
     sm.units = "m";
     sm.frames = vec![vec![[0.1, 0.2, 0.9]]; 3];
     sm.plate = Some(Plate {
         kind: 3,
-        corners: [0.3, 0.25, 0., -0.3, 0.25, 0., -0.3, -0.25, 0., 0.3, -0.25, 0.],
+        corners: [
+            0.3, 0.25, 0., -0.3, 0.25, 0., -0.3, -0.25, 0., 0.3, -0.25, 0.,
+        ],
         origin: [0.12, 0.2, -0.045],
         poly: Some(poly),
     });
     let cm = sm.parse();
-    let dm = cm.force_platforms().unwrap()[0].data(&cm, &PlatformOptions::default()).unwrap();
+    let dm = cm.force_platforms().unwrap()[0]
+        .data(&cm, &PlatformOptions::default())
+        .unwrap();
     for i in 0..3 {
         for k in 0..2 {
-            assert!((dm.cop[i][k] - d.cop[i][k]).abs() < 1e-7, "{i} {k}: {} vs {}", dm.cop[i][k], d.cop[i][k]);
+            assert!(
+                (dm.cop[i][k] - d.cop[i][k]).abs() < 1e-7,
+                "{i} {k}: {} vs {}",
+                dm.cop[i][k],
+                d.cop[i][k]
+            );
         }
     }
 }
@@ -480,15 +638,32 @@ fn kistler_cop_correction_in_mm() {
 fn a_plate_pushing_the_subject_down_is_warned() {
     // corners such that the plate z axis is lab +Z: the reaction on the subject is +Fz
     let n = 30;
-    let fz: Vec<f32> = (0..n).map(|i| if (5..25).contains(&i) { -713.0 + (i as f32 - 15.0).abs() } else { 0.5 }).collect();
+    let fz: Vec<f32> = (0..n)
+        .map(|i| {
+            if (5..25).contains(&i) {
+                -713.0 + (i as f32 - 15.0).abs()
+            } else {
+                0.5
+            }
+        })
+        .collect();
     let mut s = Spec::new(vec!["A"], walk(1, n));
     s.alabels = vec!["Fx", "Fy", "Fz", "Mx", "My", "Mz"];
     s.spf = 1;
-    s.analog = vec![vec![0.0; n], vec![0.0; n], fz.clone(), vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    s.analog = vec![
+        vec![0.0; n],
+        vec![0.0; n],
+        fz.clone(),
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    ];
     s.analog_rate = Some(100.0);
     s.plate = Some(Plate {
         kind: 2,
-        corners: [200., 300., 0., -200., 300., 0., -200., -300., 0., 200., -300., 0.],
+        corners: [
+            200., 300., 0., -200., 300., 0., -200., -300., 0., 200., -300., 0.,
+        ],
         origin: [0., 0., -40.],
         poly: None,
     });
@@ -497,10 +672,18 @@ fn a_plate_pushing_the_subject_down_is_warned() {
     assert_eq!(pf.vertical_axis(), 2);
     let d = pf.data(&c, &PlatformOptions::default()).unwrap();
     assert_eq!(d.warnings.len(), 1, "{:?}", d.warnings);
-    assert!(d.warnings[0].contains("force platform 1") && d.warnings[0].contains("-713.0 N") && d.warnings[0].contains("sign or calibration"), "{}", d.warnings[0]);
+    assert!(
+        d.warnings[0].contains("force platform 1")
+            && d.warnings[0].contains("-713.0 N")
+            && d.warnings[0].contains("sign or calibration"),
+        "{}",
+        d.warnings[0]
+    );
     // the same plate pushing up: no warning
     s.analog[2] = fz.iter().map(|v| -v).collect();
     let c = s.parse();
-    let d = c.force_platforms().unwrap()[0].data(&c, &PlatformOptions::default()).unwrap();
+    let d = c.force_platforms().unwrap()[0]
+        .data(&c, &PlatformOptions::default())
+        .unwrap();
     assert!(d.warnings.is_empty(), "{:?}", d.warnings);
 }

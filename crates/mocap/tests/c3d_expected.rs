@@ -211,7 +211,11 @@ fn check_ezc3d(k: &mut Checker, c: &C3d, e: &serde_json::Map<String, Value>) {
             "point_units" => k.eq("point_units", c.point_units.as_str(), v.as_str().unwrap()),
             "point_labels_first3" => {
                 // the labels as written (ezc3d keeps repeats; the reader's unique names may differ)
-                k.eq("point_labels_first3", c.point_file_labels[..3].to_vec(), strs(v))
+                k.eq(
+                    "point_labels_first3",
+                    c.point_file_labels[..3].to_vec(),
+                    strs(v),
+                )
             }
             "frame1_first3_points_xyz" => {
                 for (i, p) in v.as_array().unwrap().iter().enumerate() {
@@ -375,7 +379,9 @@ fn check_pyc3d(k: &mut Checker, c: &C3d, e: &serde_json::Map<String, Value>) {
                     .collect();
                 k.vec("pyc3d force_platform_types", &t, v);
             }
-            "point_labels_first3" => k.eq("pyc3d labels", c.point_file_labels[..3].to_vec(), strs(v)),
+            "point_labels_first3" => {
+                k.eq("pyc3d labels", c.point_file_labels[..3].to_vec(), strs(v))
+            }
             "analog_samples_per_frame" => k.num(
                 "pyc3d analog_samples_per_frame",
                 c.analog.samples_per_frame as f64,

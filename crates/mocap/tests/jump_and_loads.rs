@@ -52,21 +52,38 @@ fn vertical_jump_type4_plates() {
         assert_eq!(c.point_labels[both[0]], l);
         assert_eq!(c.point_labels[both[1]], format!("{l}_2"));
     }
-    assert!(c.warnings.iter().any(|w| w.contains("RKNE -> RKNE_2")), "{:?}", c.warnings);
+    assert!(
+        c.warnings.iter().any(|w| w.contains("RKNE -> RKNE_2")),
+        "{:?}",
+        c.warnings
+    );
     // names are unique, so the TRC header has no repeated column
     let mut names = c.point_labels.clone();
     names.sort();
     names.dedup();
     assert_eq!(names.len(), 51);
-    assert_eq!(c.analog.file_labels.iter().filter(|x| *x == "RGLU").count(), 2);
+    assert_eq!(
+        c.analog.file_labels.iter().filter(|x| *x == "RGLU").count(),
+        2
+    );
     let rglu = c.analog_channels_labelled("RGLU");
-    assert_eq!((c.analog.labels[rglu[0]].as_str(), c.analog.labels[rglu[1]].as_str()), ("RGLU", "RGLU_2"));
+    assert_eq!(
+        (
+            c.analog.labels[rglu[0]].as_str(),
+            c.analog.labels[rglu[1]].as_str()
+        ),
+        ("RGLU", "RGLU_2")
+    );
     // the lateral and medial knee markers are found by file label + description
     let lat = c.find_point("RKNE", Some("R.Knee")).unwrap();
     let med = c.find_point("RKNE", Some("R.Knee.Medial")).unwrap();
     assert_ne!(lat, med);
     assert_eq!(c.point_labels[med], "RKNE_2");
-    assert!(c.find_point("RKNE", None).unwrap_err().to_string().contains("R.Knee.Medial"));
+    assert!(c
+        .find_point("RKNE", None)
+        .unwrap_err()
+        .to_string()
+        .contains("R.Knee.Medial"));
     assert_eq!(c.find_point("RKNE_2", None).unwrap(), med);
     let st = c.analog_storage();
     assert!(st.index_of("RGLU").is_some() && st.index_of("RGLU_2").is_some());

@@ -306,86 +306,93 @@ fn parse_item(
     nlen: i8,
     gid: i8,
 ) -> Result<(i64, usize, Item)> {
-        let locked = nlen < 0;
-        let n = nlen.unsigned_abs() as usize;
-        let name_bytes = b.slice(pos + 2, n, "a parameter name")?;
-        let name: String = name_bytes
-            .iter()
-            .map(|&c| c as char)
-            .collect::<String>()
-            .trim()
-            .to_string();
-        let off_pos = pos + 2 + n;
-        let next = proc_.i16(b.arr2(off_pos, "a parameter's offset to the next item")?) as i64;
-        let mut q = off_pos + 2;
-        if gid < 0 {
-            let dlen = b.u8(q, "a group description length")? as usize;
-            let desc = b.slice(q + 1, dlen, "a group description")?;
-            return Ok((next, off_pos, Item::Group(Group {
+    let locked = nlen < 0;
+    let n = nlen.unsigned_abs() as usize;
+    let name_bytes = b.slice(pos + 2, n, "a parameter name")?;
+    let name: String = name_bytes
+        .iter()
+        .map(|&c| c as char)
+        .collect::<String>()
+        .trim()
+        .to_string();
+    let off_pos = pos + 2 + n;
+    let next = proc_.i16(b.arr2(off_pos, "a parameter's offset to the next item")?) as i64;
+    let mut q = off_pos + 2;
+    if gid < 0 {
+        let dlen = b.u8(q, "a group description length")? as usize;
+        let desc = b.slice(q + 1, dlen, "a group description")?;
+        Ok((
+            next,
+            off_pos,
+            Item::Group(Group {
                 id: gid.unsigned_abs(),
                 name,
                 description: String::from_utf8_lossy(desc).trim().to_string(),
-            })));
-        } else {
-            let ty = b.u8(q, "a parameter data type")? as i8;
-            let elem = match ty {
-                -1 | 1 => 1usize,
-                2 => 2,
-                4 => 4,
-                _ => {
-                    return Err(b.err(
-                        q,
-                        format!("parameter '{name}': expected data type -1, 1, 2 or 4, found {ty}"),
-                    ))
-                }
-            };
-            let nd = b.u8(q + 1, "a parameter dimension count")? as usize;
-            let dims: Vec<usize> = b
-                .slice(q + 2, nd, "parameter dimensions")?
-                .iter()
-                .map(|&d| d as usize)
-                .collect();
-            let count = dims
-                .iter()
-                .try_fold(1usize, |a, &d| a.checked_mul(d))
-                .filter(|c| c.checked_mul(elem).is_some_and(|n| n <= b.data.len()))
-                .ok_or_else(|| {
-                    b.err(
-                        q + 1,
-                        format!("parameter '{name}': dimensions {dims:?} exceed the file size"),
-                    )
-                })?;
-            q += 2 + nd;
-            let raw = b.slice(
-                q,
-                count * elem,
-                &format!("the values of parameter '{name}'"),
-            )?;
-            let data = match ty {
-                -1 => ParamData::Char(raw.to_vec()),
-                1 => ParamData::Byte(raw.to_vec()),
-                2 => ParamData::Int(
-                    raw.chunks_exact(2)
-                        .map(|c| proc_.i16([c[0], c[1]]))
-                        .collect(),
-                ),
-                _ => ParamData::Float(
-                    raw.chunks_exact(4)
-                        .map(|c| proc_.f32([c[0], c[1], c[2], c[3]]))
-                        .collect(),
-                ),
-            };
-            q += count * elem;
-            // The description is optional in practice (some writers end a record early).
-            let description = match b.data.get(q) {
-                Some(&dlen) if q + 1 + dlen as usize <= b.data.len() => {
-                    String::from_utf8_lossy(&b.data[q + 1..q + 1 + dlen as usize])
-                        .trim()
-                        .to_string()
-                }
-                _ => String::new(),
-            };
-            Ok((next, off_pos, Item::Param(
+            }),
+        ))
+    } else {
+        let ty = b.u8(q, "a parameter data type")? as i8;
+        let elem = match ty {
+            -1 | 1 => 1usize,
+            2 => 2,
+            4 => 4,
+            _ => {
+                return Err(b.err(
+                    q,
+                    format!("parameter '{name}': expected data type -1, 1, 2 or 4, found {ty}"),
+                ))
+            }
+        };
+        let nd = b.u8(q + 1, "a parameter dimension count")? as usize;
+        let dims: Vec<usize> = b
+            .slice(q + 2, nd, "parameter dimensions")?
+            .iter()
+            .map(|&d| d as usize)
+            .collect();
+        let count = dims
+            .iter()
+            .try_fold(1usize, |a, &d| a.checked_mul(d))
+            .filter(|c| c.checked_mul(elem).is_some_and(|n| n <= b.data.len()))
+            .ok_or_else(|| {
+                b.err(
+                    q + 1,
+                    format!("parameter '{name}': dimensions {dims:?} exceed the file size"),
+                )
+            })?;
+        q += 2 + nd;
+        let raw = b.slice(
+            q,
+            count * elem,
+            &format!("the values of parameter '{name}'"),
+        )?;
+        let data = match ty {
+            -1 => ParamData::Char(raw.to_vec()),
+            1 => ParamData::Byte(raw.to_vec()),
+            2 => ParamData::Int(
+                raw.chunks_exact(2)
+                    .map(|c| proc_.i16([c[0], c[1]]))
+                    .collect(),
+            ),
+            _ => ParamData::Float(
+                raw.chunks_exact(4)
+                    .map(|c| proc_.f32([c[0], c[1], c[2], c[3]]))
+                    .collect(),
+            ),
+        };
+        q += count * elem;
+        // The description is optional in practice (some writers end a record early).
+        let description = match b.data.get(q) {
+            Some(&dlen) if q + 1 + dlen as usize <= b.data.len() => {
+                String::from_utf8_lossy(&b.data[q + 1..q + 1 + dlen as usize])
+                    .trim()
+                    .to_string()
+            }
+            _ => String::new(),
+        };
+        Ok((
+            next,
+            off_pos,
+            Item::Param(
                 gid as u8,
                 Parameter {
                     group: String::new(),
@@ -396,6 +403,7 @@ fn parse_item(
                     locked,
                     offset: pos,
                 },
-            )))
-        }
+            ),
+        ))
+    }
 }

@@ -508,7 +508,11 @@ impl ForcePlatform {
     /// plate's vertical force is measured along; up is its positive direction (Z-up and Y-up
     /// labs).
     pub fn vertical_axis(&self) -> usize {
-        let z = [self.rotation[0][2], self.rotation[1][2], self.rotation[2][2]];
+        let z = [
+            self.rotation[0][2],
+            self.rotation[1][2],
+            self.rotation[2][2],
+        ];
         (0..3)
             .max_by(|&a, &b| z[a].abs().total_cmp(&z[b].abs()))
             .unwrap_or(2)
