@@ -19,8 +19,9 @@ pub struct MarkerSet {
     pub frame_numbers: Vec<i64>,
     /// Time of every frame in seconds, strictly increasing.
     pub time: Vec<f64>,
-    /// Marker labels, in file order. Labels may repeat in some files (C3D); use
-    /// [`MarkerSet::index_of`] to get the first.
+    /// Marker labels, in file order. From a C3D file they are unique (a repeated label is
+    /// renamed `RKNE_2`, ...; see [`crate::c3d::C3d::point_labels`]); a TRC file may repeat
+    /// one, and [`MarkerSet::index_of`] gives the first.
     pub labels: Vec<String>,
     /// `positions[marker][frame]` = `[x, y, z]` in metres, NaN where missing.
     pub positions: Vec<Vec<[f64; 3]>>,
