@@ -14,7 +14,11 @@
 //!   unsigned 16-bit integers according to `ANALOG:FORMAT` (`"UNSIGNED"`, else signed), or as
 //!   floats; offsets of unsigned files are read as unsigned;
 //! * **labels** `POINT:LABELS`, `LABELS2`, `LABELS3`, ... (more than 255 points) and the same
-//!   for `ANALOG`; repeated labels are kept as they are;
+//!   for `ANALOG`; the names used ([`C3d::point_labels`], [`Analog::labels`]) are the labels
+//!   trimmed, an empty one named `M017` (`A017` for a channel: the letter and the 1-based
+//!   index in three digits), and a repeated one renamed `RKNE_2`, `RKNE_3`, ... in file order
+//!   (the first keeps its name), each with a warning; the labels as written stay in
+//!   [`C3d::point_file_labels`] / [`Analog::file_labels`] and the descriptions by index;
 //! * **events** of the `EVENT` group (`TIMES` as minutes, seconds) and of the header.
 //!
 //! Lenient where real files break the spec, with a message in [`C3d::warnings`]:
@@ -24,6 +28,19 @@
 //! → 1 and 0 for the rest; missing `GEN_SCALE` → 1; fewer labels than points → `"P<n>"` /
 //! `"A<n>"`. Anything that would make the numbers wrong (truncated data, unknown processor,
 //! zero scale on integer points) is an error naming the byte offset.
+//!
+//! Where the sources disagree, as ezc3d and the C3D User Guide decide (each with a warning):
+//! the **frame count** is `POINT:FRAMES` (else the header's last − first + 1), the **analog
+//! samples per frame** ⌊`ANALOG:RATE` / `POINT:RATE`⌋ (else header word 10, else word 3 ÷
+//! `ANALOG:USED`), each checked against the data size (see `decide_layout`); the **parameter
+//! list** is read to its end marker even past the declared block count (up to the data
+//! start); **unit names** may be truncated (`'mete'`, see [`length_unit_exp10`]).
+//!
+//! **Implausible marker samples** (a coordinate beyond ±100 m or not finite, or a stretch
+//! moving faster than 50 m/s away from the rest of the trajectory) are set missing (NaN,
+//! residual −1) with one warning per marker listing the frames as ranges; points listed in
+//! `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS`, `REACTIONS` are not markers and
+//! only lose non-finite samples. See `clean_points`.
 
 mod bytes;
 mod params;
@@ -106,8 +123,11 @@ pub struct Analog {
     pub rate_hz: f64,
     /// Samples per 3D frame.
     pub samples_per_frame: usize,
-    /// Channel labels (`ANALOG:LABELS`, `LABELS2`, ...).
+    /// Channel names: `ANALOG:LABELS`, `LABELS2`, ... trimmed, made unique and non-empty as
+    /// the point labels are (empty → `A017`; repeats → `RGLU_2`, ...).
     pub labels: Vec<String>,
+    /// Channel labels exactly as the file writes them (repeats and empty labels kept).
+    pub file_labels: Vec<String>,
     /// Channel descriptions.
     pub descriptions: Vec<String>,
     /// Units as written in `ANALOG:UNITS` (may be empty or wrong; see the platform module).
@@ -147,8 +167,15 @@ pub struct C3d {
     pub point_scale: f64,
     /// `POINT:UNITS` (or `"mm"` when missing).
     pub point_units: String,
-    /// Point labels.
+    /// Point names: the labels of the file, trimmed, made unique and non-empty (see the module
+    /// docs: an empty label becomes `M` + its 1-based index in three digits, `M017`; the
+    /// second, third, ... point with a label already used becomes `RKNE_2`, `RKNE_3`, ... in
+    /// file order, the first keeping its name). Every consumer (marker set, TRC) uses these.
     pub point_labels: Vec<String>,
+    /// Point labels exactly as the file writes them (trailing blanks removed; repeats and empty
+    /// labels kept), index for index with `point_labels`. To find every point the file labels
+    /// `RKNE`, whatever its unique name, use [`C3d::points_labelled`] or [`C3d::find_point`].
+    pub point_file_labels: Vec<String>,
     /// Point descriptions (may be shorter than the labels).
     pub point_descriptions: Vec<String>,
     /// `points[point][frame]` = `[x, y, z]` in `point_units`, NaN for an invalid sample.
@@ -257,7 +284,11 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         frame_rate: fl(11),
         events: hevents,
     };
-    let parameters = params::parse_parameters(&b, processor, pstart, n_pblocks, &mut warnings)?;
+    // the parameter list may run past its declared blocks, up to the data start
+    let dstart_hdr = (header.data_start_block as usize).saturating_sub(1) * 512;
+    let plimit = if dstart_hdr > pstart { dstart_hdr } else { data.len() };
+    let parameters =
+        params::parse_parameters(&b, processor, pstart, n_pblocks, plimit, &mut warnings)?;
     let prm = |g: &str, n: &str| parameters.get(g, n);
 
     // --- points: counts, rate, scale, units
@@ -346,6 +377,8 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         }
     }
     point_labels.truncate(n_points);
+    let point_file_labels = point_labels;
+    let point_labels = unique_names(&point_file_labels, "M", "point", &mut warnings);
     let mut point_descriptions = parameters.strings_continued("POINT", "DESCRIPTIONS");
     point_descriptions.truncate(n_points);
 
@@ -373,33 +406,9 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
             format!("{n_channels} analog channels: at most 1,000,000 accepted"),
         ));
     }
-    let samples_per_frame = if n_channels == 0 {
-        0
-    } else if hdr_total % n_channels == 0 && hdr_total > 0 {
-        hdr_total / n_channels
-    } else {
-        return Err(b.err(4, format!(
-            "the header's {hdr_total} analog values per frame are not a multiple of ANALOG:USED = {n_channels}"
-        )));
-    };
-    let analog_rate_hz = match prm("ANALOG", "RATE").and_then(|q| q.first_f64()) {
-        Some(r) if r.is_finite() && r > 0.0 => r,
-        _ => {
-            let r = point_rate_hz * samples_per_frame as f64;
-            if n_channels > 0 {
-                warnings.push(format!("ANALOG:RATE missing; {r} Hz assumed (POINT:RATE x {samples_per_frame} samples per frame)"));
-            }
-            r
-        }
-    };
-    if n_channels > 0
-        && (analog_rate_hz / point_rate_hz - samples_per_frame as f64).abs()
-            > 1e-3 * samples_per_frame as f64
-    {
-        warnings.push(format!(
-            "ANALOG:RATE {analog_rate_hz} Hz / POINT:RATE {point_rate_hz} Hz differs from the {samples_per_frame} analog samples per frame stored; the stored layout is used"
-        ));
-    }
+    let analog_rate_param = prm("ANALOG", "RATE")
+        .and_then(|q| q.first_f64())
+        .filter(|r| r.is_finite() && *r > 0.0);
     let unsigned = prm("ANALOG", "FORMAT")
         .and_then(|q| q.as_strings().first().cloned())
         .is_some_and(|s| s.trim().eq_ignore_ascii_case("UNSIGNED"));
@@ -449,24 +458,15 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         }
     }
     alabels.truncate(n_channels);
+    let analog_file_labels = alabels;
+    let alabels = unique_names(&analog_file_labels, "A", "analog", &mut warnings);
     let mut adesc = parameters.strings_continued("ANALOG", "DESCRIPTIONS");
     adesc.truncate(n_channels);
     let mut aunits = parameters.strings_continued("ANALOG", "UNITS");
     aunits.truncate(n_channels);
 
-    // --- frames and data
+    // --- frames and data layout
     let (first, last) = (header.first_frame as usize, header.last_frame as usize);
-    let mut n_frames = if last >= first { last - first + 1 } else { 0 };
-    if last < first {
-        warnings.push(format!(
-            "the header's last frame {last} is before its first frame {first}; no frames"
-        ));
-    }
-    if let Some(fr) = prm("POINT", "FRAMES").and_then(|q| q.as_u16s().first().copied()) {
-        if fr as usize > n_frames && n_frames == 65535 {
-            n_frames = fr as usize;
-        }
-    }
     let data_block = header.data_start_block as usize;
     if data_block == 0 {
         return Err(b.err(
@@ -485,23 +485,58 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
     } else {
         2
     };
-    let per_frame_values = 4 * n_points + n_channels * samples_per_frame;
-    let frame_bytes = per_frame_values * elem;
-    let needed = dstart.checked_add(frame_bytes.saturating_mul(n_frames));
-    match needed {
-        Some(end) if end <= data.len() => {}
+    let layout = decide_layout(&LayoutInputs {
+        first,
+        last,
+        point_frames: prm("POINT", "FRAMES").and_then(|q| q.as_u16s().first().copied()),
+        hdr_total,
+        hdr_spf: header.analog_samples_per_frame as usize,
+        n_points,
+        n_channels,
+        point_rate_hz,
+        analog_rate_hz: analog_rate_param,
+        elem,
+        data_bytes: data.len().saturating_sub(dstart),
+        tail: data.get(dstart..).unwrap_or(&[]),
+    })
+    .map_err(|m| b.err(4, m))?;
+    warnings.extend(layout.warnings.iter().cloned());
+    let (n_frames, samples_per_frame) = match (layout.n_frames, layout.samples_per_frame) {
+        (Some(f), Some(s)) => (f, s),
         _ => {
+            let frame_bytes = layout.frame_bytes;
+            let n_frames = layout.wanted_frames;
             let complete = data
                 .len()
                 .saturating_sub(dstart)
                 .checked_div(frame_bytes)
                 .unwrap_or(n_frames);
             return Err(MocapError::byte(path, (dstart + complete * frame_bytes) as u64, format!(
-                "the file ends inside frame {} of {n_frames} ({frame_bytes} bytes per frame from byte {dstart}): truncated data",
-                complete + 1
+                "the file ends inside frame {} of {n_frames} ({frame_bytes} bytes per frame from byte {dstart}): truncated data{}",
+                complete + 1, layout.why
             )));
         }
+    };
+    let analog_rate_hz = match analog_rate_param {
+        Some(r) => r,
+        None => {
+            let r = point_rate_hz * samples_per_frame as f64;
+            if n_channels > 0 {
+                warnings.push(format!("ANALOG:RATE missing; {r} Hz assumed (POINT:RATE x {samples_per_frame} samples per frame)"));
+            }
+            r
+        }
+    };
+    if n_channels > 0
+        && (analog_rate_hz / point_rate_hz - samples_per_frame as f64).abs()
+            > 1e-3 * samples_per_frame as f64
+    {
+        warnings.push(format!(
+            "ANALOG:RATE {analog_rate_hz} Hz / POINT:RATE {point_rate_hz} Hz differs from the {samples_per_frame} analog samples per frame stored; the stored layout is used"
+        ));
     }
+    let per_frame_values = 4 * n_points + n_channels * samples_per_frame;
+    let frame_bytes = per_frame_values * elem;
     let abs_scale = point_scale.abs();
     let mut points: Vec<Vec<[f64; 3]>> = (0..n_points)
         .map(|_| Vec::with_capacity(n_frames))
@@ -592,6 +627,34 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         pos += frame_bytes;
     }
 
+    // --- implausible point samples → missing
+    let non_markers: Vec<String> = ["ANGLES", "FORCES", "MOMENTS", "POWERS", "SCALARS", "REACTIONS"]
+        .iter()
+        .flat_map(|n| parameters.strings_continued("POINT", n))
+        .map(|l| l.trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect();
+    let is_marker: Vec<bool> = point_file_labels
+        .iter()
+        .map(|l| !non_markers.iter().any(|n| n == l.trim()))
+        .collect();
+    clean_points(
+        &mut PointsRef {
+            points: &mut points,
+            residuals: &mut residuals,
+            masks: &mut camera_masks,
+        },
+        &CleanSpec {
+            names: &point_labels,
+            is_marker: &is_marker,
+            rate_hz: point_rate_hz,
+            unit_m: length_unit_exp10(&point_units).map_or(1e-3, |e| 10f64.powi(e)),
+            units: if length_unit_exp10(&point_units).is_some() { &point_units } else { "mm" },
+            first_frame: first,
+        },
+        &mut warnings,
+    );
+
     // --- events
     let mut events = Vec::new();
     if parameters.has_group("EVENT") {
@@ -662,6 +725,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
         point_scale,
         point_units,
         point_labels,
+        point_file_labels,
         point_descriptions,
         points,
         residuals,
@@ -670,6 +734,7 @@ pub fn parse(path: &Path, data: &[u8]) -> Result<C3d> {
             rate_hz: analog_rate_hz,
             samples_per_frame,
             labels: alabels,
+            file_labels: analog_file_labels,
             descriptions: adesc,
             units: aunits,
             scale,
@@ -725,7 +790,7 @@ impl C3d {
                 &self.source,
                 self.parameters.offset_of("POINT", "UNITS"),
                 format!(
-                    "POINT:UNITS is '{}': expected mm, cm or m",
+                    "POINT:UNITS is '{}': expected mm, cm or m (also spelt out or truncated: 'mete', 'millim', 'centimet', ...)",
                     self.point_units
                 ),
             )
@@ -797,13 +862,523 @@ impl C3d {
         }
     }
 
-    /// Index of the first analog channel with this label.
+    /// Index of the analog channel with this name (`RGLU`, `RGLU_2`, ... see [`Analog::labels`]).
     pub fn analog_index(&self, label: &str) -> Option<usize> {
         self.analog.labels.iter().position(|l| l == label)
+    }
+
+    /// Indices (file order) of every analog channel whose label *as written in the file* is
+    /// `label` (compared trimmed), i.e. all the repeats whatever their unique names.
+    pub fn analog_channels_labelled(&self, label: &str) -> Vec<usize> {
+        let l = label.trim();
+        (0..self.analog.file_labels.len())
+            .filter(|&i| self.analog.file_labels[i].trim() == l)
+            .collect()
+    }
+
+    /// Indices (file order) of every point whose label *as written in the file* is `label`
+    /// (compared trimmed): for a label the file repeats (`RKNE` twice) both points, named
+    /// `RKNE` and `RKNE_2` in [`C3d::point_labels`]; pick among them by
+    /// [`C3d::point_descriptions`] (or use [`C3d::find_point`]).
+    pub fn points_labelled(&self, label: &str) -> Vec<usize> {
+        let l = label.trim();
+        (0..self.point_file_labels.len())
+            .filter(|&i| self.point_file_labels[i].trim() == l)
+            .collect()
+    }
+
+    /// The point with file label `label` and, if given, description `description` (trimmed,
+    /// case-insensitive). Without a description the label must name one point only. A unique
+    /// name (`RKNE_2`) is also accepted as `label`. The error lists the candidates.
+    pub fn find_point(&self, label: &str, description: Option<&str>) -> Result<usize> {
+        let mut cands = self.points_labelled(label);
+        if cands.is_empty() {
+            if let Some(i) = self.point_labels.iter().position(|l| l == label.trim()) {
+                cands.push(i);
+            }
+        }
+        let err = |m: String| MocapError::new(&self.source, crate::error::Location::None, m);
+        let desc = |i: usize| self.point_descriptions.get(i).map_or("", |d| d.trim());
+        match (description, cands.len()) {
+            (_, 0) => Err(err(format!(
+                "no point labelled '{label}'; the labels are: {}",
+                self.point_labels.join(", ")
+            ))),
+            (None, 1) => Ok(cands[0]),
+            (None, n) => Err(err(format!(
+                "the label '{label}' names {n} points ({}); say which by its description ({})",
+                cands.iter().map(|&i| self.point_labels[i].as_str()).collect::<Vec<_>>().join(", "),
+                cands.iter().map(|&i| format!("'{}'", desc(i))).collect::<Vec<_>>().join(", ")
+            ))),
+            (Some(d), _) => cands
+                .iter()
+                .copied()
+                .find(|&i| desc(i).eq_ignore_ascii_case(d.trim()))
+                .ok_or_else(|| {
+                    err(format!(
+                        "no point labelled '{label}' is described '{d}'; the descriptions are: {}",
+                        cands.iter().map(|&i| format!("'{}'", desc(i))).collect::<Vec<_>>().join(", ")
+                    ))
+                }),
+        }
     }
 
     /// Force platforms of the `FORCE_PLATFORM` group (see [`platform`]).
     pub fn force_platforms(&self) -> Result<Vec<ForcePlatform>> {
         platform::platforms(self)
+    }
+}
+
+/// What the frame count and the analog layout are decided from (see [`decide_layout`]).
+struct LayoutInputs<'a> {
+    first: usize,
+    last: usize,
+    point_frames: Option<u32>,
+    hdr_total: usize,
+    hdr_spf: usize,
+    n_points: usize,
+    n_channels: usize,
+    point_rate_hz: f64,
+    analog_rate_hz: Option<f64>,
+    elem: usize,
+    data_bytes: usize,
+    /// The data section (from the data start to the end of the file).
+    tail: &'a [u8],
+}
+
+/// The decision of [`decide_layout`]: `n_frames`/`samples_per_frame` are `None` when no
+/// candidate fits the data (then `frame_bytes`/`wanted_frames` describe the preferred one).
+struct Layout {
+    n_frames: Option<usize>,
+    samples_per_frame: Option<usize>,
+    frame_bytes: usize,
+    wanted_frames: usize,
+    why: String,
+    warnings: Vec<String>,
+}
+
+/// (header words 3, 4, 5, 10; POINT:FRAMES; ANALOG:RATE / POINT:RATE; data size) =>
+/// (frame count, analog samples per frame, warnings).
+///
+/// As ezc3d does (and as the C3D User Guide recommends, "determine the frame count from the
+/// POINT:FRAMES parameter"), the parameters are preferred: frames = `POINT:FRAMES` (if not 0),
+/// else the header's `last − first + 1`; samples per frame = ⌊`ANALOG:RATE` / `POINT:RATE`⌋,
+/// else header word 10, else header word 3 ÷ `ANALOG:USED`. The preferred pair is used if it
+/// fills the data (what is left is less than a frame, or less than a block of zero padding);
+/// otherwise the first
+/// other pair that does, else the preferred pair if the data hold that many whole frames, else
+/// the first pair that fits (a count too small always fits, hence the order); if none fits but the data end
+/// exactly after whole frames (possibly followed by the zero padding of the last block), that
+/// many frames are read (a wrong count, not truncated data). Disagreeing sources are warned.
+fn decide_layout(i: &LayoutInputs) -> std::result::Result<Layout, String> {
+    let mut warnings = Vec::new();
+    let hdr_frames = (i.last >= i.first).then(|| i.last - i.first + 1);
+    let mut frames_c: Vec<(usize, &str)> = Vec::new();
+    if let Some(f) = i.point_frames.filter(|&f| f > 0) {
+        frames_c.push((f as usize, "POINT:FRAMES"));
+    }
+    match hdr_frames {
+        Some(h) if !frames_c.iter().any(|c| c.0 == h) => frames_c.push((h, "the header")),
+        _ => {}
+    }
+    if frames_c.is_empty() {
+        warnings.push(format!(
+            "the header's last frame {} is before its first frame {} and POINT:FRAMES is missing or 0; no frames",
+            i.last, i.first
+        ));
+        frames_c.push((0, "the header"));
+    }
+    let mut spf_c: Vec<(usize, String)> = Vec::new();
+    let mut spf_desc: Vec<String> = Vec::new();
+    if i.n_channels == 0 {
+        spf_c.push((0, String::new()));
+    } else {
+        if let Some(ar) = i.analog_rate_hz {
+            let r = ar / i.point_rate_hz;
+            if r.is_finite() && (1.0..1e6).contains(&(r + 1e-6)) {
+                let k = (r + 1e-6).floor() as usize;
+                spf_desc.push(format!("ANALOG:RATE / POINT:RATE = {ar} / {} Hz gives {k}", i.point_rate_hz));
+                spf_c.push((k, "ANALOG:RATE / POINT:RATE".into()));
+            }
+        }
+        if i.hdr_spf > 0 {
+            spf_desc.push(format!("header word 10 gives {}", i.hdr_spf));
+            if !spf_c.iter().any(|c| c.0 == i.hdr_spf) {
+                spf_c.push((i.hdr_spf, "header word 10".into()));
+            }
+        }
+        if i.hdr_total > 0 {
+            if i.hdr_total % i.n_channels == 0 {
+                let k = i.hdr_total / i.n_channels;
+                spf_desc.push(format!(
+                    "header word 3 / ANALOG:USED = {} / {} gives {k}",
+                    i.hdr_total, i.n_channels
+                ));
+                if !spf_c.iter().any(|c| c.0 == k) {
+                    spf_c.push((k, "header word 3 / ANALOG:USED".into()));
+                }
+            } else {
+                spf_desc.push(format!(
+                    "header word 3 = {} is not a multiple of ANALOG:USED = {}",
+                    i.hdr_total, i.n_channels
+                ));
+            }
+        }
+        if spf_c.is_empty() {
+            return Err(format!(
+                "{} analog channels but no analog samples per frame: ANALOG:RATE is missing and header words 3 ({}) and 10 ({}) give none",
+                i.n_channels, i.hdr_total, i.hdr_spf
+            ));
+        }
+    }
+    let frame_bytes = |spf: usize| (4 * i.n_points + i.n_channels * spf) * i.elem;
+    let needed = |nf: usize, spf: usize| frame_bytes(spf).checked_mul(nf);
+    let fits = |nf: usize, spf: usize| needed(nf, spf).is_some_and(|n| n <= i.data_bytes);
+    // fills the data: what is left is less than one frame, or zero padding of the last block
+    let exact = |nf: usize, spf: usize| {
+        needed(nf, spf).is_some_and(|n| {
+            n <= i.data_bytes
+                && (i.data_bytes - n < frame_bytes(spf)
+                    || (i.data_bytes - n < 512
+                        && i.tail.get(n..i.data_bytes).is_some_and(|r| r.iter().all(|&b| b == 0))))
+        })
+    };
+    let (pf, ps) = (frames_c[0].0, spf_c[0].0);
+    // a too small count always "fits", so a pair that fills the data (to the padding) wins
+    // over one that merely fits: preferred exact, any exact, preferred fits, any fits
+    let mut chosen = None;
+    if exact(pf, ps) {
+        chosen = Some((0, 0));
+    } else {
+        'outer: for pass in 0..3 {
+            if pass == 1 && fits(pf, ps) {
+                chosen = Some((0, 0));
+                break;
+            }
+            for (si, s) in spf_c.iter().enumerate() {
+                for (fi, f) in frames_c.iter().enumerate() {
+                    if (pass == 0 && exact(f.0, s.0)) || (pass == 2 && fits(f.0, s.0)) {
+                        chosen = Some((fi, si));
+                        break 'outer;
+                    }
+                }
+            }
+        }
+    }
+    let whole = |spf: usize| i.data_bytes.checked_div(frame_bytes(spf)).unwrap_or(usize::MAX);
+    if chosen.is_none() && frame_bytes(ps) > 0 {
+        // Every count is too large, but the data end exactly after whole frames (or after
+        // whole frames and the zero padding of the last 512-byte block): the writer's count
+        // is wrong, not the data (ezc3d reads the whole frames up to the end of the file).
+        let fb = frame_bytes(ps);
+        // the fewest whole frames after which only zero bytes (less than a block) remain
+        let tail = &i.tail[..i.data_bytes.min(i.tail.len())];
+        let mut n = tail.len() / fb;
+        let zero_end = tail.len() - tail.iter().rev().take_while(|&&b| b == 0).count();
+        while n > 0 && (n - 1) * fb >= zero_end && tail.len() - (n - 1) * fb < 512 {
+            n -= 1;
+        }
+        let rest = &tail[n * fb..];
+        let padded = rest.len() < 512 && rest.iter().all(|&b| b == 0);
+        if n > 0 && (rest.is_empty() || padded) {
+            warnings.push(format!(
+                "the frame count ({}) exceeds the data, which end exactly after {n} whole frames ({fb} bytes per frame{}); {n} frames read",
+                frames_c.iter().map(|c| format!("{} from {}", c.0, c.1)).collect::<Vec<_>>().join(", "),
+                if rest.is_empty() { String::new() } else { format!(", then {} zero bytes of block padding", rest.len()) }
+            ));
+            frames_c.push((n, "the data size"));
+            chosen = Some((frames_c.len() - 1, 0));
+        }
+    }
+    let Some((fi, si)) = chosen else {
+        let why = if frames_c.len() > 1 || spf_c.len() > 1 {
+            format!(
+                " (frame counts tried: {}; analog samples per frame tried: {})",
+                frames_c.iter().map(|c| format!("{} from {}", c.0, c.1)).collect::<Vec<_>>().join(", "),
+                spf_c.iter().map(|c| c.0.to_string()).collect::<Vec<_>>().join(", ")
+            )
+        } else {
+            String::new()
+        };
+        return Ok(Layout {
+            n_frames: None,
+            samples_per_frame: None,
+            frame_bytes: frame_bytes(ps),
+            wanted_frames: pf,
+            why,
+            warnings,
+        });
+    };
+    let (mut nf, spf) = (frames_c[fi].0, spf_c[si].0);
+    if frame_bytes(spf) == 0 {
+        // nothing stored per frame: the data size bounds nothing, so take the smallest count
+        // (at most the header's 16-bit range) rather than allocate times for a corrupt count
+        nf = frames_c.iter().map(|c| c.0).min().unwrap_or(0).min(65535);
+    }
+    if frames_c.len() > 1 && frames_c[fi].1 != "the data size" {
+        let hdr = match hdr_frames {
+            Some(h) => format!("the header's frames {}..{} give {h}", i.first, i.last),
+            None => format!("the header's last frame {} is before its first frame {}", i.last, i.first),
+        };
+        let pfr = i.point_frames.map_or("missing".to_string(), |v| v.to_string());
+        warnings.push(format!(
+            "POINT:FRAMES = {pfr} but {hdr}; {nf} frames read (from {}; the data hold {} whole frames)",
+            frames_c[fi].1,
+            whole(spf)
+        ));
+    }
+    let disagree = spf_c.len() > 1 || spf_desc.iter().any(|d| d.contains("not a multiple"));
+    if i.n_channels > 0 && disagree {
+        warnings.push(format!(
+            "analog samples per frame: {}; {spf} used ({}{})",
+            spf_desc.join(", "),
+            spf_c[si].1,
+            if si == 0 { ", consistent with the data size" } else { ": the preferred source does not match the data size" }
+        ));
+    }
+    Ok(Layout {
+        n_frames: Some(nf),
+        samples_per_frame: Some(spf),
+        frame_bytes: frame_bytes(spf),
+        wanted_frames: nf,
+        why: String::new(),
+        warnings,
+    })
+}
+
+/// (labels as written in the file) => (names: trimmed, non-empty, unique), with a warning for
+/// each kind of change. An empty label becomes `prefix` + its 1-based index in three digits;
+/// the k-th use of a label (k ≥ 2, file order) becomes `label_k` (the next free suffix if that
+/// name is taken too).
+fn unique_names(file: &[String], prefix: &str, kind: &str, warnings: &mut Vec<String>) -> Vec<String> {
+    use std::collections::HashSet;
+    let mut named_empty = Vec::new();
+    let base: Vec<String> = file
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let t = l.trim();
+            if t.is_empty() {
+                let n = format!("{prefix}{:03}", i + 1);
+                named_empty.push(n.clone());
+                n
+            } else {
+                t.to_string()
+            }
+        })
+        .collect();
+    let all: HashSet<&str> = base.iter().map(String::as_str).collect();
+    let mut taken: HashSet<String> = HashSet::with_capacity(base.len());
+    let mut renamed = Vec::new();
+    let mut out = Vec::with_capacity(base.len());
+    for (i, b) in base.iter().enumerate() {
+        if taken.insert(b.clone()) {
+            out.push(b.clone());
+            continue;
+        }
+        let mut k = 2;
+        let name = loop {
+            let c = format!("{b}_{k}");
+            if !taken.contains(&c) && !all.contains(c.as_str()) {
+                break c;
+            }
+            k += 1;
+        };
+        taken.insert(name.clone());
+        renamed.push(format!("{b} -> {name} ({kind} {})", i + 1));
+        out.push(name);
+    }
+    if !named_empty.is_empty() {
+        warnings.push(format!(
+            "{} empty {kind} label(s) named after their index: {}",
+            named_empty.len(),
+            named_empty.join(", ")
+        ));
+    }
+    if !renamed.is_empty() {
+        warnings.push(format!(
+            "{} repeated {kind} label(s) renamed in file order (the first keeps its name; the labels as written are kept in the file labels): {}",
+            renamed.len(),
+            renamed.join(", ")
+        ));
+    }
+    out
+}
+
+/// Bound on a marker coordinate, in metres (1e5 mm).
+pub const MAX_COORDINATE_M: f64 = 100.0;
+/// Bound on a marker's speed between two valid samples, m/s.
+pub const MAX_SPEED_M_S: f64 = 50.0;
+
+struct PointsRef<'a> {
+    points: &'a mut [Vec<[f64; 3]>],
+    residuals: &'a mut [Vec<f64>],
+    masks: &'a mut [Vec<u8>],
+}
+
+struct CleanSpec<'a> {
+    names: &'a [String],
+    is_marker: &'a [bool],
+    rate_hz: f64,
+    unit_m: f64,
+    units: &'a str,
+    first_frame: usize,
+}
+
+/// "3-5, 9, 12-20" from sorted 0-based frame indices (shown as file frame numbers), at most
+/// `max` ranges then "and N more ranges".
+fn frame_ranges(idx: &[usize], first_frame: usize, max: usize) -> String {
+    let mut ranges: Vec<(usize, usize)> = Vec::new();
+    for &i in idx {
+        match ranges.last_mut() {
+            Some(r) if r.1 + 1 == i => r.1 = i,
+            _ => ranges.push((i, i)),
+        }
+    }
+    let mut parts: Vec<String> = ranges
+        .iter()
+        .take(max)
+        .map(|&(a, b)| {
+            if a == b {
+                format!("{}", a + first_frame)
+            } else {
+                format!("{}-{}", a + first_frame, b + first_frame)
+            }
+        })
+        .collect();
+    if ranges.len() > max {
+        parts.push(format!("and {} more ranges", ranges.len() - max));
+    }
+    parts.join(", ")
+}
+
+/// (points in file units, names, rate, units) => (points with implausible samples set
+/// missing: NaN, residual −1, mask 0; one warning per point, frame numbers as ranges).
+///
+/// A sample is implausible if a coordinate is not finite (any point), or, for markers (points
+/// not listed in `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS`, `REACTIONS`), if a
+/// coordinate is beyond ±[`MAX_COORDINATE_M`] or the sample belongs to a stretch that moves
+/// faster than [`MAX_SPEED_M_S`] away from the rest: the valid samples are cut into segments
+/// wherever two consecutive ones are further apart than the bound allows over the time between
+/// them; the longest segment is trusted, and so is every other segment that joins the
+/// trusted ones within the bound (going outwards in time); the others are set missing. A
+/// one-frame spike or a stretch of corrupt frames is thus removed whatever its length, as long
+/// as it is shorter than the good data.
+/// Samples at exactly (0, 0, 0) (a missing-sample convention of some writers) are left as
+/// they are and out of the speed check.
+fn clean_points(p: &mut PointsRef<'_>, spec: &CleanSpec<'_>, warnings: &mut Vec<String>) {
+    let bound = MAX_COORDINATE_M / spec.unit_m;
+    let vmax = MAX_SPEED_M_S / spec.unit_m;
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let mut reports = Vec::new();
+    let (mut more_points, mut more_samples) = (0usize, 0usize);
+    for pt in 0..p.points.len() {
+        let marker = spec.is_marker.get(pt).copied().unwrap_or(true);
+        let traj = &p.points[pt];
+        let mut range_bad = Vec::new();
+        let mut valid = Vec::with_capacity(traj.len());
+        for (f, v) in traj.iter().enumerate() {
+            if v.iter().all(|c| c.is_nan()) {
+                continue; // missing already
+            }
+            if v.iter().any(|c| !c.is_finite()) || (marker && v.iter().any(|c| c.abs() > bound)) {
+                range_bad.push(f);
+            } else if *v != [0.0; 3] {
+                valid.push(f);
+            }
+            // exactly (0, 0, 0) with a valid residual is how some writers (Qualisys) mark a
+            // missing sample: kept as written (as ezc3d reads it), left out of the speed check
+        }
+        let mut speed_bad = Vec::new();
+        if marker && valid.len() > 1 && spec.rate_hz > 0.0 {
+            let ok = |a: usize, b: usize| {
+                let (a, b) = (a.min(b), a.max(b));
+                dist(traj[a], traj[b]) <= vmax * (b - a) as f64 / spec.rate_hz
+            };
+            // segments of valid samples split where consecutive ones are too far apart
+            let mut segs: Vec<(usize, usize)> = vec![(0, 0)]; // index ranges into `valid`
+            for k in 1..valid.len() {
+                if ok(valid[k - 1], valid[k]) {
+                    if let Some(s) = segs.last_mut() {
+                        s.1 = k;
+                    }
+                } else {
+                    segs.push((k, k));
+                }
+            }
+            if segs.len() > 1 {
+                // the longest segment is trusted; others are trusted if they join a trusted
+                // sample within the speed bound (over the time between them)
+                let best = (0..segs.len())
+                    .max_by_key(|&j| (segs[j].1 - segs[j].0, std::cmp::Reverse(j)))
+                    .unwrap_or(0);
+                let mut trusted = vec![false; segs.len()];
+                trusted[best] = true;
+                let mut r = valid[segs[best].1];
+                for j in best + 1..segs.len() {
+                    if ok(r, valid[segs[j].0]) {
+                        trusted[j] = true;
+                        r = valid[segs[j].1];
+                    }
+                }
+                let mut l = valid[segs[best].0];
+                for j in (0..best).rev() {
+                    if ok(valid[segs[j].1], l) {
+                        trusted[j] = true;
+                        l = valid[segs[j].0];
+                    }
+                }
+                for (j, &(a, b)) in segs.iter().enumerate() {
+                    if !trusted[j] {
+                        speed_bad.extend_from_slice(&valid[a..=b]);
+                    }
+                }
+            }
+        }
+        if range_bad.is_empty() && speed_bad.is_empty() {
+            continue;
+        }
+        for &f in range_bad.iter().chain(&speed_bad) {
+            p.points[pt][f] = [f64::NAN; 3];
+            p.residuals[pt][f] = -1.0;
+            p.masks[pt][f] = 0;
+        }
+        let n = range_bad.len() + speed_bad.len();
+        if reports.len() >= 20 {
+            more_points += 1;
+            more_samples += n;
+            continue;
+        }
+        let name = spec.names.get(pt).map_or("?", String::as_str);
+        let mut why = Vec::new();
+        if !range_bad.is_empty() {
+            why.push(format!(
+                "{} beyond ±{} {} or not finite at frames {}",
+                if marker { "coordinates" } else { "values" },
+                crate::textio::fmt_f64(bound),
+                spec.units,
+                frame_ranges(&range_bad, spec.first_frame, 8)
+            ));
+        }
+        if !speed_bad.is_empty() {
+            why.push(format!(
+                "moving faster than {MAX_SPEED_M_S} m/s at frames {}",
+                frame_ranges(&speed_bad, spec.first_frame, 8)
+            ));
+        }
+        reports.push(format!(
+            "{} '{name}' (point {}): {n} implausible sample(s) set missing: {}",
+            if marker { "marker" } else { "point" },
+            pt + 1,
+            why.join("; ")
+        ));
+    }
+    warnings.extend(reports);
+    if more_points > 0 {
+        warnings.push(format!(
+            "and {more_points} more points with {more_samples} implausible samples set missing"
+        ));
     }
 }

@@ -191,29 +191,29 @@ impl Parameters {
 }
 
 /// Parses the parameter section that starts at byte `start` (its 4-byte header already
-/// checked) and spans `n_blocks` 512-byte blocks. Problems that still let the rest be read
-/// are pushed to `warnings`.
+/// checked) and declares `n_blocks` 512-byte blocks. As ezc3d does, the list is read until its
+/// end marker (a zero name length or group id, or a zero offset to the next item), which may
+/// lie past the declared blocks (some writers, e.g. Peak Performance, declare too few): the
+/// reading stops at `limit` (the data start, or the end of the file). A problem past the
+/// declared blocks ends the list with a warning instead of an error. Problems that still let
+/// the rest be read are pushed to `warnings`.
 pub(crate) fn parse_parameters(
     b: &Bytes<'_>,
     proc_: Processor,
     start: usize,
     n_blocks: usize,
+    limit: usize,
     warnings: &mut Vec<String>,
 ) -> Result<Parameters> {
-    let mut end = start + n_blocks.max(1) * 512;
-    if end > b.data.len() {
-        warnings.push(format!(
-            "the parameter section claims {n_blocks} blocks (to byte {end}) but the file has {} bytes; reading to the end of the file",
-            b.data.len()
-        ));
-        end = b.data.len();
-    }
+    let declared_end = start + n_blocks.max(1) * 512;
+    let end = limit.min(b.data.len()).max(start + 4);
+    let mut past_declared = false;
     let mut groups: Vec<Group> = Vec::new();
     let mut raw_params: Vec<(u8, Parameter)> = Vec::new();
     let mut pos = start + 4;
     loop {
         if pos + 2 > end {
-            warnings.push(format!("the parameter list runs to the end of its section (byte {pos}) without an end marker"));
+            warnings.push(format!("the parameter list runs to byte {pos} (the data start or the end of the file) without an end marker"));
             break;
         }
         let nlen = b.data[pos] as i8;
@@ -221,98 +221,31 @@ pub(crate) fn parse_parameters(
         if nlen == 0 || gid == 0 {
             break;
         }
-        let locked = nlen < 0;
-        let n = nlen.unsigned_abs() as usize;
-        let name_bytes = b.slice(pos + 2, n, "a parameter name")?;
-        let name: String = name_bytes
-            .iter()
-            .map(|&c| c as char)
-            .collect::<String>()
-            .trim()
-            .to_string();
-        let off_pos = pos + 2 + n;
-        let next = proc_.i16(b.arr2(off_pos, "a parameter's offset to the next item")?) as i64;
-        let mut q = off_pos + 2;
-        if gid < 0 {
-            let dlen = b.u8(q, "a group description length")? as usize;
-            let desc = b.slice(q + 1, dlen, "a group description")?;
-            groups.push(Group {
-                id: gid.unsigned_abs(),
-                name,
-                description: String::from_utf8_lossy(desc).trim().to_string(),
-            });
-        } else {
-            let ty = b.u8(q, "a parameter data type")? as i8;
-            let elem = match ty {
-                -1 | 1 => 1usize,
-                2 => 2,
-                4 => 4,
-                _ => {
-                    return Err(b.err(
-                        q,
-                        format!("parameter '{name}': expected data type -1, 1, 2 or 4, found {ty}"),
-                    ))
-                }
-            };
-            let nd = b.u8(q + 1, "a parameter dimension count")? as usize;
-            let dims: Vec<usize> = b
-                .slice(q + 2, nd, "parameter dimensions")?
-                .iter()
-                .map(|&d| d as usize)
-                .collect();
-            let count = dims
-                .iter()
-                .try_fold(1usize, |a, &d| a.checked_mul(d))
-                .filter(|c| c.checked_mul(elem).is_some_and(|n| n <= b.data.len()))
-                .ok_or_else(|| {
-                    b.err(
-                        q + 1,
-                        format!("parameter '{name}': dimensions {dims:?} exceed the file size"),
-                    )
-                })?;
-            q += 2 + nd;
-            let raw = b.slice(
-                q,
-                count * elem,
-                &format!("the values of parameter '{name}'"),
-            )?;
-            let data = match ty {
-                -1 => ParamData::Char(raw.to_vec()),
-                1 => ParamData::Byte(raw.to_vec()),
-                2 => ParamData::Int(
-                    raw.chunks_exact(2)
-                        .map(|c| proc_.i16([c[0], c[1]]))
-                        .collect(),
-                ),
-                _ => ParamData::Float(
-                    raw.chunks_exact(4)
-                        .map(|c| proc_.f32([c[0], c[1], c[2], c[3]]))
-                        .collect(),
-                ),
-            };
-            q += count * elem;
-            // The description is optional in practice (some writers end a record early).
-            let description = match b.data.get(q) {
-                Some(&dlen) if q + 1 + dlen as usize <= b.data.len() => {
-                    String::from_utf8_lossy(&b.data[q + 1..q + 1 + dlen as usize])
-                        .trim()
-                        .to_string()
-                }
-                _ => String::new(),
-            };
-            raw_params.push((
-                gid as u8,
-                Parameter {
-                    group: String::new(),
-                    name,
-                    description,
-                    dims,
-                    data,
-                    locked,
-                    offset: pos,
-                },
+        if pos >= declared_end && !past_declared {
+            past_declared = true;
+            warnings.push(format!(
+                "the parameter section declares {n_blocks} blocks (to byte {declared_end}) but its list goes on at byte {pos}; read on to its end marker"
             ));
         }
+        let item = parse_item(b, proc_, pos, nlen, gid);
+        let (next, off_pos) = match item {
+            Ok((next, off_pos, Item::Group(g))) => {
+                groups.push(g);
+                (next, off_pos)
+            }
+            Ok((next, off_pos, Item::Param(gid, p))) => {
+                raw_params.push((gid, p));
+                (next, off_pos)
+            }
+            Err(e) if past_declared => {
+                warnings.push(format!(
+                    "the parameter list past the declared blocks ends at byte {pos}: {}",
+                    e.message
+                ));
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         if next == 0 {
             break;
         }
@@ -357,4 +290,120 @@ pub(crate) fn parse_parameters(
         params,
         section_offset: start,
     })
+}
+
+enum Item {
+    Group(Group),
+    Param(u8, Parameter),
+}
+
+/// (bytes at `pos`: one group or parameter record) => (offset to the next item, position of
+/// that offset word, the item).
+fn parse_item(
+    b: &Bytes<'_>,
+    proc_: Processor,
+    pos: usize,
+    nlen: i8,
+    gid: i8,
+) -> Result<(i64, usize, Item)> {
+    let locked = nlen < 0;
+    let n = nlen.unsigned_abs() as usize;
+    let name_bytes = b.slice(pos + 2, n, "a parameter name")?;
+    let name: String = name_bytes
+        .iter()
+        .map(|&c| c as char)
+        .collect::<String>()
+        .trim()
+        .to_string();
+    let off_pos = pos + 2 + n;
+    let next = proc_.i16(b.arr2(off_pos, "a parameter's offset to the next item")?) as i64;
+    let mut q = off_pos + 2;
+    if gid < 0 {
+        let dlen = b.u8(q, "a group description length")? as usize;
+        let desc = b.slice(q + 1, dlen, "a group description")?;
+        Ok((
+            next,
+            off_pos,
+            Item::Group(Group {
+                id: gid.unsigned_abs(),
+                name,
+                description: String::from_utf8_lossy(desc).trim().to_string(),
+            }),
+        ))
+    } else {
+        let ty = b.u8(q, "a parameter data type")? as i8;
+        let elem = match ty {
+            -1 | 1 => 1usize,
+            2 => 2,
+            4 => 4,
+            _ => {
+                return Err(b.err(
+                    q,
+                    format!("parameter '{name}': expected data type -1, 1, 2 or 4, found {ty}"),
+                ))
+            }
+        };
+        let nd = b.u8(q + 1, "a parameter dimension count")? as usize;
+        let dims: Vec<usize> = b
+            .slice(q + 2, nd, "parameter dimensions")?
+            .iter()
+            .map(|&d| d as usize)
+            .collect();
+        let count = dims
+            .iter()
+            .try_fold(1usize, |a, &d| a.checked_mul(d))
+            .filter(|c| c.checked_mul(elem).is_some_and(|n| n <= b.data.len()))
+            .ok_or_else(|| {
+                b.err(
+                    q + 1,
+                    format!("parameter '{name}': dimensions {dims:?} exceed the file size"),
+                )
+            })?;
+        q += 2 + nd;
+        let raw = b.slice(
+            q,
+            count * elem,
+            &format!("the values of parameter '{name}'"),
+        )?;
+        let data = match ty {
+            -1 => ParamData::Char(raw.to_vec()),
+            1 => ParamData::Byte(raw.to_vec()),
+            2 => ParamData::Int(
+                raw.chunks_exact(2)
+                    .map(|c| proc_.i16([c[0], c[1]]))
+                    .collect(),
+            ),
+            _ => ParamData::Float(
+                raw.chunks_exact(4)
+                    .map(|c| proc_.f32([c[0], c[1], c[2], c[3]]))
+                    .collect(),
+            ),
+        };
+        q += count * elem;
+        // The description is optional in practice (some writers end a record early).
+        let description = match b.data.get(q) {
+            Some(&dlen) if q + 1 + dlen as usize <= b.data.len() => {
+                String::from_utf8_lossy(&b.data[q + 1..q + 1 + dlen as usize])
+                    .trim()
+                    .to_string()
+            }
+            _ => String::new(),
+        };
+        Ok((
+            next,
+            off_pos,
+            Item::Param(
+                gid as u8,
+                Parameter {
+                    group: String::new(),
+                    name,
+                    description,
+                    dims,
+                    data,
+                    locked,
+                    offset: pos,
+                },
+            ),
+        ))
+    }
 }
