@@ -634,7 +634,7 @@ pub fn estimate_mass(inp: &MassInputs) -> Result<[MassEstimate; 2]> {
 /// Index of the marker with `label` whose description is `description` (exact, case-insensitive);
 /// with `description = None`, the only marker with that label.
 pub fn find_marker(c: &C3d, label: &str, description: Option<&str>) -> Result<usize> {
-    let cands: Vec<usize> = c.point_labels.iter().enumerate().filter(|(_, l)| l.trim() == label).map(|(i, _)| i).collect();
+    let cands: Vec<usize> = c.points_labelled(label);
     if cands.is_empty() {
         bail!("{}: no marker labelled '{label}' (labels: {})", c.source.display(), c.point_labels.join(", "));
     }

@@ -228,9 +228,7 @@ fn g2m(p: [f64; 3]) -> Vector3<f64> {
 }
 
 fn find(c: &C3d, m: &MarkerRef) -> Result<usize> {
-    let cands: Vec<usize> = (0..c.point_labels.len())
-        .filter(|&i| c.point_labels[i].trim() == m.label)
-        .collect();
+    let cands: Vec<usize> = c.points_labelled(&m.label);
     let err = |reason: String| Natural3dError::Marker {
         file: c.source.clone(),
         marker: m.label.clone(),
