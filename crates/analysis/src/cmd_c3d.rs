@@ -170,7 +170,9 @@ pub fn convert(c3d_path: &Path, trc_out: Option<&Path>, mot_out: Option<&Path>, 
     let grf = match mot_out {
         Some(_) => {
             let pfs = c.force_platforms()?;
-            anyhow::ensure!(!pfs.is_empty(), "{}: the file has no force platforms (no FORCE_PLATFORM group, or FORCE_PLATFORM:USED = 0), so there is no ground reaction to write: drop --mot{}", c3d_path.display(), if trc_out.is_some() { " (nothing was written)" } else { "" });
+            if pfs.is_empty() {
+                bail!("{}: the file has no force platforms (no FORCE_PLATFORM group, or FORCE_PLATFORM:USED = 0), so there is no ground reaction to write: drop --mot{}", c3d_path.display(), if trc_out.is_some() { " (nothing was written)" } else { "" });
+            }
             let opts = PlatformOptions { threshold_n, offset_window_s: None };
             let mut plate_warnings = Vec::new();
             for pf in &pfs {

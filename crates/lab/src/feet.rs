@@ -667,6 +667,7 @@ mod tests {
             force_plate: Vec::new(),
             moment_plate: Vec::new(),
             moment_origin_plate: Vec::new(),
+            warnings: Vec::new(),
         };
         Plate { number: 1, corners: [[f64::NAN; 3]; 4], data }
     }

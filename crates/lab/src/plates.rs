@@ -127,6 +127,7 @@ impl Plate {
             force_plate: Vec::new(),
             moment_plate: Vec::new(),
             moment_origin_plate: Vec::new(),
+            warnings: Vec::new(),
         };
         for i in 0..n {
             let fi = [f[0][i], f[1][i], f[2][i]];
