@@ -26,6 +26,7 @@ pub mod loads;
 pub mod model;
 pub mod so;
 pub mod spline;
+pub mod wrap;
 
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
@@ -37,6 +38,7 @@ pub use model::{
     Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
     PathPoint, PathPointKind, Transform, TransformAxis, Warning,
 };
+pub use wrap::{PathWrap, WrapMethod, WrapObject, WrapShape};
 pub use so::{
     active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, PathGeometry,
     SoOptions, SoResult, StaticOptimization,

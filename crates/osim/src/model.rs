@@ -14,6 +14,7 @@
 
 use crate::error::{OsimError, Result};
 use crate::function::{CubicSpline, Function};
+use crate::wrap::{PathWrap, WrapObject};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use roxmltree::{Document, Node};
 use std::collections::{BTreeMap, HashMap};
@@ -237,6 +238,8 @@ pub struct Muscle {
     pub params: BTreeMap<String, f64>,
     /// Path points in order.
     pub path: Vec<PathPoint>,
+    /// The path's wraps (`PathWrapSet`), in order.
+    pub wraps: Vec<PathWrap>,
 }
 
 /// A difference between the file and what this crate models, reported instead of ignored.
@@ -279,6 +282,8 @@ pub struct OsimModel {
     pub markers: Vec<Marker>,
     /// Muscles (Millard2012 / Thelen2003).
     pub muscles: Vec<Muscle>,
+    /// Wrap objects of all bodies (ground included), in file order.
+    pub wrap_objects: Vec<WrapObject>,
     /// Everything present in the file but not modelled.
     pub warnings: Vec<Warning>,
 }
@@ -532,7 +537,8 @@ impl OsimModel {
             Vector3::new(0.0, -9.80665, 0.0)
         };
 
-        // Bodies.
+        // Bodies (with their wrap objects).
+        let mut wrap_objects = Vec::new();
         let mut bodies = vec![Body {
             name: "ground".into(),
             mass: 0.0,
@@ -541,7 +547,7 @@ impl OsimModel {
         }];
         if let Some(g) = child(m, "Ground") {
             bodies[0].name = g.attribute("name").unwrap_or("ground").to_string();
-            wrap_warnings(&cx, g, &mut warnings);
+            crate::wrap::parse_wrap_objects(g, 0, file, &|n| cx.line(n), &mut wrap_objects)?;
         }
         if let Some(bs) = child(m, "BodySet").and_then(|b| child(b, "objects")) {
             for b in elements(bs) {
@@ -576,7 +582,7 @@ impl OsimModel {
                         ))
                     }
                 };
-                wrap_warnings(&cx, b, &mut warnings);
+                crate::wrap::parse_wrap_objects(b, bodies.len(), file, &|n| cx.line(n), &mut wrap_objects)?;
                 if let Some(c) = child(b, "components") {
                     for e in elements(c) {
                         warnings.push(cx.warn(e, "body sub-component ignored"));
@@ -974,6 +980,7 @@ impl OsimModel {
                     kind,
                     &resolve_global,
                     &coord_of,
+                    &wrap_objects,
                     &mut warnings,
                 )?);
             }
@@ -1003,6 +1010,7 @@ impl OsimModel {
             coordinates,
             markers,
             muscles,
+            wrap_objects,
             warnings,
         })
     }
@@ -1028,13 +1036,6 @@ impl OsimModel {
     }
 }
 
-fn wrap_warnings(cx: &Ctx, n: Node, out: &mut Vec<Warning>) {
-    if let Some(objs) = child(n, "WrapObjectSet").and_then(|w| child(w, "objects")) {
-        for w in elements(objs) {
-            out.push(cx.warn(w, "wrap object ignored: muscle paths will not wrap over it"));
-        }
-    }
-}
 
 fn parse_muscle(
     cx: &Ctx,
@@ -1042,6 +1043,7 @@ fn parse_muscle(
     kind: MuscleKind,
     resolve: &dyn Fn(&str, Node) -> Result<(usize, Transform)>,
     coord_of: &dyn Fn(&str, Node) -> Result<usize>,
+    wrap_objects: &[WrapObject],
     warnings: &mut Vec<Warning>,
 ) -> Result<Muscle> {
     let name = f.attribute("name").unwrap_or("").to_string();
@@ -1069,9 +1071,16 @@ fn parse_muscle(
         }
     }
     let gp = req(cx, f, "GeometryPath")?;
-    if let Some(ws) = child(gp, "PathWrapSet").and_then(|x| child(x, "objects")) {
-        for w in elements(ws) {
-            warnings.push(cx.warn(w, format!("path wrap of muscle '{name}' ignored")));
+    let wraps = crate::wrap::parse_path_wraps(gp, wrap_objects, cx.file, &|n| cx.line(n), &name)?;
+    for w in &wraps {
+        let wo = &wrap_objects[w.wrap_object];
+        if let crate::wrap::WrapShape::Unsupported { kind } = &wo.shape {
+            warnings.push(Warning {
+                line: wo.line,
+                element: kind.clone(),
+                name: wo.name.clone(),
+                message: format!("wrap object of muscle '{name}' not computed: its path cannot be evaluated"),
+            });
         }
     }
     let mut path = Vec::new();
@@ -1156,6 +1165,7 @@ fn parse_muscle(
         max_contraction_velocity: num_or(cx, f, "max_contraction_velocity", 10.0)?,
         params,
         path,
+        wraps,
     };
     if mus.max_isometric_force < 0.0
         || mus.optimal_fiber_length <= 0.0

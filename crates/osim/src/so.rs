@@ -46,6 +46,7 @@ use crate::error::{OsimError, Result};
 use crate::id::IdResult;
 use crate::loads::ExternalLoads;
 use crate::model::{child_text, read_file, Muscle, MuscleKind, OsimModel, PathPointKind, Warning};
+use crate::wrap::{apply_wraps, on_surface, path_length, BodyPoses, EntryKind, PathEntry};
 use myodyn_muscle::{Outcome, Problem, SharingOptions, Workspace};
 use nalgebra::Vector3;
 use roxmltree::Document;
@@ -301,14 +302,24 @@ pub fn rigid_tendon_capacity(muscle: &Muscle, l_mt: f64, v_mt: f64) -> (f64, f64
 #[derive(Debug, Clone)]
 pub struct PathGeometry {
     chains: Vec<Vec<usize>>,
-    pts: Vec<Vector3<f64>>,
-    idx: Vec<usize>,
+    path: Vec<PathEntry>,
+    frozen: Vec<[Option<Vector3<f64>>; 2]>,
     /// Muscle–tendon lengths, m.
     pub length: Vec<f64>,
     /// Lengthening speeds, m/s.
     pub speed: Vec<f64>,
     /// `moment_arm[muscle][coordinate]` (m; −∂L/∂q).
     pub moment_arm: Vec<Vec<f64>>,
+}
+
+/// Body poses of a [`Dynamics`] after [`Dynamics::kinematics`], for the wrapping code.
+struct Poses<'a>(&'a Dynamics<'a>);
+
+impl BodyPoses for Poses<'_> {
+    fn pose(&self, body: usize) -> (nalgebra::Matrix3<f64>, Vector3<f64>) {
+        let b = &self.0.bodies[body];
+        (b.r, b.p)
+    }
 }
 
 impl PathGeometry {
@@ -329,27 +340,28 @@ impl PathGeometry {
                 v
             })
             .collect();
-        let maxp = model
-            .muscles
-            .iter()
-            .map(|m| m.path.len())
-            .max()
-            .unwrap_or(0);
         PathGeometry {
             chains,
-            pts: vec![Vector3::zeros(); maxp],
-            idx: vec![0; maxp],
+            path: Vec::with_capacity(Self::max_points(model)),
+            frozen: Vec::with_capacity(model.muscles.iter().map(|m| m.wraps.len()).max().unwrap_or(0)),
             length: vec![0.0; model.muscles.len()],
             speed: vec![0.0; model.muscles.len()],
             moment_arm: vec![vec![0.0; model.coordinates.len()]; model.muscles.len()],
         }
     }
 
-    /// Active points of muscle `m` (ground positions in `self.pts[..n]`, path indices in
-    /// `self.idx[..n]`); returns n.
-    fn active_points(&mut self, d: &Dynamics, m: usize, q: &[f64]) -> usize {
-        let mus = &d.model().muscles[m];
-        let mut n = 0;
+    /// Most points a muscle's current path can have (path points plus two per wrap): the room
+    /// [`PathGeometry::push_loads`] needs per muscle.
+    pub fn max_points(model: &OsimModel) -> usize {
+        model.muscles.iter().map(|m| m.path.len() + 2 * m.wraps.len()).max().unwrap_or(0)
+    }
+
+    /// (pose in `d`, q) => current path of muscle `m` in `self.path`: its active points, then
+    /// the wrap objects' tangent points (OpenSim's `GeometryPath::computePath`).
+    fn current_path(&mut self, d: &Dynamics, m: usize, q: &[f64]) -> Result<()> {
+        let model = d.model();
+        let mus = &model.muscles[m];
+        self.path.clear();
         for (i, p) in mus.path.iter().enumerate() {
             let local = match &p.kind {
                 PathPointKind::Fixed => p.location,
@@ -372,67 +384,88 @@ impl PathGeometry {
                     l
                 }
             };
-            self.pts[n] = d.bodies[p.body].point(&p.frame.apply(&local));
-            self.idx[n] = i;
-            n += 1;
+            let pos = d.bodies[p.body].point(&p.frame.apply(&local));
+            self.path.push(PathEntry {
+                pos,
+                gpos: pos,
+                body: p.body,
+                kind: EntryKind::Point(i),
+            });
         }
-        n
+        if self.path.len() < 2 {
+            return Err(OsimError::Data {
+                source_name: mus.name.clone(),
+                message: format!("only {} path point(s) active", self.path.len()),
+            });
+        }
+        apply_wraps(&mut self.path, &mut self.frozen, &mus.wraps, &model.wrap_objects, mus.path.len(), &Poses(d), &mus.name)
+    }
+
+    /// Unit vectors of the straight segments entering and leaving entry `k` of the current path
+    /// (zero at the ends and along a wrap surface).
+    fn directions(path: &[PathEntry], k: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let n = path.len();
+        let uin = if k > 0 && !on_surface(path, k - 1) {
+            (path[k].gpos - path[k - 1].gpos).normalize()
+        } else {
+            Vector3::zeros()
+        };
+        let uout = if k + 1 < n && !on_surface(path, k) {
+            (path[k + 1].gpos - path[k].gpos).normalize()
+        } else {
+            Vector3::zeros()
+        };
+        (uin, uout)
     }
 
     /// Lengths, speeds and moment arms of every muscle after [`Dynamics::kinematics`] at
-    /// `(q, u)`. Errors if two consecutive active points coincide.
+    /// `(q, u)`. Errors if two consecutive points of a straight segment coincide, if fewer than
+    /// two points are active, or if a path wraps over an object this crate does not compute.
     pub fn update(&mut self, d: &Dynamics, q: &[f64], u: &[f64]) -> Result<()> {
         let model = d.model();
         for m in 0..model.muscles.len() {
-            let n = self.active_points(d, m, q);
+            self.current_path(d, m, q)?;
             let mus = &model.muscles[m];
-            let mut len = 0.0;
-            for i in 0..n.saturating_sub(1) {
-                let s = (self.pts[i + 1] - self.pts[i]).norm();
-                if s < 1e-12 {
+            let n = self.path.len();
+            for k in 0..n - 1 {
+                if !on_surface(&self.path, k) && (self.path[k + 1].pos - self.path[k].pos).norm() < 1e-12 {
+                    let name = |e: &PathEntry| match e.kind {
+                        EntryKind::Point(i) => format!("path point '{}'", mus.path[i].name),
+                        EntryKind::Wrap1(w) | EntryKind::Wrap2(w, _) => format!(
+                            "tangent point on '{}'",
+                            model.wrap_objects[mus.wraps[w].wrap_object].name
+                        ),
+                    };
                     return Err(OsimError::Data {
                         source_name: mus.name.clone(),
-                        message: format!(
-                            "path points '{}' and '{}' coincide",
-                            mus.path[self.idx[i]].name,
-                            mus.path[self.idx[i + 1]].name
-                        ),
+                        message: format!("{} and {} coincide", name(&self.path[k]), name(&self.path[k + 1])),
                     });
                 }
-                len += s;
             }
-            self.length[m] = len;
+            self.length[m] = path_length(&self.path);
             let ma = &mut self.moment_arm[m];
             ma.iter_mut().for_each(|x| *x = 0.0);
-            for i in 0..n {
-                let uin = if i > 0 {
-                    let s = self.pts[i] - self.pts[i - 1];
-                    s / s.norm()
-                } else {
-                    Vector3::zeros()
-                };
-                let uout = if i + 1 < n {
-                    let s = self.pts[i + 1] - self.pts[i];
-                    s / s.norm()
-                } else {
-                    Vector3::zeros()
-                };
+            for k in 0..n {
+                let (uin, uout) = Self::directions(&self.path, k);
                 let f = uout - uin;
-                let p = &mus.path[self.idx[i]];
-                for &ji in &self.chains[p.body] {
+                let e = self.path[k];
+                for &ji in &self.chains[e.body] {
                     let jt = &model.joints[ji];
                     let js = &d.joints[ji];
-                    let rel = self.pts[i] - js.origin;
+                    let rel = e.pos - js.origin;
                     for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
                         ma[c] += f.dot(&(js.jw[slot].cross(&rel) + js.jv[slot]));
                     }
                 }
-                if let PathPointKind::Moving { xyz } = &p.kind {
-                    let r = d.bodies[p.body].r * p.frame.r;
-                    for a in 0..3 {
-                        if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
-                            let (_, d1, _) = func.eval(q[*c]);
-                            ma[*c] += f.dot(&(r.column(a) * d1));
+                if let EntryKind::Point(i) = e.kind {
+                    let p = &mus.path[i];
+                    if let PathPointKind::Moving { xyz } = &p.kind {
+                        let r = d.bodies[p.body].r * p.frame.r;
+                        for a in 0..3 {
+                            if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
+                                let (_, d1, _) = func.eval(q[*c]);
+                                ma[*c] += f.dot(&(r.column(a) * d1));
+                            }
                         }
                     }
                 }
@@ -442,8 +475,9 @@ impl PathGeometry {
         Ok(())
     }
 
-    /// Appends the loads of muscle `m` with tension `t` (N) at its active points to `out`
-    /// starting at `*k` (advanced); `out` must have room for one load per path point.
+    /// Appends the loads of muscle `m` with tension `t` (N) at the points of its current path
+    /// to `out` starting at `*k` (advanced); `out` must have room for
+    /// [`PathGeometry::max_points`] loads.
     pub fn push_loads(
         &mut self,
         d: &Dynamics,
@@ -452,28 +486,19 @@ impl PathGeometry {
         t: f64,
         out: &mut [AppliedLoad],
         k: &mut usize,
-    ) {
-        let n = self.active_points(d, m, q);
-        let mus = &d.model().muscles[m];
-        for i in 0..n {
-            let uin = if i > 0 {
-                (self.pts[i] - self.pts[i - 1]).normalize()
-            } else {
-                Vector3::zeros()
-            };
-            let uout = if i + 1 < n {
-                (self.pts[i + 1] - self.pts[i]).normalize()
-            } else {
-                Vector3::zeros()
-            };
+    ) -> Result<()> {
+        self.current_path(d, m, q)?;
+        for i in 0..self.path.len() {
+            let (uin, uout) = Self::directions(&self.path, i);
             out[*k] = AppliedLoad {
-                body: mus.path[self.idx[i]].body,
+                body: self.path[i].body,
                 force: (uout - uin) * t,
-                point: self.pts[i],
+                point: self.path[i].pos,
                 torque: Vector3::zeros(),
             };
             *k += 1;
         }
+        Ok(())
     }
 }
 
@@ -713,7 +738,7 @@ impl<'m> StaticOptimization<'m> {
         let npts: usize = self
             .muscles
             .iter()
-            .map(|&m| model.muscles[m].path.len())
+            .map(|&m| model.muscles[m].path.len() + 2 * model.muscles[m].wraps.len())
             .sum();
         let zero = Vector3::zeros();
         let mut applied = vec![
@@ -890,7 +915,8 @@ impl<'m> StaticOptimization<'m> {
                 nl = next;
             }
             for (j, &m) in self.muscles.iter().enumerate() {
-                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl);
+                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl)
+                    .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
             }
             for (a, act) in acts.iter().enumerate() {
                 let f = out.forces[nm + a][k];

@@ -104,7 +104,7 @@ fn wrap_objects_and_other_forces_are_warnings() {
         .iter()
         .map(|w| (w.element.as_str(), w.name.as_str()))
         .collect();
-    assert!(names.contains(&("WrapCylinder", "cyl")), "{names:?}");
+    assert!(m.wrap_objects.iter().any(|w| w.name == "cyl") && !names.contains(&("WrapCylinder", "cyl")), "{names:?}");
     assert!(names.contains(&("CoordinateActuator", "act")), "{names:?}");
 }
 
