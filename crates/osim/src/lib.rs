@@ -17,6 +17,7 @@
 //! Units are SI with radians inside; angles in degrees in files are converted on reading.
 #![warn(missing_docs)]
 
+pub mod curves;
 pub mod dynamics;
 pub mod error;
 pub mod function;
@@ -28,6 +29,7 @@ pub mod so;
 pub mod spline;
 pub mod wrap;
 
+pub use curves::{BezierCurve, MillardCurves, MillardMuscle};
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
 pub use function::{CubicSpline, Function};
