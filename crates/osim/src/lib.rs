@@ -42,6 +42,6 @@ pub use model::{
 };
 pub use wrap::{PathWrap, WrapMethod, WrapObject, WrapShape};
 pub use so::{
-    active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, PathGeometry,
+    active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, MuscleModel, PathGeometry,
     SoOptions, SoResult, StaticOptimization,
 };

@@ -14,16 +14,18 @@
 //! # Muscle capacity (rigid tendon, as OpenSim's `calcInextensibleTendonActiveFiberForce`)
 //! Fibre length from the constant-height pennation model `l_M = √(h² + (L − l_TS)²)`,
 //! `h = l_opt sin α_opt`, `cos α = (L − l_TS)/l_M`; fibre velocity `v_M = L̇ cos α`. The force at
-//! full activation along the tendon is `F₀ = F_max f_L(l_M/l_opt) f_V(v_M/(l_opt v_max)) cos α`
+//! full activation along the tendon is `F₀ = F_max f_L(l_M/l_opt) f_V(v_M/(l_opt v_max)) cos α'`
 //! (passive fibre force excluded, as in OpenSim's Static Optimization).
-//! * `Millard2012EquilibriumMuscle`: `f_L`, `f_V` are the analytic curves of De Groote et al.
-//!   (2016, Ann. Biomed. Eng. 44:2922, eqs. S2, S4) — fits of Millard's default quintic-Bézier
-//!   curves (myodyn-muscle's [`myodyn_muscle::hill`]). Non-default curve parameters in the
-//!   file are reported as a warning by [`StaticOptimization::new`], never silently used.
+//! * `Millard2012EquilibriumMuscle`: `f_L`, `f_V` are OpenSim's own curves built from the
+//!   muscle's parameters ([`crate::curves`]), the minimum fibre length is OpenSim's
+//!   (`h / sin α_max`, `α_max` = `maximum_pennation_angle`, default acos 0.1), and `α'` is the
+//!   angle OpenSim's `calcActiveFiberForceAlongTendon` uses: that of the *normalised* fibre
+//!   length, `asin(h / l̃_M)` (so `cos α' ≈ 1`); see [`MillardMuscle::rigid_tendon_capacity`].
 //! * `Thelen2003Muscle`: Thelen (2003, J. Biomech. Eng. 125:70) `f_L = exp(−(l̃ − 1)²/γ)`
 //!   (`KshapeActive` γ, default 0.45) and the force–velocity relation at full activation,
 //!   `f_V = (1 + ṽ)/(1 − ṽ/A_f)` shortening, `(1 + k F_len ṽ)/(1 + k ṽ)`, `k = (2 + 2/A_f)/(F_len − 1)`,
-//!   lengthening (`Af` 0.25, `Flen` 1.4 defaults).
+//!   lengthening (`Af` 0.25, `Flen` 1.4 defaults), `α' = α`. (Not checked against OpenSim's
+//!   Thelen2003Muscle, whose Static Optimization capacity depends on its fibre-length state.)
 //!
 //! # Static Optimization (OpenSim `StaticOptimization`, Anderson & Pandy 2001)
 //! Per frame: minimise `Σ_j |x_j|^p` over muscle activations and actuator controls subject to
@@ -45,6 +47,7 @@ use crate::dynamics::{AppliedLoad, Dynamics};
 use crate::error::{OsimError, Result};
 use crate::id::IdResult;
 use crate::loads::ExternalLoads;
+use crate::curves::MillardMuscle;
 use crate::model::{child_text, read_file, Muscle, MuscleKind, OsimModel, PathPointKind, Warning};
 use crate::wrap::{apply_wraps, on_surface, path_length, BodyPoses, EntryKind, PathEntry};
 use myodyn_muscle::{Outcome, Problem, SharingOptions, Workspace};
@@ -257,45 +260,80 @@ impl ActuatorSet {
     }
 }
 
-/// Thelen 2003 / Millard 2012 (De Groote 2016 fit) active force–length and force–velocity
-/// multipliers for `muscle` at normalised fibre length `l` and velocity `v` (units of `v_max`,
-/// negative shortening).
-pub fn active_multipliers(muscle: &Muscle, l: f64, v: f64) -> (f64, f64) {
-    match muscle.kind {
-        MuscleKind::Millard2012Equilibrium => (
-            myodyn_muscle::hill::active_force_length(l),
-            myodyn_muscle::hill::force_velocity(v.clamp(-1.0, 1.0)).max(0.0),
-        ),
-        MuscleKind::Thelen2003 => {
-            let gamma = muscle.params.get("KshapeActive").copied().unwrap_or(0.45);
-            let af = muscle.params.get("Af").copied().unwrap_or(0.25);
-            let flen = muscle.params.get("Flen").copied().unwrap_or(1.4);
-            let fl = (-(l - 1.0) * (l - 1.0) / gamma).exp();
-            let fv = if v <= 0.0 {
-                ((1.0 + v) / (1.0 - v / af)).max(0.0)
-            } else {
-                let k = (2.0 + 2.0 / af) / (flen - 1.0);
-                (1.0 + k * flen * v) / (1.0 + k * v)
-            };
-            (fl, fv)
+/// Thelen 2003 active force–length and force–velocity multipliers at full activation for
+/// normalised fibre length `l` and velocity `v` (units of `v_max`, negative shortening).
+fn thelen_multipliers(muscle: &Muscle, l: f64, v: f64) -> (f64, f64) {
+    let gamma = muscle.params.get("KshapeActive").copied().unwrap_or(0.45);
+    let af = muscle.params.get("Af").copied().unwrap_or(0.25);
+    let flen = muscle.params.get("Flen").copied().unwrap_or(1.4);
+    let fl = (-(l - 1.0) * (l - 1.0) / gamma).exp();
+    let fv = if v <= 0.0 {
+        ((1.0 + v) / (1.0 - v / af)).max(0.0)
+    } else {
+        let k = (2.0 + 2.0 / af) / (flen - 1.0);
+        (1.0 + k * flen * v) / (1.0 + k * v)
+    };
+    (fl, fv)
+}
+
+/// A muscle's force model for Static Optimization, built once from its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MuscleModel {
+    /// `Millard2012EquilibriumMuscle`: OpenSim's own curves ([`MillardMuscle`]).
+    Millard(Box<MillardMuscle>),
+    /// `Thelen2003Muscle`: Thelen's closed forms (see the module documentation).
+    Thelen(Box<Muscle>),
+}
+
+impl MuscleModel {
+    /// Builds the model of `muscle`; errors name the muscle when its curve parameters are
+    /// outside OpenSim's ranges.
+    pub fn new(muscle: &Muscle) -> Result<Self> {
+        Ok(match muscle.kind {
+            MuscleKind::Millard2012Equilibrium => MuscleModel::Millard(Box::new(MillardMuscle::new(muscle)?)),
+            MuscleKind::Thelen2003 => MuscleModel::Thelen(Box::new(muscle.clone())),
+        })
+    }
+
+    /// Active force–length and force–velocity multipliers at normalised fibre length `l` and
+    /// velocity `v` (units of `v_max`, negative shortening).
+    pub fn active_multipliers(&self, l: f64, v: f64) -> (f64, f64) {
+        match self {
+            MuscleModel::Millard(m) => (m.curves.active_force_length.value(l), m.curves.force_velocity.value(v)),
+            MuscleModel::Thelen(m) => thelen_multipliers(m, l, v),
+        }
+    }
+
+    /// Rigid-tendon state `(F₀, l̃_M, ṽ_M, cos α)` for muscle–tendon length `l_mt` (m) and
+    /// lengthening speed `v_mt` (m/s); `F₀` (N) is the active force along the tendon at full
+    /// activation that OpenSim's Static Optimization multiplies the activation by.
+    pub fn rigid_tendon_capacity(&self, l_mt: f64, v_mt: f64) -> (f64, f64, f64, f64) {
+        match self {
+            MuscleModel::Millard(m) => m.rigid_tendon_capacity(l_mt, v_mt),
+            MuscleModel::Thelen(muscle) => {
+                let lopt = muscle.optimal_fiber_length;
+                let h = lopt * muscle.pennation_angle_at_optimal.sin();
+                let x = l_mt - muscle.tendon_slack_length;
+                let lm = (h * h + x * x).sqrt().max(1e-9 * lopt);
+                let cos_a = (x / lm).max(0.0);
+                let vm = v_mt * cos_a;
+                let ln = lm / lopt;
+                let vn = vm / (lopt * muscle.max_contraction_velocity);
+                let (fl, fv) = thelen_multipliers(muscle, ln, vn);
+                (muscle.max_isometric_force * fl * fv * cos_a, ln, vn, cos_a)
+            }
         }
     }
 }
 
-/// Rigid-tendon state of a muscle: `(F₀, l̃_M, ṽ_M, cos α)` for muscle–tendon length `l_mt` (m)
-/// and lengthening speed `v_mt` (m/s); `F₀` (N) is the active force along the tendon at full
-/// activation (0 when the path is shorter than the tendon slack length).
-pub fn rigid_tendon_capacity(muscle: &Muscle, l_mt: f64, v_mt: f64) -> (f64, f64, f64, f64) {
-    let lopt = muscle.optimal_fiber_length;
-    let h = lopt * muscle.pennation_angle_at_optimal.sin();
-    let x = l_mt - muscle.tendon_slack_length;
-    let lm = (h * h + x * x).sqrt().max(1e-9 * lopt);
-    let cos_a = (x / lm).max(0.0);
-    let vm = v_mt * cos_a;
-    let ln = lm / lopt;
-    let vn = vm / (lopt * muscle.max_contraction_velocity);
-    let (fl, fv) = active_multipliers(muscle, ln, vn);
-    (muscle.max_isometric_force * fl * fv * cos_a, ln, vn, cos_a)
+/// [`MuscleModel::active_multipliers`] of `muscle` (builds its curves: not for per-frame use).
+pub fn active_multipliers(muscle: &Muscle, l: f64, v: f64) -> Result<(f64, f64)> {
+    Ok(MuscleModel::new(muscle)?.active_multipliers(l, v))
+}
+
+/// [`MuscleModel::rigid_tendon_capacity`] of `muscle` (builds its curves: not for per-frame use).
+pub fn rigid_tendon_capacity(muscle: &Muscle, l_mt: f64, v_mt: f64) -> Result<(f64, f64, f64, f64)> {
+    Ok(MuscleModel::new(muscle)?.rigid_tendon_capacity(l_mt, v_mt))
 }
 
 /// Per-muscle path geometry workspace (no allocation per evaluation).
@@ -547,31 +585,11 @@ pub struct StaticOptimization<'m> {
     model: &'m OsimModel,
     actuators: &'m ActuatorSet,
     muscles: Vec<usize>,
-    /// Differences from OpenSim that apply to this model (e.g. non-default curve parameters).
+    /// Each enabled muscle's force model, or why it could not be built (reported by `run`).
+    models: std::result::Result<Vec<MuscleModel>, String>,
+    /// Differences from OpenSim that apply to this model.
     pub warnings: Vec<Warning>,
 }
-
-/// Millard2012 curve parameters the De Groote fit reproduces (OpenSim defaults). The active
-/// force–length `minimum_value` is not checked: the fit decays smoothly to ≈ 0.05 at the
-/// curve's ends, between the default 0.1 and the 0 used by gait10dof18musc.
-const MILLARD_DEFAULTS: [(&str, f64); 7] = [
-    (
-        "ActiveForceLengthCurve.min_norm_active_fiber_length",
-        0.4441,
-    ),
-    ("ActiveForceLengthCurve.transition_norm_fiber_length", 0.73),
-    (
-        "ActiveForceLengthCurve.max_norm_active_fiber_length",
-        1.8123,
-    ),
-    ("ActiveForceLengthCurve.shallow_ascending_slope", 0.8616),
-    ("ForceVelocityCurve.concentric_slope_at_vmax", 0.0),
-    ("ForceVelocityCurve.eccentric_slope_at_vmax", 0.0),
-    (
-        "ForceVelocityCurve.max_eccentric_velocity_force_multiplier",
-        1.4,
-    ),
-];
 
 impl<'m> StaticOptimization<'m> {
     /// Prepares SO for the enabled muscles of `model` plus `actuators`.
@@ -579,31 +597,13 @@ impl<'m> StaticOptimization<'m> {
         let muscles: Vec<usize> = (0..model.muscles.len())
             .filter(|&m| model.muscles[m].applies_force)
             .collect();
-        let mut warnings = Vec::new();
-        for &m in &muscles {
-            let mus = &model.muscles[m];
-            if mus.kind == MuscleKind::Millard2012Equilibrium {
-                for (k, def) in MILLARD_DEFAULTS {
-                    if let Some(v) = mus.params.get(k) {
-                        if (v - def).abs() > 1e-3 * def.abs().max(1.0) {
-                            warnings.push(Warning {
-                                line: mus.line,
-                                element: "Millard2012EquilibriumMuscle".into(),
-                                name: mus.name.clone(),
-                                message: format!(
-                                    "{k} = {v} differs from the default {def}; Static Optimization \
-                                     uses the De Groote (2016) fit of the default curves"
-                                ),
-                            });
-                        }
-                    }
-                }
-            }
-        }
+        let warnings = Vec::new();
+        let models = muscles.iter().map(|&m| MuscleModel::new(&model.muscles[m]).map_err(|e| e.to_string())).collect();
         StaticOptimization {
             model,
             actuators,
             muscles,
+            models,
             warnings,
         }
     }
@@ -635,6 +635,9 @@ impl<'m> StaticOptimization<'m> {
         }
         if nf == 0 {
             return Err(err("no frames".into()));
+        }
+        if let Err(e) = &self.models {
+            return Err(err(e.clone()));
         }
         // Variables: muscles, then each actuator's positive part and (if it can be negative)
         // its negative part.
@@ -720,6 +723,7 @@ impl<'m> StaticOptimization<'m> {
             message: m,
         };
         let (var_of, lb, ub) = (&prep.var_of, &prep.lb, &prep.ub);
+        let models = self.models.as_ref().map_err(|e| err(e.clone()))?;
         let nv = var_of.len();
         let w = vec![1.0; nv];
         let mut amat = vec![0.0; nc * nv];
@@ -783,8 +787,7 @@ impl<'m> StaticOptimization<'m> {
             geo.update(&dynm, &qf, &uf)
                 .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
             for (j, &m) in self.muscles.iter().enumerate() {
-                let (cap, _, _, _) =
-                    rigid_tendon_capacity(&model.muscles[m], geo.length[m], geo.speed[m]);
+                let (cap, _, _, _) = models[j].rigid_tendon_capacity(geo.length[m], geo.speed[m]);
                 f0[j] = cap.max(f64::MIN_POSITIVE);
             }
             // Unit-control generalized forces of the actuators.

@@ -125,8 +125,10 @@ fn so_and_jr_match_opensim() {
         worst.1
     );
     assert!(checked >= 12, "only {checked} muscles above 5 % of Fmax");
+    // With OpenSim's own Millard curves (and its pennation projection) the agreement is
+    // r >= 0.9994 and RMS <= 1 N (was r >= 0.96, RMS <= 52 N with the De Groote fit).
     assert!(
-        worst.0 >= 0.95,
+        worst.0 >= 0.998,
         "muscle {} correlates r = {}",
         worst.1,
         worst.0
@@ -163,7 +165,7 @@ fn so_and_jr_match_opensim() {
     }
     println!("JR worst r = {:.4} ({})", worst_jr.0, worst_jr.1);
     assert!(
-        worst_jr.0 >= 0.95,
+        worst_jr.0 >= 0.999,
         "reaction {} correlates r = {}",
         worst_jr.1,
         worst_jr.0

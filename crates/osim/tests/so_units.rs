@@ -109,41 +109,39 @@ fn moment_arms_equal_minus_length_derivative_and_speed_is_consistent() {
 fn muscle_curves_and_rigid_tendon_capacity() {
     let Some(m) = model() else { return };
     let mus = &m.muscles[0];
-    // Millard (De Groote fit): f_L(1) ≈ 1, f_V(0) ≈ 1, shortening reduces, lengthening increases.
-    let (fl, fv) = active_multipliers(mus, 1.0, 0.0);
-    assert!(
-        (fl - 1.0).abs() < 0.01 && (fv - 1.0).abs() < 0.02,
-        "{fl} {fv}"
-    );
-    assert!(
-        active_multipliers(mus, 1.0, -0.5).1 < 0.3 && active_multipliers(mus, 1.0, 0.5).1 > 1.2
-    );
-    assert!(active_multipliers(mus, 0.5, 0.0).0 < 0.1 && active_multipliers(mus, 1.6, 0.0).0 < 0.3);
+    // Millard (OpenSim's curves): f_L(1) = 1, f_V(0) = 1, shortening reduces, lengthening increases.
+    let (fl, fv) = active_multipliers(mus, 1.0, 0.0).unwrap();
+    assert!((fl - 1.0).abs() < 1e-12 && (fv - 1.0).abs() < 1e-12, "{fl} {fv}");
+    let am = |l, v| active_multipliers(mus, l, v).unwrap();
+    assert!(am(1.0, -0.5).1 < 0.3 && am(1.0, 0.5).1 > 1.2);
+    assert!(am(0.5, 0.0).0 < 0.15 && am(1.6, 0.0).0 < 0.3);
     // Thelen 2003 closed forms.
     let mut th = mus.clone();
     th.kind = myodyn_osim::MuscleKind::Thelen2003;
-    let (fl, fv) = active_multipliers(&th, 1.3, -0.25);
+    let (fl, fv) = active_multipliers(&th, 1.3, -0.25).unwrap();
     assert!((fl - (-(0.09f64) / 0.45).exp()).abs() < 1e-15);
     assert!((fv - (0.75 / 2.0)).abs() < 1e-15, "{fv}");
-    let (_, fv) = active_multipliers(&th, 1.0, 1e6);
+    let (_, fv) = active_multipliers(&th, 1.0, 1e6).unwrap();
     assert!((fv - 1.4).abs() < 1e-4);
-    // Capacity: at l_MT = l_TS + l_opt cos α_opt the fibre is optimal: F₀ = F_max f_L(1) cos α_opt.
+    // Capacity: at l_MT = l_TS + l_opt cos α_opt the fibre is optimal: F₀ = F_max f_L(1) cos α'
+    // with OpenSim's α' = asin(h / l̃_M), h = l_opt sin α_opt in metres (its projection quirk).
     let l_mt =
         mus.tendon_slack_length + mus.optimal_fiber_length * mus.pennation_angle_at_optimal.cos();
-    let (f0, ln, vn, ca) = rigid_tendon_capacity(mus, l_mt, 0.0);
+    let (f0, ln, vn, ca) = rigid_tendon_capacity(mus, l_mt, 0.0).unwrap();
     assert!(
         (ln - 1.0).abs() < 1e-12
             && vn == 0.0
             && (ca - mus.pennation_angle_at_optimal.cos()).abs() < 1e-12
     );
-    let (fl1, fv0) = active_multipliers(mus, 1.0, 0.0);
+    let (fl1, fv0) = active_multipliers(mus, 1.0, 0.0).unwrap();
+    let quirk = (mus.optimal_fiber_length * mus.pennation_angle_at_optimal.sin() / ln).asin().cos();
     assert!(
-        (f0 - mus.max_isometric_force * fl1 * fv0 * ca).abs() < 1e-9,
+        (f0 - mus.max_isometric_force * fl1 * fv0 * quirk).abs() < 1e-9,
         "{f0}"
     );
     // Slack path: no capacity.
     assert_eq!(
-        rigid_tendon_capacity(mus, 0.5 * mus.tendon_slack_length, 0.0).0,
+        rigid_tendon_capacity(mus, 0.5 * mus.tendon_slack_length, 0.0).unwrap().0,
         0.0
     );
 }
