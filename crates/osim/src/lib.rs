@@ -25,6 +25,7 @@ pub mod id;
 pub mod ik;
 pub mod loads;
 pub mod model;
+pub mod muscle_analysis;
 pub mod so;
 pub mod spline;
 pub mod wrap;
@@ -41,6 +42,7 @@ pub use model::{
     PathPoint, PathPointKind, Transform, TransformAxis, Warning,
 };
 pub use wrap::{PathWrap, WrapMethod, WrapObject, WrapShape};
+pub use muscle_analysis::MuscleAnalysis;
 pub use so::{
     active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, MuscleModel, PathGeometry,
     SoOptions, SoResult, StaticOptimization,

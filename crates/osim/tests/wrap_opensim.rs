@@ -1,7 +1,7 @@
 //! Muscle-tendon lengths and moment arms of Rajagopal2016 (80 muscles, 40 WrapCylinders,
 //! 46 PathWraps) against OpenSim 4.6 on 12 poses (golden from `tools/golden/osim_paths.py`),
 //! and moment arms of wrapped paths against central differences of myodyn's own length.
-use myodyn_osim::{Dynamics, OsimModel, PathGeometry};
+use myodyn_osim::{Dynamics, MuscleAnalysis, OsimModel, PathGeometry};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -202,7 +202,11 @@ fn wrapped_moment_arms_match_length_derivatives() {
 /// coaxial with the pin: wherever it wraps, the moment arm is the radius exactly and the length
 /// is the two tangents plus the arc.
 fn pendulum(wraps: &str, objects: &str) -> OsimModel {
-    let xml = format!(
+    OsimModel::from_str_named(&pendulum_xml(wraps, objects), "pendulum.osim").unwrap()
+}
+
+fn pendulum_xml(wraps: &str, objects: &str) -> String {
+    format!(
         r#"<?xml version="1.0"?><OpenSimDocument Version="40000"><Model name="pendulum">
 <Ground name="ground"><WrapObjectSet><objects>{objects}</objects></WrapObjectSet></Ground>
 <BodySet><objects><Body name="arm"><mass>1</mass><mass_center>0.1 0 0</mass_center><inertia>0.01 0.01 0.01 0 0 0</inertia></Body></objects></BodySet>
@@ -214,8 +218,7 @@ fn pendulum(wraps: &str, objects: &str) -> OsimModel {
 </objects></PathPointSet><PathWrapSet><objects>{wraps}</objects></PathWrapSet></GeometryPath>
 <max_isometric_force>100</max_isometric_force><optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.1</tendon_slack_length>
 </Thelen2003Muscle></objects></ForceSet></Model></OpenSimDocument>"#
-    );
-    OsimModel::from_str_named(&xml, "pendulum.osim").unwrap()
+    )
 }
 
 const CYL: &str = r#"<WrapCylinder name="cyl"><radius>0.05</radius><length>0.2</length><quadrant>all</quadrant></WrapCylinder>"#;
@@ -286,7 +289,65 @@ fn unsupported_wrap_objects_are_refused_by_name() {
 }
 
 fn pendulum_err(wraps: &str, objects: &str) -> String {
-    std::panic::catch_unwind(|| pendulum(wraps, objects)).map(|_| String::new()).unwrap_or_else(|p| {
-        p.downcast_ref::<String>().cloned().unwrap_or_default()
-    })
+    OsimModel::from_str_named(&pendulum_xml(wraps, objects), "pendulum.osim").unwrap_err().to_string()
+}
+
+/// The MuscleAnalysis API over the golden poses taken as frames: lengths as OpenSim's
+/// `getLength`, speeds as central differences of the length along a motion, size errors.
+#[test]
+fn muscle_analysis_matches_opensim_lengths_and_its_own_derivatives() {
+    let Some(model) = rajagopal() else { return };
+    let qs = poses(&model);
+    let nc = model.coordinates.len();
+    let nf = qs.len();
+    let time: Vec<f64> = (0..nf).map(|k| 0.01 * k as f64).collect();
+    let q: Vec<Vec<f64>> = (0..nc).map(|c| qs.iter().map(|p| p[c]).collect()).collect();
+    // Speeds: a fixed pattern on every coordinate but the ground translations.
+    let u: Vec<Vec<f64>> = (0..nc).map(|c| (0..nf).map(|k| 0.3 * ((c * 7 + k * 3) as f64).sin()).collect()).collect();
+    let ma = MuscleAnalysis::run(&model, &time, &q, Some(&u)).unwrap();
+    let mi: HashMap<&str, usize> = ma.muscles.iter().enumerate().map(|(i, m)| (m.as_str(), i)).collect();
+    let mut worst = 0.0f64;
+    for row in golden("osim_paths.csv").iter().filter(|r| r[2] == "length") {
+        let k: usize = row[0].parse().unwrap();
+        worst = worst.max((ma.length[mi[row[1].as_str()]][k] - row[3].parse::<f64>().unwrap()).abs());
+    }
+    println!("MuscleAnalysis worst length error vs OpenSim {worst:.2e} m");
+    assert!(worst < 1e-9);
+    // Lengthening speed = dL/dt along q + t·u (central difference, h = 1e-6 s).
+    let h = 1e-6;
+    let step = |s: f64| -> Vec<Vec<f64>> { (0..nc).map(|c| (0..nf).map(|k| q[c][k] + s * u[c][k]).collect()).collect() };
+    let (ap, am) = (MuscleAnalysis::run(&model, &time, &step(h), None).unwrap(), MuscleAnalysis::run(&model, &time, &step(-h), None).unwrap());
+    let mut worst_v = (0.0f64, String::new());
+    let mut worst_plain = 0.0f64;
+    for m in 0..ma.muscles.len() {
+        // The two-wrap gastrocnemii are left out: OpenSim's (reproduced) iteration makes their
+        // length only piecewise smooth.
+        if model.muscles[m].wraps.len() > 1 {
+            continue;
+        }
+        for k in 0..nf {
+            let fd = (ap.length[m][k] - am.length[m][k]) / (2.0 * h);
+            let e = (ma.speed[m][k] - fd).abs();
+            if model.muscles[m].wraps.is_empty() {
+                worst_plain = worst_plain.max(e);
+            }
+            if e > worst_v.0 {
+                worst_v = (e, format!("{} frame {k}: {} vs {fd}", ma.muscles[m], ma.speed[m][k]));
+            }
+        }
+    }
+    println!("worst |speed − dL/dt| {:.2e} m/s ({}); unwrapped muscles {worst_plain:.2e} m/s", worst_v.0, worst_v.1);
+    // OpenSim's speed is the tension-weighted sum over the straight segments (tangent points
+    // held on their body), like its moment arm; it differs from dL/dt where the tangent points
+    // are not those of the shortest path (see `wrapped_moment_arms_match_length_derivatives`).
+    assert!(worst_plain < 1e-7, "{worst_plain}");
+    assert!(worst_v.0 < 1e-3, "{}", worst_v.1);
+    let spanned = ma.spanned(1e-6);
+    let knee = model.coordinate_index("knee_angle_r").unwrap();
+    assert!(spanned.contains(&(mi["vasint_r"], knee)) && !spanned.contains(&(mi["vasint_l"], knee)));
+    // Size mismatches are errors naming what differs.
+    let e = MuscleAnalysis::run(&model, &time[..3], &q, None).unwrap_err().to_string();
+    assert!(e.contains("frames") && e.contains("time has 3"), "{e}");
+    let e = MuscleAnalysis::run(&model, &time, &q[..5], None).unwrap_err().to_string();
+    assert!(e.contains("coordinate columns"), "{e}");
 }
