@@ -261,17 +261,31 @@ impl ActuatorSet {
 }
 
 /// Thelen 2003 active force–length and force–velocity multipliers at full activation for
-/// normalised fibre length `l` and velocity `v` (units of `v_max`, negative shortening).
+/// normalised fibre length `l` and velocity `v` (units of `v_max`, negative shortening), as
+/// OpenSim's `Thelen2003Muscle` (`calcfal`, and `calcfvInv` at activation 1: the inverse of its
+/// force–velocity relation, extended linearly below zero force and above
+/// `fv_linear_extrap_threshold`·`Flen`, clamped at 0).
 fn thelen_multipliers(muscle: &Muscle, l: f64, v: f64) -> (f64, f64) {
-    let gamma = muscle.params.get("KshapeActive").copied().unwrap_or(0.45);
-    let af = muscle.params.get("Af").copied().unwrap_or(0.25);
-    let flen = muscle.params.get("Flen").copied().unwrap_or(1.4);
+    let p = |k: &str, d: f64| muscle.params.get(k).copied().unwrap_or(d);
+    let (gamma, af, flen, thr) = (p("KshapeActive", 0.45), p("Af", 0.25), p("Flen", 1.4), p("fv_linear_extrap_threshold", 0.95));
     let fl = (-(l - 1.0) * (l - 1.0) / gamma).exp();
+    // v(f) at activation 1 (f = force / (F_max f_L)): concentric (f <= 1) v = (f − 1)/(1 + f/A_f),
+    // eccentric v = (f − 1)(F_len − 1)/((2 + 2/A_f)(F_len − f)).
+    let k = (2.0 + 2.0 / af) / (flen - 1.0);
     let fv = if v <= 0.0 {
+        // Below f = 0 OpenSim extends v linearly with the slope at f = 0: the clamp gives 0.
         ((1.0 + v) / (1.0 - v / af)).max(0.0)
     } else {
-        let k = (2.0 + 2.0 / af) / (flen - 1.0);
-        (1.0 + k * flen * v) / (1.0 + k * v)
+        let f = (1.0 + k * flen * v) / (1.0 + k * v);
+        let f0 = thr * flen;
+        if f < f0 {
+            f
+        } else {
+            let b = k * (flen - f0);
+            let v0 = (f0 - 1.0) / b;
+            let dvdf = 1.0 / b + (f0 - 1.0) * k / (b * b);
+            f0 + (v - v0) / dvdf
+        }
     };
     (fl, fv)
 }
@@ -311,14 +325,26 @@ impl MuscleModel {
         match self {
             MuscleModel::Millard(m) => m.rigid_tendon_capacity(l_mt, v_mt),
             MuscleModel::Thelen(muscle) => {
+                // OpenSim's fixed-width pennation model: minimum fibre length h / sin α_max.
                 let lopt = muscle.optimal_fiber_length;
-                let h = lopt * muscle.pennation_angle_at_optimal.sin();
-                let x = l_mt - muscle.tendon_slack_length;
-                let lm = (h * h + x * x).sqrt().max(1e-9 * lopt);
-                let cos_a = (x / lm).max(0.0);
+                let alpha_opt = muscle.pennation_angle_at_optimal;
+                let alpha_max = muscle.params.get("maximum_pennation_angle").copied().unwrap_or(0.1f64.acos());
+                let h = lopt * alpha_opt.sin();
+                let l_min = if alpha_max > f64::EPSILON.powf(0.875) { h / alpha_max.sin() } else { 0.01 * lopt };
+                let along = l_mt - muscle.tendon_slack_length;
+                let lm = if along >= l_min * alpha_max.cos() { (h * h + along * along).sqrt() } else { l_min };
+                let phi = if alpha_opt > f64::EPSILON {
+                    if lm > l_min && h / lm < alpha_max.sin() { (h / lm).asin() } else { alpha_max }
+                } else {
+                    0.0
+                };
+                let cos_a = phi.cos();
                 let vm = v_mt * cos_a;
                 let ln = lm / lopt;
                 let vn = vm / (lopt * muscle.max_contraction_velocity);
+                if lm <= l_min {
+                    return (0.0, ln, vn, cos_a);
+                }
                 let (fl, fv) = thelen_multipliers(muscle, ln, vn);
                 (muscle.max_isometric_force * fl * fv * cos_a, ln, vn, cos_a)
             }

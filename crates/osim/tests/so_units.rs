@@ -121,8 +121,16 @@ fn muscle_curves_and_rigid_tendon_capacity() {
     let (fl, fv) = active_multipliers(&th, 1.3, -0.25).unwrap();
     assert!((fl - (-(0.09f64) / 0.45).exp()).abs() < 1e-15);
     assert!((fv - (0.75 / 2.0)).abs() < 1e-15, "{fv}");
-    let (_, fv) = active_multipliers(&th, 1.0, 1e6).unwrap();
-    assert!((fv - 1.4).abs() < 1e-4);
+    // Lengthening: (1 + k F_len v)/(1 + k v), k = (2 + 2/A_f)/(F_len − 1), up to 0.95 F_len, then
+    // OpenSim's linear extension (continuous there).
+    let k = (2.0 + 2.0 / 0.25) / 0.4;
+    let (_, fv) = active_multipliers(&th, 1.0, 0.05).unwrap();
+    assert!((fv - (1.0 + k * 1.4 * 0.05) / (1.0 + k * 0.05)).abs() < 1e-15, "{fv}");
+    let v0 = (0.95 * 1.4 - 1.0) / (k * (1.4 - 0.95 * 1.4));
+    let below = active_multipliers(&th, 1.0, v0 * (1.0 - 1e-9)).unwrap().1;
+    let above = active_multipliers(&th, 1.0, v0 * (1.0 + 1e-9)).unwrap().1;
+    assert!((below - 1.33).abs() < 1e-6 && (above - 1.33).abs() < 1e-6, "{below} {above}");
+    assert!(active_multipliers(&th, 1.0, 10.0).unwrap().1 > 1.4);
     // Capacity: at l_MT = l_TS + l_opt cos α_opt the fibre is optimal: F₀ = F_max f_L(1) cos α'
     // with OpenSim's α' = asin(h / l̃_M), h = l_opt sin α_opt in metres (its projection quirk).
     let l_mt =
