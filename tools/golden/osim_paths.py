@@ -21,12 +21,18 @@ Writes:
 Usage (from the repository root):
     .venv-tools/bin/python tools/golden/osim_paths.py \
         ../shared/data/opensim-models/Models/Rajagopal/Rajagopal2016.osim crates/osim/tests/golden
+    .venv-tools/bin/python tools/golden/osim_paths.py \
+        ../shared/data/opensim-models/Models/Gait2392_Simbody/gait2392_thelen2003muscle.osim \
+        crates/osim/tests/golden osim_paths_gait2392
+The optional third argument is the output file stem (default osim_paths); gait2392 (no wrap
+objects; ConditionalPathPoints and MovingPathPoints) checks the via-point kinds.
 """
 import os, sys, time, tempfile
 import numpy as np
 import opensim as osim
 
 model_path, outdir = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+stem = sys.argv[3] if len(sys.argv) > 3 else "osim_paths"
 os.chdir(tempfile.mkdtemp())  # opensim.log goes there
 model = osim.Model(model_path)
 state = model.initSystem()
@@ -47,13 +53,14 @@ for k in range(12):
             q[n] = s * (2 * rng.random() - 1)
         q["pelvis_tx"], q["pelvis_ty"], q["pelvis_tz"] = rng.random(), 0.9 + 0.1 * rng.random(), rng.random()
     for side in "rl":
-        q[f"knee_angle_{side}_beta"] = q[f"knee_angle_{side}"]
+        if f"knee_angle_{side}_beta" in q:
+            q[f"knee_angle_{side}_beta"] = q[f"knee_angle_{side}"]
     poses.append(q)
 
 hdr = [f"# tool: OpenSim {osim.__version__} (Python package) Muscle.getLength, Muscle.computeMomentArm",
        f"# model: {os.path.relpath(model_path, os.path.join(outdir, '../../../..'))}",
        "# command: .venv-tools/bin/python tools/golden/osim_paths.py "
-       "../shared/data/opensim-models/Models/Rajagopal/Rajagopal2016.osim crates/osim/tests/golden"]
+       + " ".join(sys.argv[1:])]
 rows = []
 t0 = time.perf_counter()
 muscles = model.getMuscles()
@@ -74,12 +81,12 @@ for k, q in enumerate(poses):
                 rows.append(f"{k},{m.getName()},{n},{r:.12g}")
 elapsed = time.perf_counter() - t0
 hdr.append(f"# poses: {len(poses)}, muscles: {muscles.getSize()}, time on this machine: {elapsed:.1f} s")
-with open(os.path.join(outdir, "osim_paths_poses.csv"), "w") as f:
+with open(os.path.join(outdir, f"{stem}_poses.csv"), "w") as f:
     f.write("\n".join(hdr) + "\n")
     f.write("pose," + ",".join(names) + "\n")
     for k, q in enumerate(poses):
         f.write(f"{k}," + ",".join(f"{q[n]:.17g}" for n in names) + "\n")
-with open(os.path.join(outdir, "osim_paths.csv"), "w") as f:
+with open(os.path.join(outdir, f"{stem}.csv"), "w") as f:
     f.write("\n".join(hdr) + "\n")
     f.write("pose,muscle,quantity,value\n")
     f.write("\n".join(rows) + "\n")

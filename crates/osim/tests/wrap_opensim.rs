@@ -48,7 +48,11 @@ fn golden(name: &str) -> Vec<Vec<String>> {
 
 /// The golden poses as myodyn coordinate vectors (coordinates absent from the model skipped).
 fn poses(model: &OsimModel) -> Vec<Vec<f64>> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/osim_paths_poses.csv"));
+    poses_of(model, "osim_paths")
+}
+
+fn poses_of(model: &OsimModel, stem: &str) -> Vec<Vec<f64>> {
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden")).join(format!("{stem}_poses.csv"));
     let text = std::fs::read_to_string(p).unwrap();
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let names: Vec<&str> = lines.next().unwrap().split(',').skip(1).collect();
@@ -65,12 +69,10 @@ fn poses(model: &OsimModel) -> Vec<Vec<f64>> {
         .collect()
 }
 
-#[test]
-fn rajagopal_lengths_and_moment_arms_match_opensim() {
-    let Some(model) = rajagopal() else { return };
-    assert_eq!(model.wrap_objects.len(), 40);
-    assert_eq!(model.muscles.iter().map(|m| m.wraps.len()).sum::<usize>(), 46);
-    let qs = poses(&model);
+/// Compares every muscle's length and moment arms at the golden poses `stem` with OpenSim's.
+fn compare_with_opensim(model: &OsimModel, stem: &str) {
+    let model = model.clone();
+    let qs = poses_of(&model, stem);
     let mut dynm = Dynamics::new(&model);
     let mut geo = PathGeometry::new(&model);
     let zero = vec![0.0; model.coordinates.len()];
@@ -86,7 +88,7 @@ fn rajagopal_lengths_and_moment_arms_match_opensim() {
     let mut seen: HashMap<(usize, usize, usize), f64> = HashMap::new();
     let (mut worst_l, mut worst_r) = ((0.0f64, String::new()), (0.0f64, String::new()));
     let mut worst_off = 0.0f64;
-    for row in golden("osim_paths.csv") {
+    for row in golden(&format!("{stem}.csv")) {
         let k: usize = row[0].parse().unwrap();
         let m = mi[row[1].as_str()];
         let v: f64 = row[3].parse().unwrap();
@@ -100,8 +102,8 @@ fn rajagopal_lengths_and_moment_arms_match_opensim() {
         let c = model.coordinate_index(&row[2]).unwrap();
         // OpenSim's knee moment arm includes the coupled patellar coordinate (beta = knee).
         let mut r = arms[k][m][c];
-        if row[2].starts_with("knee_angle_") {
-            r += arms[k][m][model.coordinate_index(&format!("{}_beta", row[2])).unwrap()];
+        if let Some(b) = model.coordinate_index(&format!("{}_beta", row[2])) {
+            r += arms[k][m][b];
         }
         seen.insert((k, m, c), v);
         let e = (r - v).abs();
@@ -138,6 +140,26 @@ fn rajagopal_lengths_and_moment_arms_match_opensim() {
             }
         }
     }
+}
+
+#[test]
+fn rajagopal_lengths_and_moment_arms_match_opensim() {
+    let Some(model) = rajagopal() else { return };
+    assert_eq!(model.wrap_objects.len(), 40);
+    assert_eq!(model.muscles.iter().map(|m| m.wraps.len()).sum::<usize>(), 46);
+    compare_with_opensim(&model, "osim_paths");
+}
+
+/// gait2392 (Thelen muscles): no wrap objects, but ConditionalPathPoints and MovingPathPoints.
+#[test]
+fn gait2392_lengths_and_moment_arms_match_opensim() {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/opensim-models/Models/Gait2392_Simbody/gait2392_thelen2003muscle.osim");
+    if !std::path::Path::new(p).exists() {
+        println!("SKIPPED (data absent): {p}");
+        return;
+    }
+    let model = OsimModel::from_file(p).unwrap();
+    compare_with_opensim(&model, "osim_paths_gait2392");
 }
 
 /// Moment arms of wrapped paths against central differences of the length (h = 1e-6 rad).
