@@ -18,8 +18,11 @@
 //! * The straight line that misses an unconstrained cylinder, an end point inside the cylinder's
 //!   radius, and tangent points both beyond the cylinder's length: no wrap.
 //!
-//! `WrapSphere`, `WrapEllipsoid` and `WrapTorus` are read but refused by name when a muscle path
-//! uses them ([`crate::PathGeometry::update`] errors): this crate does not reproduce them. The
+//! * `WrapSphere` (any `quadrant`, `active`): OpenSim's `WrapSphere::wrapLine` (see
+//!   [`sphere_wrap`]'s notes for its two quirks).
+//!
+//! `WrapEllipsoid` and `WrapTorus` are read but refused by name when a muscle path uses them
+//! ([`crate::PathGeometry::update`] errors): this crate does not reproduce them. The
 //! `method` of a `PathWrap` (hybrid / midpoint / axial) only concerns ellipsoids in OpenSim; it is
 //! read and checked.
 //!
@@ -47,8 +50,13 @@ pub enum WrapShape {
         /// Length along z, m.
         length: f64,
     },
-    /// A wrap object this crate reads but does not compute (`WrapSphere`, `WrapEllipsoid`,
-    /// `WrapTorus`, …): a path using it is refused.
+    /// `WrapSphere`, centred on the wrap frame's origin.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A wrap object this crate reads but does not compute (`WrapEllipsoid`, `WrapTorus`, …):
+    /// a path using it is refused.
     Unsupported {
         /// Element tag.
         kind: String,
@@ -170,6 +178,13 @@ pub(crate) fn parse_wrap_objects(
                     return Err(invalid(w, format!("radius {radius} and length {length} must be >= 0")));
                 }
                 WrapShape::Cylinder { radius, length }
+            }
+            "WrapSphere" => {
+                let radius = numbers("radius", 1, &[1.0])?[0];
+                if radius <= 0.0 {
+                    return Err(invalid(w, format!("radius {radius} must be > 0")));
+                }
+                WrapShape::Sphere { radius }
             }
             other => WrapShape::Unsupported { kind: other.to_string() },
         };
@@ -486,6 +501,104 @@ pub(crate) fn cylinder_wrap(
     (code, Some(WrapHit { r1: t1, r2: t2, length: len }))
 }
 
+/// (path end points in the wrap frame, sphere radius, quadrant) => (action, tangent points and
+/// arc length): OpenSim's `WrapSphere::wrapLine`. The tangent points lie in the plane of the two
+/// points and the centre; unconstrained, the pair with the nearest directions from the centre
+/// is taken (the short arc); with a quadrant, OpenSim's choice of side. As in OpenSim, a far-side
+/// wrap has a *negative* arc length `−R(2π − θ)`. When the segment is (within 1e-5) in line with
+/// the centre OpenSim reuses the previous frame's tangent points; this crate has no such memory
+/// and reports no wrap there.
+pub(crate) fn sphere_wrap(p1: &V3, p2: &V3, radius: f64, quadrant: Option<(usize, i32)>) -> (WrapCode, Option<WrapHit>) {
+    let (d1, d2) = (p1.norm(), p2.norm());
+    if d1 < radius || d2 < radius {
+        return (WrapCode::Inside, None);
+    }
+    // Intersections of the line p2 + λ (p1 − p2) with the sphere: both strictly inside (0, 1).
+    let ri = p1 - p2;
+    let mp = -p2;
+    let (a, b, c) = (ri.dot(&ri), -2.0 * mp.dot(&ri), mp.dot(&mp) - radius * radius);
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return (WrapCode::NoWrap, None);
+    }
+    let l1 = (-b + disc.sqrt()) / (2.0 * a);
+    let l2 = (-b - disc.sqrt()) / (2.0 * a);
+    if !(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) || l1 < l2 {
+        return (WrapCode::NoWrap, None);
+    }
+    let (dir12, _) = unit_or_zero(&(p1 - p2));
+    let (np2, _) = unit_or_zero(p2);
+    let hp2 = dir12.cross(&np2);
+    if hp2.norm() < 0.00001 {
+        return (WrapCode::NoWrap, None);
+    }
+    let (n, _) = unit_or_zero(&hp2);
+    // Tangent points from p at angle asin(R/|p|) either side of the direction to the centre, in
+    // the plane with normal n.
+    let tangents = |p: &V3, d: f64| -> (V3, V3) {
+        let (y, _) = unit_or_zero(&(-p));
+        let z = n.cross(&y);
+        let a = (radius / d).asin();
+        let len = d * a.cos();
+        (p + (y * a.cos() - z * a.sin()) * len, p + (y * a.cos() + z * a.sin()) * len)
+    };
+    let (r1a, r1b) = tangents(p1, d1);
+    let (r2a, r2b) = tangents(p2, d2);
+    let (u1a, _) = unit_or_zero(&r1a);
+    let (u1b, _) = unit_or_zero(&r1b);
+    let (u2a, _) = unit_or_zero(&r2a);
+    let (u2b, _) = unit_or_zero(&r2b);
+    let (j1, j2, j3, j4) = (u1a.dot(&u2a), u1a.dot(&u2b), u1b.dot(&u2a), u1b.dot(&u2b));
+    // (chosen r1, r2; the others)
+    let (mut t1, mut t2, mut o1, mut o2) = if j1 > j2 && j1 > j3 && j1 > j4 {
+        (r1a, r2a, r1b, r2b)
+    } else if j2 > j3 && j2 > j4 {
+        (r1a, r2b, r1b, r2a)
+    } else if j3 > j4 {
+        (r1b, r2a, r1a, r2b)
+    } else {
+        (r1b, r2b, r1a, r2a)
+    };
+    let mut code = WrapCode::Wrapped;
+    let mut far = false;
+    if let Some((ax, sg)) = quadrant {
+        if sign(p1[ax]) == sg || sign(p2[ax]) == sg {
+            // OpenSim measures the closest approach along the unit direction p2 → p1 from p1, in
+            // metres, and compares it with (0, 1).
+            let t = (-p1).dot(&dir12);
+            let mm = p1 + dir12 * t;
+            let tt = -t;
+            if mm.norm_squared() < radius * radius && tt > 0.0 && tt < 1.0 {
+                code = WrapCode::Mandatory;
+            } else if !(sign(p1[ax]) != sign(p2[ax]) && sign(mm[ax]) != sg) {
+                return (WrapCode::NoWrap, None);
+            }
+        }
+        if sign(p1[ax]) != sg || sign(p2[ax]) != sg {
+            let mut wrapaxis = V3::zeros();
+            wrapaxis[ax] = sg as f64;
+            let (sum, _) = unit_or_zero(&(-p1 - p2));
+            (t1, o1) = if u1a.dot(&sum) > u1b.dot(&sum) { (r1a, r1b) } else { (r1b, r1a) };
+            (t2, o2) = if u2a.dot(&sum) > u2b.dot(&sum) { (r2a, r2b) } else { (r2b, r2a) };
+            let (sum, _) = unit_or_zero(&((t1 - p1) + (t2 - p2)));
+            if sum.dot(&wrapaxis) < 0.0 {
+                (t1, t2) = (o1, o2);
+            }
+            let sum_musc = (t1 - p1) + (t2 - p2);
+            let sum_r = t1 + t2;
+            far = sum_r.dot(&sum_musc) < 0.0;
+        }
+    }
+    let _ = (o1, o2);
+    let (n1, _) = unit_or_zero(&t1);
+    let (n2, _) = unit_or_zero(&t2);
+    let mut angle = n1.dot(&n2).acos();
+    if far {
+        angle = -(2.0 * std::f64::consts::PI - angle);
+    }
+    (code, Some(WrapHit { r1: t1, r2: t2, length: radius * angle }))
+}
+
 /// Helix from `r1` to `r2` (OpenSim's `_make_spiral_path`): returns its length; with more
 /// than one wrap on the path, first slides the tangent points until tangency within 0.1°.
 fn spiral(p1: &V3, p2: &V3, far: bool, radius: f64, single: bool, r1: &mut V3, r2: &mut V3) -> f64 {
@@ -648,8 +761,8 @@ pub(crate) fn apply_wraps<B: BodyPoses>(
                 return Err(OsimError::Data {
                     source_name: format!("muscle '{muscle}'"),
                     message: format!(
-                        "its path wraps over <{kind}> '{}' (line {}); only WrapCylinder is computed \
-                         (as OpenSim 4.6 does): its length and moment arms would be wrong",
+                        "its path wraps over <{kind}> '{}' (line {}); only WrapCylinder and WrapSphere \
+                         are computed (as OpenSim 4.6 does): its length and moment arms would be wrong",
                         wo.name, wo.line
                     ),
                 });
@@ -690,10 +803,11 @@ pub(crate) fn apply_wraps<B: BodyPoses>(
                     }
                     let a = to_wrap_frame(bp, wo, &path[pt1].pos);
                     let b = to_wrap_frame(bp, wo, &path[pt2].pos);
-                    let WrapShape::Cylinder { radius, length } = wo.shape else {
-                        unreachable!("unsupported shapes refused above")
+                    let (code, hit) = match wo.shape {
+                        WrapShape::Cylinder { radius, length } => cylinder_wrap(&a, &b, radius, length, wo.quadrant, single),
+                        WrapShape::Sphere { radius } => sphere_wrap(&a, &b, radius, wo.quadrant),
+                        WrapShape::Unsupported { .. } => unreachable!("unsupported shapes refused above"),
                     };
-                    let (code, hit) = cylinder_wrap(&a, &b, radius, length, wo.quadrant, single);
                     res = code;
                     match (code, hit) {
                         (WrapCode::Mandatory, Some(h)) => {

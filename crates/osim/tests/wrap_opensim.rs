@@ -373,3 +373,42 @@ fn muscle_analysis_matches_opensim_lengths_and_its_own_derivatives() {
     let e = MuscleAnalysis::run(&model, &time, &q[..5], None).unwrap_err().to_string();
     assert!(e.contains("coordinate columns"), "{e}");
 }
+
+/// The hand-written fixture of `tools/golden/osim_wrap_fixture.py` (spheres with quadrants all
+/// and −y, cylinders with +x and all, one muscle over a sphere and a cylinder) against OpenSim.
+#[test]
+fn wrap_fixture_matches_opensim() {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden"));
+    let model = OsimModel::from_file(dir.join("wrap_fixture.osim")).unwrap();
+    let mut d = Dynamics::new(&model);
+    let mut g = PathGeometry::new(&model);
+    let mut worst: std::collections::BTreeMap<String, (f64, f64, usize)> = Default::default();
+    let (mut wrapped, mut rows) = (0, 0);
+    for row in golden("osim_wrap_fixture.csv") {
+        let q: f64 = row[0].parse().unwrap();
+        let m = model.muscles.iter().position(|x| x.name == row[1]).unwrap();
+        let (l, r): (f64, f64) = (row[2].parse().unwrap(), row[3].parse().unwrap());
+        d.kinematics(&[q], &[0.0], &[0.0]);
+        g.update(&d, &[q], &[0.0]).unwrap();
+        let w = worst.entry(row[1].clone()).or_insert((0.0, 0.0, 0));
+        w.0 = w.0.max((g.length[m] - l).abs());
+        w.1 = w.1.max((g.moment_arm[m][0] - r).abs());
+        // Wrapped where the path is longer than the straight line between its ends.
+        let p = &model.muscles[m].path;
+        let a = d.bodies[p[0].body].point(&p[0].location);
+        let b = d.bodies[p[1].body].point(&p[1].location);
+        let is_wrapped = (l - (b - a).norm()).abs() > 1e-9;
+        wrapped += is_wrapped as usize;
+        w.2 += is_wrapped as usize;
+        rows += 1;
+    }
+    println!("{wrapped} of {rows} (q, muscle) wrapped");
+    for (k, (el, er, n)) in &worst {
+        println!("{k}: wrapped at {n} of 61 poses, max |ΔL| {el:.2e} m, max |Δr| {er:.2e} m");
+    }
+    assert!(wrapped < rows, "{wrapped} of {rows}");
+    for (k, (el, er, n)) in &worst {
+        assert!(*el < 1e-9 && *er < 1e-9, "{k}: {el} {er}");
+        assert!(*n >= 5, "{k} wraps at only {n} poses");
+    }
+}
