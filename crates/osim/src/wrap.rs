@@ -523,7 +523,7 @@ pub(crate) fn sphere_wrap(p1: &V3, p2: &V3, radius: f64, quadrant: Option<(usize
     }
     let l1 = (-b + disc.sqrt()) / (2.0 * a);
     let l2 = (-b - disc.sqrt()) / (2.0 * a);
-    if !(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) || l1 < l2 {
+    if !(0.0 < l1 && l1 < 1.0 && 0.0 < l2 && l2 < 1.0) || l1 < l2 {
         return (WrapCode::NoWrap, None);
     }
     let (dir12, _) = unit_or_zero(&(p1 - p2));
