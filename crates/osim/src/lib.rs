@@ -13,6 +13,9 @@
 //! * [`run_ik`] solves inverse kinematics from markers (weighted least squares, OpenSim IK tasks).
 //! * [`StaticOptimization`] computes muscle paths, OpenSim-style Static Optimization (Σaᵖ with
 //!   reserve/residual actuators) and JointReaction with the muscle forces.
+//! * [`PathGeometry`] computes muscle–tendon lengths, speeds and moment arms with wrapping over
+//!   `WrapCylinder` and `WrapSphere` as OpenSim 4.6 does ([`wrap`]); [`MuscleAnalysis`] reports them
+//!   per frame. [`curves`] builds Millard2012's curves from a muscle's parameters.
 //!
 //! Units are SI with radians inside; angles in degrees in files are converted on reading.
 #![warn(missing_docs)]

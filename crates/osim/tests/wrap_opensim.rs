@@ -173,6 +173,12 @@ fn wrapped_moment_arms_match_length_derivatives() {
     let mut dynm = Dynamics::new(&model);
     let mut geo = PathGeometry::new(&model);
     let zero = vec![0.0; model.coordinates.len()];
+    let t = std::time::Instant::now();
+    for q in qs.iter().cycle().take(600) {
+        dynm.kinematics(q, &zero, &zero);
+        geo.update(&dynm, q, &zero).unwrap();
+    }
+    println!("kinematics + 80 muscle paths (46 wraps): {:.1} µs per frame", t.elapsed().as_secs_f64() / 600.0 * 1e6);
     let (mut worst_single, mut worst_multi) = ((0.0f64, String::new()), (0.0f64, String::new()));
     let mut n = 0;
     let mut errs: [Vec<f64>; 2] = [vec![], vec![]];
