@@ -18,8 +18,10 @@
 //! * The straight line that misses an unconstrained cylinder, an end point inside the cylinder's
 //!   radius, and tangent points both beyond the cylinder's length: no wrap.
 //!
-//! * `WrapSphere` (any `quadrant`, `active`): OpenSim's `WrapSphere::wrapLine` (see
-//!   [`sphere_wrap`]'s notes for its two quirks).
+//! * `WrapSphere` (any `quadrant`, `active`): OpenSim's `WrapSphere::wrapLine`, two of its
+//!   quirks included: a far-side wrap has a *negative* arc length `−R(2π − θ)`; and when the
+//!   segment is in line with the centre (within 1e-5) OpenSim reuses the previous frame's tangent
+//!   points, which this crate (no memory between frames) reports as no wrap.
 //!
 //! `WrapEllipsoid` and `WrapTorus` are read but refused by name when a muscle path uses them
 //! ([`crate::PathGeometry::update`] errors): this crate does not reproduce them. The
