@@ -551,15 +551,15 @@ pub(crate) fn sphere_wrap(p1: &V3, p2: &V3, radius: f64, quadrant: Option<(usize
     let (u2a, _) = unit_or_zero(&r2a);
     let (u2b, _) = unit_or_zero(&r2b);
     let (j1, j2, j3, j4) = (u1a.dot(&u2a), u1a.dot(&u2b), u1b.dot(&u2a), u1b.dot(&u2b));
-    // (chosen r1, r2; the others)
-    let (mut t1, mut t2, mut o1, mut o2) = if j1 > j2 && j1 > j3 && j1 > j4 {
-        (r1a, r2a, r1b, r2b)
+    // The pair with the nearest directions from the centre.
+    let (mut t1, mut t2) = if j1 > j2 && j1 > j3 && j1 > j4 {
+        (r1a, r2a)
     } else if j2 > j3 && j2 > j4 {
-        (r1a, r2b, r1b, r2a)
+        (r1a, r2b)
     } else if j3 > j4 {
-        (r1b, r2a, r1a, r2b)
+        (r1b, r2a)
     } else {
-        (r1b, r2b, r1a, r2a)
+        (r1b, r2b)
     };
     let mut code = WrapCode::Wrapped;
     let mut far = false;
@@ -580,6 +580,8 @@ pub(crate) fn sphere_wrap(p1: &V3, p2: &V3, radius: f64, quadrant: Option<(usize
             let mut wrapaxis = V3::zeros();
             wrapaxis[ax] = sg as f64;
             let (sum, _) = unit_or_zero(&(-p1 - p2));
+            // Each tangent point facing the path's side of the centre; the others kept.
+            let (o1, o2);
             (t1, o1) = if u1a.dot(&sum) > u1b.dot(&sum) { (r1a, r1b) } else { (r1b, r1a) };
             (t2, o2) = if u2a.dot(&sum) > u2b.dot(&sum) { (r2a, r2b) } else { (r2b, r2a) };
             let (sum, _) = unit_or_zero(&((t1 - p1) + (t2 - p2)));
@@ -591,7 +593,6 @@ pub(crate) fn sphere_wrap(p1: &V3, p2: &V3, radius: f64, quadrant: Option<(usize
             far = sum_r.dot(&sum_musc) < 0.0;
         }
     }
-    let _ = (o1, o2);
     let (n1, _) = unit_or_zero(&t1);
     let (n2, _) = unit_or_zero(&t2);
     let mut angle = n1.dot(&n2).acos();
