@@ -13,10 +13,14 @@
 //! * [`run_ik`] solves inverse kinematics from markers (weighted least squares, OpenSim IK tasks).
 //! * [`StaticOptimization`] computes muscle paths, OpenSim-style Static Optimization (Σaᵖ with
 //!   reserve/residual actuators) and JointReaction with the muscle forces.
+//! * [`PathGeometry`] computes muscle–tendon lengths, speeds and moment arms with wrapping over
+//!   `WrapCylinder` and `WrapSphere` as OpenSim 4.6 does ([`wrap`]); [`MuscleAnalysis`] reports them
+//!   per frame. [`curves`] builds Millard2012's curves from a muscle's parameters.
 //!
 //! Units are SI with radians inside; angles in degrees in files are converted on reading.
 #![warn(missing_docs)]
 
+pub mod curves;
 pub mod dynamics;
 pub mod error;
 pub mod function;
@@ -24,9 +28,12 @@ pub mod id;
 pub mod ik;
 pub mod loads;
 pub mod model;
+pub mod muscle_analysis;
 pub mod so;
 pub mod spline;
+pub mod wrap;
 
+pub use curves::{BezierCurve, MillardCurves, MillardMuscle};
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
 pub use function::{CubicSpline, Function};
@@ -37,7 +44,9 @@ pub use model::{
     Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
     PathPoint, PathPointKind, Transform, TransformAxis, Warning,
 };
+pub use wrap::{PathWrap, WrapMethod, WrapObject, WrapShape};
+pub use muscle_analysis::MuscleAnalysis;
 pub use so::{
-    active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, PathGeometry,
+    active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, MuscleModel, PathGeometry,
     SoOptions, SoResult, StaticOptimization,
 };

@@ -14,16 +14,18 @@
 //! # Muscle capacity (rigid tendon, as OpenSim's `calcInextensibleTendonActiveFiberForce`)
 //! Fibre length from the constant-height pennation model `l_M = √(h² + (L − l_TS)²)`,
 //! `h = l_opt sin α_opt`, `cos α = (L − l_TS)/l_M`; fibre velocity `v_M = L̇ cos α`. The force at
-//! full activation along the tendon is `F₀ = F_max f_L(l_M/l_opt) f_V(v_M/(l_opt v_max)) cos α`
+//! full activation along the tendon is `F₀ = F_max f_L(l_M/l_opt) f_V(v_M/(l_opt v_max)) cos α'`
 //! (passive fibre force excluded, as in OpenSim's Static Optimization).
-//! * `Millard2012EquilibriumMuscle`: `f_L`, `f_V` are the analytic curves of De Groote et al.
-//!   (2016, Ann. Biomed. Eng. 44:2922, eqs. S2, S4) — fits of Millard's default quintic-Bézier
-//!   curves (myodyn-muscle's [`myodyn_muscle::hill`]). Non-default curve parameters in the
-//!   file are reported as a warning by [`StaticOptimization::new`], never silently used.
+//! * `Millard2012EquilibriumMuscle`: `f_L`, `f_V` are OpenSim's own curves built from the
+//!   muscle's parameters ([`crate::curves`]), the minimum fibre length is OpenSim's
+//!   (`h / sin α_max`, `α_max` = `maximum_pennation_angle`, default acos 0.1), and `α'` is the
+//!   angle OpenSim's `calcActiveFiberForceAlongTendon` uses: that of the *normalised* fibre
+//!   length, `asin(h / l̃_M)` (so `cos α' ≈ 1`); see [`MillardMuscle::rigid_tendon_capacity`].
 //! * `Thelen2003Muscle`: Thelen (2003, J. Biomech. Eng. 125:70) `f_L = exp(−(l̃ − 1)²/γ)`
 //!   (`KshapeActive` γ, default 0.45) and the force–velocity relation at full activation,
 //!   `f_V = (1 + ṽ)/(1 − ṽ/A_f)` shortening, `(1 + k F_len ṽ)/(1 + k ṽ)`, `k = (2 + 2/A_f)/(F_len − 1)`,
-//!   lengthening (`Af` 0.25, `Flen` 1.4 defaults).
+//!   lengthening (`Af` 0.25, `Flen` 1.4 defaults), `α' = α`. (Not checked against OpenSim's
+//!   Thelen2003Muscle, whose Static Optimization capacity depends on its fibre-length state.)
 //!
 //! # Static Optimization (OpenSim `StaticOptimization`, Anderson & Pandy 2001)
 //! Per frame: minimise `Σ_j |x_j|^p` over muscle activations and actuator controls subject to
@@ -45,7 +47,9 @@ use crate::dynamics::{AppliedLoad, Dynamics};
 use crate::error::{OsimError, Result};
 use crate::id::IdResult;
 use crate::loads::ExternalLoads;
+use crate::curves::MillardMuscle;
 use crate::model::{child_text, read_file, Muscle, MuscleKind, OsimModel, PathPointKind, Warning};
+use crate::wrap::{apply_wraps, on_surface, path_length, BodyPoses, EntryKind, PathEntry};
 use myodyn_muscle::{Outcome, Problem, SharingOptions, Workspace};
 use nalgebra::Vector3;
 use roxmltree::Document;
@@ -256,59 +260,130 @@ impl ActuatorSet {
     }
 }
 
-/// Thelen 2003 / Millard 2012 (De Groote 2016 fit) active force–length and force–velocity
-/// multipliers for `muscle` at normalised fibre length `l` and velocity `v` (units of `v_max`,
-/// negative shortening).
-pub fn active_multipliers(muscle: &Muscle, l: f64, v: f64) -> (f64, f64) {
-    match muscle.kind {
-        MuscleKind::Millard2012Equilibrium => (
-            myodyn_muscle::hill::active_force_length(l),
-            myodyn_muscle::hill::force_velocity(v.clamp(-1.0, 1.0)).max(0.0),
-        ),
-        MuscleKind::Thelen2003 => {
-            let gamma = muscle.params.get("KshapeActive").copied().unwrap_or(0.45);
-            let af = muscle.params.get("Af").copied().unwrap_or(0.25);
-            let flen = muscle.params.get("Flen").copied().unwrap_or(1.4);
-            let fl = (-(l - 1.0) * (l - 1.0) / gamma).exp();
-            let fv = if v <= 0.0 {
-                ((1.0 + v) / (1.0 - v / af)).max(0.0)
-            } else {
-                let k = (2.0 + 2.0 / af) / (flen - 1.0);
-                (1.0 + k * flen * v) / (1.0 + k * v)
-            };
-            (fl, fv)
+/// Thelen 2003 active force–length and force–velocity multipliers at full activation for
+/// normalised fibre length `l` and velocity `v` (units of `v_max`, negative shortening), as
+/// OpenSim's `Thelen2003Muscle` (`calcfal`, and `calcfvInv` at activation 1: the inverse of its
+/// force–velocity relation, extended linearly below zero force and above
+/// `fv_linear_extrap_threshold`·`Flen`, clamped at 0).
+fn thelen_multipliers(muscle: &Muscle, l: f64, v: f64) -> (f64, f64) {
+    let p = |k: &str, d: f64| muscle.params.get(k).copied().unwrap_or(d);
+    let (gamma, af, flen, thr) = (p("KshapeActive", 0.45), p("Af", 0.25), p("Flen", 1.4), p("fv_linear_extrap_threshold", 0.95));
+    let fl = (-(l - 1.0) * (l - 1.0) / gamma).exp();
+    // v(f) at activation 1 (f = force / (F_max f_L)): concentric (f <= 1) v = (f − 1)/(1 + f/A_f),
+    // eccentric v = (f − 1)(F_len − 1)/((2 + 2/A_f)(F_len − f)).
+    let k = (2.0 + 2.0 / af) / (flen - 1.0);
+    let fv = if v <= 0.0 {
+        // Below f = 0 OpenSim extends v linearly with the slope at f = 0: the clamp gives 0.
+        ((1.0 + v) / (1.0 - v / af)).max(0.0)
+    } else {
+        let f = (1.0 + k * flen * v) / (1.0 + k * v);
+        let f0 = thr * flen;
+        if f < f0 {
+            f
+        } else {
+            let b = k * (flen - f0);
+            let v0 = (f0 - 1.0) / b;
+            let dvdf = 1.0 / b + (f0 - 1.0) * k / (b * b);
+            f0 + (v - v0) / dvdf
+        }
+    };
+    (fl, fv)
+}
+
+/// A muscle's force model for Static Optimization, built once from its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MuscleModel {
+    /// `Millard2012EquilibriumMuscle`: OpenSim's own curves ([`MillardMuscle`]).
+    Millard(Box<MillardMuscle>),
+    /// `Thelen2003Muscle`: Thelen's closed forms (see the module documentation).
+    Thelen(Box<Muscle>),
+}
+
+impl MuscleModel {
+    /// Builds the model of `muscle`; errors name the muscle when its curve parameters are
+    /// outside OpenSim's ranges.
+    pub fn new(muscle: &Muscle) -> Result<Self> {
+        Ok(match muscle.kind {
+            MuscleKind::Millard2012Equilibrium => MuscleModel::Millard(Box::new(MillardMuscle::new(muscle)?)),
+            MuscleKind::Thelen2003 => MuscleModel::Thelen(Box::new(muscle.clone())),
+        })
+    }
+
+    /// Active force–length and force–velocity multipliers at normalised fibre length `l` and
+    /// velocity `v` (units of `v_max`, negative shortening).
+    pub fn active_multipliers(&self, l: f64, v: f64) -> (f64, f64) {
+        match self {
+            MuscleModel::Millard(m) => (m.curves.active_force_length.value(l), m.curves.force_velocity.value(v)),
+            MuscleModel::Thelen(m) => thelen_multipliers(m, l, v),
+        }
+    }
+
+    /// Rigid-tendon state `(F₀, l̃_M, ṽ_M, cos α)` for muscle–tendon length `l_mt` (m) and
+    /// lengthening speed `v_mt` (m/s); `F₀` (N) is the active force along the tendon at full
+    /// activation that OpenSim's Static Optimization multiplies the activation by.
+    pub fn rigid_tendon_capacity(&self, l_mt: f64, v_mt: f64) -> (f64, f64, f64, f64) {
+        match self {
+            MuscleModel::Millard(m) => m.rigid_tendon_capacity(l_mt, v_mt),
+            MuscleModel::Thelen(muscle) => {
+                // OpenSim's fixed-width pennation model: minimum fibre length h / sin α_max.
+                let lopt = muscle.optimal_fiber_length;
+                let alpha_opt = muscle.pennation_angle_at_optimal;
+                let alpha_max = muscle.params.get("maximum_pennation_angle").copied().unwrap_or(0.1f64.acos());
+                let h = lopt * alpha_opt.sin();
+                let l_min = if alpha_max > f64::EPSILON.powf(0.875) { h / alpha_max.sin() } else { 0.01 * lopt };
+                let along = l_mt - muscle.tendon_slack_length;
+                let lm = if along >= l_min * alpha_max.cos() { (h * h + along * along).sqrt() } else { l_min };
+                let phi = if alpha_opt > f64::EPSILON {
+                    if lm > l_min && h / lm < alpha_max.sin() { (h / lm).asin() } else { alpha_max }
+                } else {
+                    0.0
+                };
+                let cos_a = phi.cos();
+                let vm = v_mt * cos_a;
+                let ln = lm / lopt;
+                let vn = vm / (lopt * muscle.max_contraction_velocity);
+                if lm <= l_min {
+                    return (0.0, ln, vn, cos_a);
+                }
+                let (fl, fv) = thelen_multipliers(muscle, ln, vn);
+                (muscle.max_isometric_force * fl * fv * cos_a, ln, vn, cos_a)
+            }
         }
     }
 }
 
-/// Rigid-tendon state of a muscle: `(F₀, l̃_M, ṽ_M, cos α)` for muscle–tendon length `l_mt` (m)
-/// and lengthening speed `v_mt` (m/s); `F₀` (N) is the active force along the tendon at full
-/// activation (0 when the path is shorter than the tendon slack length).
-pub fn rigid_tendon_capacity(muscle: &Muscle, l_mt: f64, v_mt: f64) -> (f64, f64, f64, f64) {
-    let lopt = muscle.optimal_fiber_length;
-    let h = lopt * muscle.pennation_angle_at_optimal.sin();
-    let x = l_mt - muscle.tendon_slack_length;
-    let lm = (h * h + x * x).sqrt().max(1e-9 * lopt);
-    let cos_a = (x / lm).max(0.0);
-    let vm = v_mt * cos_a;
-    let ln = lm / lopt;
-    let vn = vm / (lopt * muscle.max_contraction_velocity);
-    let (fl, fv) = active_multipliers(muscle, ln, vn);
-    (muscle.max_isometric_force * fl * fv * cos_a, ln, vn, cos_a)
+/// [`MuscleModel::active_multipliers`] of `muscle` (builds its curves: not for per-frame use).
+pub fn active_multipliers(muscle: &Muscle, l: f64, v: f64) -> Result<(f64, f64)> {
+    Ok(MuscleModel::new(muscle)?.active_multipliers(l, v))
+}
+
+/// [`MuscleModel::rigid_tendon_capacity`] of `muscle` (builds its curves: not for per-frame use).
+pub fn rigid_tendon_capacity(muscle: &Muscle, l_mt: f64, v_mt: f64) -> Result<(f64, f64, f64, f64)> {
+    Ok(MuscleModel::new(muscle)?.rigid_tendon_capacity(l_mt, v_mt))
 }
 
 /// Per-muscle path geometry workspace (no allocation per evaluation).
 #[derive(Debug, Clone)]
 pub struct PathGeometry {
     chains: Vec<Vec<usize>>,
-    pts: Vec<Vector3<f64>>,
-    idx: Vec<usize>,
+    path: Vec<PathEntry>,
+    frozen: Vec<[Option<Vector3<f64>>; 2]>,
     /// Muscle–tendon lengths, m.
     pub length: Vec<f64>,
     /// Lengthening speeds, m/s.
     pub speed: Vec<f64>,
     /// `moment_arm[muscle][coordinate]` (m; −∂L/∂q).
     pub moment_arm: Vec<Vec<f64>>,
+}
+
+/// Body poses of a [`Dynamics`] after [`Dynamics::kinematics`], for the wrapping code.
+struct Poses<'a>(&'a Dynamics<'a>);
+
+impl BodyPoses for Poses<'_> {
+    fn pose(&self, body: usize) -> (nalgebra::Matrix3<f64>, Vector3<f64>) {
+        let b = &self.0.bodies[body];
+        (b.r, b.p)
+    }
 }
 
 impl PathGeometry {
@@ -329,27 +404,28 @@ impl PathGeometry {
                 v
             })
             .collect();
-        let maxp = model
-            .muscles
-            .iter()
-            .map(|m| m.path.len())
-            .max()
-            .unwrap_or(0);
         PathGeometry {
             chains,
-            pts: vec![Vector3::zeros(); maxp],
-            idx: vec![0; maxp],
+            path: Vec::with_capacity(Self::max_points(model)),
+            frozen: Vec::with_capacity(model.muscles.iter().map(|m| m.wraps.len()).max().unwrap_or(0)),
             length: vec![0.0; model.muscles.len()],
             speed: vec![0.0; model.muscles.len()],
             moment_arm: vec![vec![0.0; model.coordinates.len()]; model.muscles.len()],
         }
     }
 
-    /// Active points of muscle `m` (ground positions in `self.pts[..n]`, path indices in
-    /// `self.idx[..n]`); returns n.
-    fn active_points(&mut self, d: &Dynamics, m: usize, q: &[f64]) -> usize {
-        let mus = &d.model().muscles[m];
-        let mut n = 0;
+    /// Most points a muscle's current path can have (path points plus two per wrap): the room
+    /// [`PathGeometry::push_loads`] needs per muscle.
+    pub fn max_points(model: &OsimModel) -> usize {
+        model.muscles.iter().map(|m| m.path.len() + 2 * m.wraps.len()).max().unwrap_or(0)
+    }
+
+    /// (pose in `d`, q) => current path of muscle `m` in `self.path`: its active points, then
+    /// the wrap objects' tangent points (OpenSim's `GeometryPath::computePath`).
+    fn current_path(&mut self, d: &Dynamics, m: usize, q: &[f64]) -> Result<()> {
+        let model = d.model();
+        let mus = &model.muscles[m];
+        self.path.clear();
         for (i, p) in mus.path.iter().enumerate() {
             let local = match &p.kind {
                 PathPointKind::Fixed => p.location,
@@ -372,67 +448,88 @@ impl PathGeometry {
                     l
                 }
             };
-            self.pts[n] = d.bodies[p.body].point(&p.frame.apply(&local));
-            self.idx[n] = i;
-            n += 1;
+            let pos = d.bodies[p.body].point(&p.frame.apply(&local));
+            self.path.push(PathEntry {
+                pos,
+                gpos: pos,
+                body: p.body,
+                kind: EntryKind::Point(i),
+            });
         }
-        n
+        if self.path.len() < 2 {
+            return Err(OsimError::Data {
+                source_name: mus.name.clone(),
+                message: format!("only {} path point(s) active", self.path.len()),
+            });
+        }
+        apply_wraps(&mut self.path, &mut self.frozen, &mus.wraps, &model.wrap_objects, mus.path.len(), &Poses(d), &mus.name)
+    }
+
+    /// Unit vectors of the straight segments entering and leaving entry `k` of the current path
+    /// (zero at the ends and along a wrap surface).
+    fn directions(path: &[PathEntry], k: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let n = path.len();
+        let uin = if k > 0 && !on_surface(path, k - 1) {
+            (path[k].gpos - path[k - 1].gpos).normalize()
+        } else {
+            Vector3::zeros()
+        };
+        let uout = if k + 1 < n && !on_surface(path, k) {
+            (path[k + 1].gpos - path[k].gpos).normalize()
+        } else {
+            Vector3::zeros()
+        };
+        (uin, uout)
     }
 
     /// Lengths, speeds and moment arms of every muscle after [`Dynamics::kinematics`] at
-    /// `(q, u)`. Errors if two consecutive active points coincide.
+    /// `(q, u)`. Errors if two consecutive points of a straight segment coincide, if fewer than
+    /// two points are active, or if a path wraps over an object this crate does not compute.
     pub fn update(&mut self, d: &Dynamics, q: &[f64], u: &[f64]) -> Result<()> {
         let model = d.model();
         for m in 0..model.muscles.len() {
-            let n = self.active_points(d, m, q);
+            self.current_path(d, m, q)?;
             let mus = &model.muscles[m];
-            let mut len = 0.0;
-            for i in 0..n.saturating_sub(1) {
-                let s = (self.pts[i + 1] - self.pts[i]).norm();
-                if s < 1e-12 {
+            let n = self.path.len();
+            for k in 0..n - 1 {
+                if !on_surface(&self.path, k) && (self.path[k + 1].pos - self.path[k].pos).norm() < 1e-12 {
+                    let name = |e: &PathEntry| match e.kind {
+                        EntryKind::Point(i) => format!("path point '{}'", mus.path[i].name),
+                        EntryKind::Wrap1(w) | EntryKind::Wrap2(w, _) => format!(
+                            "tangent point on '{}'",
+                            model.wrap_objects[mus.wraps[w].wrap_object].name
+                        ),
+                    };
                     return Err(OsimError::Data {
                         source_name: mus.name.clone(),
-                        message: format!(
-                            "path points '{}' and '{}' coincide",
-                            mus.path[self.idx[i]].name,
-                            mus.path[self.idx[i + 1]].name
-                        ),
+                        message: format!("{} and {} coincide", name(&self.path[k]), name(&self.path[k + 1])),
                     });
                 }
-                len += s;
             }
-            self.length[m] = len;
+            self.length[m] = path_length(&self.path);
             let ma = &mut self.moment_arm[m];
             ma.iter_mut().for_each(|x| *x = 0.0);
-            for i in 0..n {
-                let uin = if i > 0 {
-                    let s = self.pts[i] - self.pts[i - 1];
-                    s / s.norm()
-                } else {
-                    Vector3::zeros()
-                };
-                let uout = if i + 1 < n {
-                    let s = self.pts[i + 1] - self.pts[i];
-                    s / s.norm()
-                } else {
-                    Vector3::zeros()
-                };
+            for k in 0..n {
+                let (uin, uout) = Self::directions(&self.path, k);
                 let f = uout - uin;
-                let p = &mus.path[self.idx[i]];
-                for &ji in &self.chains[p.body] {
+                let e = self.path[k];
+                for &ji in &self.chains[e.body] {
                     let jt = &model.joints[ji];
                     let js = &d.joints[ji];
-                    let rel = self.pts[i] - js.origin;
+                    let rel = e.pos - js.origin;
                     for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
                         ma[c] += f.dot(&(js.jw[slot].cross(&rel) + js.jv[slot]));
                     }
                 }
-                if let PathPointKind::Moving { xyz } = &p.kind {
-                    let r = d.bodies[p.body].r * p.frame.r;
-                    for a in 0..3 {
-                        if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
-                            let (_, d1, _) = func.eval(q[*c]);
-                            ma[*c] += f.dot(&(r.column(a) * d1));
+                if let EntryKind::Point(i) = e.kind {
+                    let p = &mus.path[i];
+                    if let PathPointKind::Moving { xyz } = &p.kind {
+                        let r = d.bodies[p.body].r * p.frame.r;
+                        for a in 0..3 {
+                            if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
+                                let (_, d1, _) = func.eval(q[*c]);
+                                ma[*c] += f.dot(&(r.column(a) * d1));
+                            }
                         }
                     }
                 }
@@ -442,8 +539,9 @@ impl PathGeometry {
         Ok(())
     }
 
-    /// Appends the loads of muscle `m` with tension `t` (N) at its active points to `out`
-    /// starting at `*k` (advanced); `out` must have room for one load per path point.
+    /// Appends the loads of muscle `m` with tension `t` (N) at the points of its current path
+    /// to `out` starting at `*k` (advanced); `out` must have room for
+    /// [`PathGeometry::max_points`] loads.
     pub fn push_loads(
         &mut self,
         d: &Dynamics,
@@ -452,28 +550,19 @@ impl PathGeometry {
         t: f64,
         out: &mut [AppliedLoad],
         k: &mut usize,
-    ) {
-        let n = self.active_points(d, m, q);
-        let mus = &d.model().muscles[m];
-        for i in 0..n {
-            let uin = if i > 0 {
-                (self.pts[i] - self.pts[i - 1]).normalize()
-            } else {
-                Vector3::zeros()
-            };
-            let uout = if i + 1 < n {
-                (self.pts[i + 1] - self.pts[i]).normalize()
-            } else {
-                Vector3::zeros()
-            };
+    ) -> Result<()> {
+        self.current_path(d, m, q)?;
+        for i in 0..self.path.len() {
+            let (uin, uout) = Self::directions(&self.path, i);
             out[*k] = AppliedLoad {
-                body: mus.path[self.idx[i]].body,
+                body: self.path[i].body,
                 force: (uout - uin) * t,
-                point: self.pts[i],
+                point: self.path[i].pos,
                 torque: Vector3::zeros(),
             };
             *k += 1;
         }
+        Ok(())
     }
 }
 
@@ -522,31 +611,11 @@ pub struct StaticOptimization<'m> {
     model: &'m OsimModel,
     actuators: &'m ActuatorSet,
     muscles: Vec<usize>,
-    /// Differences from OpenSim that apply to this model (e.g. non-default curve parameters).
+    /// Each enabled muscle's force model, or why it could not be built (reported by `run`).
+    models: std::result::Result<Vec<MuscleModel>, String>,
+    /// Differences from OpenSim that apply to this model.
     pub warnings: Vec<Warning>,
 }
-
-/// Millard2012 curve parameters the De Groote fit reproduces (OpenSim defaults). The active
-/// force–length `minimum_value` is not checked: the fit decays smoothly to ≈ 0.05 at the
-/// curve's ends, between the default 0.1 and the 0 used by gait10dof18musc.
-const MILLARD_DEFAULTS: [(&str, f64); 7] = [
-    (
-        "ActiveForceLengthCurve.min_norm_active_fiber_length",
-        0.4441,
-    ),
-    ("ActiveForceLengthCurve.transition_norm_fiber_length", 0.73),
-    (
-        "ActiveForceLengthCurve.max_norm_active_fiber_length",
-        1.8123,
-    ),
-    ("ActiveForceLengthCurve.shallow_ascending_slope", 0.8616),
-    ("ForceVelocityCurve.concentric_slope_at_vmax", 0.0),
-    ("ForceVelocityCurve.eccentric_slope_at_vmax", 0.0),
-    (
-        "ForceVelocityCurve.max_eccentric_velocity_force_multiplier",
-        1.4,
-    ),
-];
 
 impl<'m> StaticOptimization<'m> {
     /// Prepares SO for the enabled muscles of `model` plus `actuators`.
@@ -554,31 +623,13 @@ impl<'m> StaticOptimization<'m> {
         let muscles: Vec<usize> = (0..model.muscles.len())
             .filter(|&m| model.muscles[m].applies_force)
             .collect();
-        let mut warnings = Vec::new();
-        for &m in &muscles {
-            let mus = &model.muscles[m];
-            if mus.kind == MuscleKind::Millard2012Equilibrium {
-                for (k, def) in MILLARD_DEFAULTS {
-                    if let Some(v) = mus.params.get(k) {
-                        if (v - def).abs() > 1e-3 * def.abs().max(1.0) {
-                            warnings.push(Warning {
-                                line: mus.line,
-                                element: "Millard2012EquilibriumMuscle".into(),
-                                name: mus.name.clone(),
-                                message: format!(
-                                    "{k} = {v} differs from the default {def}; Static Optimization \
-                                     uses the De Groote (2016) fit of the default curves"
-                                ),
-                            });
-                        }
-                    }
-                }
-            }
-        }
+        let warnings = Vec::new();
+        let models = muscles.iter().map(|&m| MuscleModel::new(&model.muscles[m]).map_err(|e| e.to_string())).collect();
         StaticOptimization {
             model,
             actuators,
             muscles,
+            models,
             warnings,
         }
     }
@@ -610,6 +661,9 @@ impl<'m> StaticOptimization<'m> {
         }
         if nf == 0 {
             return Err(err("no frames".into()));
+        }
+        if let Err(e) = &self.models {
+            return Err(err(e.clone()));
         }
         // Variables: muscles, then each actuator's positive part and (if it can be negative)
         // its negative part.
@@ -695,6 +749,7 @@ impl<'m> StaticOptimization<'m> {
             message: m,
         };
         let (var_of, lb, ub) = (&prep.var_of, &prep.lb, &prep.ub);
+        let models = self.models.as_ref().map_err(|e| err(e.clone()))?;
         let nv = var_of.len();
         let w = vec![1.0; nv];
         let mut amat = vec![0.0; nc * nv];
@@ -713,7 +768,7 @@ impl<'m> StaticOptimization<'m> {
         let npts: usize = self
             .muscles
             .iter()
-            .map(|&m| model.muscles[m].path.len())
+            .map(|&m| model.muscles[m].path.len() + 2 * model.muscles[m].wraps.len())
             .sum();
         let zero = Vector3::zeros();
         let mut applied = vec![
@@ -758,8 +813,7 @@ impl<'m> StaticOptimization<'m> {
             geo.update(&dynm, &qf, &uf)
                 .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
             for (j, &m) in self.muscles.iter().enumerate() {
-                let (cap, _, _, _) =
-                    rigid_tendon_capacity(&model.muscles[m], geo.length[m], geo.speed[m]);
+                let (cap, _, _, _) = models[j].rigid_tendon_capacity(geo.length[m], geo.speed[m]);
                 f0[j] = cap.max(f64::MIN_POSITIVE);
             }
             // Unit-control generalized forces of the actuators.
@@ -890,7 +944,8 @@ impl<'m> StaticOptimization<'m> {
                 nl = next;
             }
             for (j, &m) in self.muscles.iter().enumerate() {
-                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl);
+                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl)
+                    .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
             }
             for (a, act) in acts.iter().enumerate() {
                 let f = out.forces[nm + a][k];
