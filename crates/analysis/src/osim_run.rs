@@ -92,6 +92,10 @@ pub struct OsimRun {
     pub files: Vec<PathBuf>,
     /// Frames Static Optimization did not solve (empty without `[muscles]`).
     pub so_failures: Vec<(usize, String)>,
+    /// Warnings (missing coordinates, partial time coverage, ...).
+    pub warnings: Vec<String>,
+    /// What the model reader ignored or approximated (one line each).
+    pub model_warnings: Vec<String>,
     /// Wall time of the analysis (reading, IK, filtering, ID, SO, JR; not writing), s.
     pub analysis_s: f64,
     /// Wall time of the whole run inside the process (analysis and writing every output), s.
@@ -209,6 +213,7 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     if let Some(m) = study.subject.mass_kg {
         facts["subject_mass_kg"] = json!(m);
     }
+    let mut warnings: Vec<String> = Vec::new();
     // Coordinates: from a file or from IK.
     let mut ik_tables: Option<(Table, Table)> = None;
     let (coords, processing) = if let Some(c) = &study.coordinates {
@@ -220,6 +225,9 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
             (_, Cutoff::Hz(f)) => Processing::Project { cutoff_hz: f },
             _ => bail!("[coordinates] processing = \"project\" needs a numeric cutoff_hz"),
         };
+        for m in &missing {
+            warnings.push(format!("coordinates: {}: coordinate '{m}' of the model is not in the file; its default value is used (as OpenSim does)", c.file.display()));
+        }
         facts["coordinates_input"] = json!({"file": c.file.display().to_string(), "in_degrees": st.in_degrees, "missing_take_default": missing});
         (coords, processing)
     } else {
@@ -260,6 +268,19 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     mark(if ik_tables.is_some() { "read_markers_and_ik" } else { "read_coordinates" }, &mut timings);
     if coords.values.len() != model.coordinates.len() {
         bail!("{}: {} coordinate columns for a model with {}", coords.source, coords.values.len(), model.coordinates.len());
+    }
+    // The forces must cover the coordinates' time range: disjoint ranges are an error (the
+    // loads would be extrapolated to nonsense), partial coverage a warning.
+    if let (Some(f), Some(Ok(st))) = (&study.forces, pre_grf.as_ref()) {
+        if let (Some(&c0), Some(&c1), Some(&f0), Some(&f1)) = (coords.time.first(), coords.time.last(), st.time.first(), st.time.last()) {
+            let tol = 1e-6;
+            if f1 < c0 - tol || f0 > c1 + tol {
+                bail!(Check, "time ranges: {} spans {f0:.4}..{f1:.4} s but the coordinates ({}) {c0:.4}..{c1:.4} s: they do not overlap (expected the same trial)", f.file.display(), coords.source);
+            }
+            if f0 > c0 + tol || f1 < c1 - tol {
+                warnings.push(format!("time ranges: {} spans {f0:.4}..{f1:.4} s, only part of the coordinates' {c0:.4}..{c1:.4} s: outside it the loads are held at their end values", f.file.display()));
+            }
+        }
     }
     // The loads are bound to the model (splines of every column) while the coordinates are
     // filtered and differentiated.
@@ -384,5 +405,5 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     obj.insert("files".into(), json!(files));
     outset.write_json("summary.json", &facts)?;
     let files = outset.files().iter().map(|f| outset.final_path(f)).collect();
-    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, analysis_s, total_s: t_start.elapsed().as_secs_f64() })
+    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, warnings, model_warnings: model.warnings.iter().map(|w| format!("model: {w}")).collect(), analysis_s, total_s: t_start.elapsed().as_secs_f64() })
 }

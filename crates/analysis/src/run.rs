@@ -86,6 +86,50 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
         traj3.push(v);
         labels.push(label.clone());
     }
+    // plausibility: segment lengths against adult ranges (units), rigid segments, the cut-off
+    let mut check_warnings: Vec<String> = Vec::new();
+    let frame_numbers: Vec<i64> = frames.iter().map(|&f| ms.frame_numbers[f]).collect();
+    for seg in &spec.segments {
+        let range = match seg.name.as_str() {
+            "thigh" => myodyn_lab::checks::THIGH,
+            "shank" => myodyn_lab::checks::SHANK,
+            "foot" => myodyn_lab::checks::FOOT,
+            _ => continue,
+        };
+        let (Some(a), Some(b)) = (names.iter().position(|n| *n == seg.proximal), names.iter().position(|n| *n == seg.distal)) else { continue };
+        let sm = myodyn_lab::checks::SegmentMarkers { file: path, a: &labels[a], b: &labels[b], pa: &traj3[a], pb: &traj3[b], frame_numbers: &frame_numbers };
+        match myodyn_lab::checks::segment_length(&sm, &range) {
+            Ok(Some(w)) => check_warnings.push(w.to_string()),
+            Ok(None) => {}
+            Err(e) => bail!(Check, "{e}; nothing was written (check the file's units: a TRC header saying mm for data in metres gives lengths 1000× too short)"),
+        }
+        if let Ok(Some(w)) = myodyn_lab::checks::rigid_length_variation(&sm, &seg.name, 0.05) {
+            check_warnings.push(w.to_string());
+        }
+    }
+    // the up axis: along it the hip must be above the ankle
+    if let (Some(h), Some(a)) = (names.iter().position(|n| n == "hip"), names.iter().position(|n| n == "ankle")) {
+        let up = if study.planar_plane() == "xy" { 1 } else { 2 };
+        let mut d: Vec<f64> = traj3[h].iter().zip(&traj3[a]).map(|(p, q)| p[up] - q[up]).filter(|x| x.is_finite()).collect();
+        d.sort_by(|x, y| x.total_cmp(y));
+        if let Some(&med) = d.get(d.len() / 2) {
+            if med < 0.1 {
+                let axis = ["x", "y", "z"][up];
+                let other: Vec<String> = (0..3).filter(|&c| c != up).filter_map(|c| {
+                    let mut e: Vec<f64> = traj3[h].iter().zip(&traj3[a]).map(|(p, q)| p[c] - q[c]).filter(|x| x.is_finite()).collect();
+                    e.sort_by(|x, y| x.total_cmp(y));
+                    e.get(e.len() / 2).filter(|m| m.abs() > 0.2).map(|m| format!("{}{}", if *m > 0.0 { "+" } else { "-" }, ["x", "y", "z"][c]))
+                }).collect();
+                bail!(Check, "{}: the vertical axis: along +{axis} (the study's [lab] vertical) the hip marker '{}' is not above the ankle marker '{}' (median height difference {med:.3} m; expected about 0.8 m){}; nothing was written",
+                    path.display(), labels[h], labels[a], if other.is_empty() { String::new() } else { format!(": the file's up axis is probably {} (set [lab] vertical)", other.join(" or ")) });
+            }
+        }
+    }
+    if let Cutoff::Hz(fc) = study.markers.cutoff_hz {
+        if fc >= 0.5 * ms.rate_hz {
+            bail!(Study, "[markers] cutoff_hz = {fc}: at or above the Nyquist frequency of {} ({} Hz sampling); expected below {} Hz", path.display(), ms.rate_hz, 0.5 * ms.rate_hz);
+        }
+    }
     let mut landmarks: Vec<Vec<[f64; 2]>> = Vec::new();
     let plane = study.planar_plane();
     let mut plane_info = json!(plane);
@@ -116,7 +160,7 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
     }
     let time: Vec<f64> = frames.iter().map(|&f| ms.time[f]).collect();
     let info = json!({"file": path.display().to_string(), "rate_hz": ms.rate_hz, "units_in_file": ms.file_units, "plane": plane_info, "gaps_filled_frames": filled,
-        "landmarks": names.iter().zip(&labels).map(|(n, l)| (n.clone(), json!(l))).collect::<serde_json::Map<_,_>>()});
+        "landmarks": names.iter().zip(&labels).map(|(n, l)| (n.clone(), json!(l))).collect::<serde_json::Map<_,_>>(), "check_warnings": check_warnings});
     Ok((PlanarTrial { source: path.display().to_string(), rate_hz: ms.rate_hz, time, landmarks, labels }, info))
 }
 
@@ -153,13 +197,14 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
         None => vec![0.0; st.n_rows()],
     };
     let (t0, t1) = (st.time[0], st.time[st.n_rows() - 1]);
-    if t0 > time[0] + 1e-6 || t1 < time[time.len() - 1] - 1e-6 {
-        bail!(
-            "{}: the force file covers {t0} to {t1} s, but the markers need {} to {} s",
-            st.source.display(),
-            time[0],
-            time[time.len() - 1]
-        );
+    let mut check_warnings: Vec<String> = Vec::new();
+    // disjoint time ranges: an error; partial coverage: a warning, no load outside it
+    let covered: Vec<bool> = time.iter().map(|&t| t >= t0 - 1e-6 && t <= t1 + 1e-6).collect();
+    if !covered.iter().any(|&c| c) {
+        bail!(Check, "{}: the forces span {t0:.4} to {t1:.4} s but the markers {:.4} to {:.4} s: the time ranges do not overlap (expected the same trial); nothing was written", st.source.display(), time[0], time[time.len() - 1]);
+    }
+    if covered.iter().any(|&c| !c) {
+        check_warnings.push(format!("forces: {} spans {t0:.4} to {t1:.4} s, only part of the analysed {:.4} to {:.4} s: no ground reaction is applied outside it", st.source.display(), time[0], time[time.len() - 1]));
     }
     for (name, c) in [("vx", &fx), ("vy", &fy), ("px", &px)] {
         if let Some(i) = c.iter().position(|x| !x.is_finite()) {
@@ -167,6 +212,11 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
         }
     }
     let rate = (st.n_rows() - 1) as f64 / (t1 - t0);
+    if let Cutoff::Hz(fc) = cutoff {
+        if fc >= 0.5 * rate {
+            bail!(Study, "[forces] cutoff_hz = {fc}: at or above the Nyquist frequency of {} ({rate} Hz sampling)", st.source.display());
+        }
+    }
     let filt = |x: Vec<f64>| -> Result<Vec<f64>> {
         match cutoff {
             Cutoff::None => Ok(x),
@@ -175,9 +225,22 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
         }
     };
     let (fx, fy, mz) = (filt(fx)?, filt(fy)?, filt(mz)?);
-    let rs = |x: &[f64]| myodyn_signal::resample_linear(&st.time, x, time).map_err(|e| err!("{}: resampling to the marker frames: {e}", st.source.display()));
-    let (fxr, fyr, pxr, pyr, mzr) = (rs(&fx)?, rs(&fy)?, rs(&px)?, rs(&py)?, rs(&mz)?);
-    let contact: Vec<bool> = fyr.iter().map(|&f| f > threshold_n).collect();
+    let clamped: Vec<f64> = time.iter().map(|&t| t.clamp(t0, t1)).collect();
+    let rs = |x: &[f64]| myodyn_signal::resample_linear(&st.time, x, &clamped).map_err(|e| err!("{}: resampling to the marker frames: {e}", st.source.display()));
+    let zero_outside = |mut v: Vec<f64>| {
+        for (x, &c) in v.iter_mut().zip(&covered) {
+            if !c {
+                *x = 0.0;
+            }
+        }
+        v
+    };
+    let (fxr, fyr, pxr, pyr, mzr) = (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), rs(&px)?, rs(&py)?, zero_outside(rs(&mz)?));
+    let contact: Vec<bool> = fyr.iter().zip(&covered).map(|(&f, &c)| c && f > threshold_n).collect();
+    if !contact.iter().any(|&c| c) {
+        let peak = fy.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        bail!(Check, "{}: [forces] is given but the vertical force never exceeds threshold_n = {threshold_n} N in the analysed window (its largest value is {peak:.1} N): no contact at all (wrong column, units or vertical axis?); nothing was written", st.source.display());
+    }
     let g = GroundReaction {
         segment,
         force: fxr.iter().zip(&fyr).map(|(a, b)| [*a, *b]).collect(),
@@ -188,7 +251,7 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
         source: st.source.display().to_string(),
     };
     let info = json!({"file": st.source.display().to_string(), "rate_hz": rate, "cutoff_hz": match cutoff { Cutoff::Hz(f) => json!(f), _ => json!("none") },
-        "resampling": "linear interpolation to the marker times", "threshold_n": threshold_n});
+        "resampling": "linear interpolation to the marker times", "threshold_n": threshold_n, "check_warnings": check_warnings});
     Ok((g, info))
 }
 
@@ -236,6 +299,12 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
         (Some(_), None) => bail!(Study, "{}: [forces] is given but no ground-reaction table was passed", study_path.display()),
         (None, _) => (None, json!(null)),
     };
+    let mut warnings: Vec<String> = Vec::new();
+    for f in [&marker_info, &force_info] {
+        if let Some(w) = f.get("check_warnings").and_then(|w| w.as_array()) {
+            warnings.extend(w.iter().filter_map(|x| x.as_str().map(str::to_string)));
+        }
+    }
     let mut facts = json!({"study": study_path.display().to_string(), "markers": marker_info, "forces": force_info});
     let (cutoff, residual_info) = match study.markers.cutoff_hz {
         Cutoff::None => (None, None),
@@ -277,7 +346,24 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
     if let Some(m) = &muscles {
         facts["muscles"] = m.summary(&r, study.plots());
     }
-    Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings: Vec::new() })
+    // plausibility of the results: a moment above 5 N·m/kg or a vertical ground reaction above
+    // 3 body weights is possible (a jump, a sprint) but not in walking: said, not refused
+    for (j, seg) in r.model.segments.iter().enumerate() {
+        if let Some((f, m)) = r.loads.iter().enumerate().map(|(f, l)| (f, l.torque[j].abs())).max_by(|a, b| a.1.total_cmp(&b.1)) {
+            if m / mass > 5.0 {
+                warnings.push(format!("results: {} moment reaches {:.0} N·m = {:.1} N·m/kg at t = {:.4} s (frame {} of the analysis), above the 5 N·m/kg of walking: check the side, the plate assignment and the units", seg.joint, m, m / mass, r.time[f], f + 1));
+            }
+        }
+    }
+    if let Some(g) = &ground {
+        if let Some((f, fy)) = g.force.iter().enumerate().map(|(f, v)| (f, v[1])).max_by(|a, b| a.1.total_cmp(&b.1)) {
+            let bw = mass * r.model.gravity;
+            if fy > 3.0 * bw {
+                warnings.push(format!("results: the vertical ground reaction reaches {fy:.0} N = {:.1} body weights at t = {:.4} s, above the 3 BW of walking: check the body mass and the plate calibration", fy / bw, r.time[f]));
+            }
+        }
+    }
+    Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings })
 }
 
 /// `(study) => (the planar leg's analysis)`: reads the study's files and runs [`analyse_leg`].

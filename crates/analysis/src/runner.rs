@@ -83,7 +83,8 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
         Family::Body44 | Family::Body44Legs => crate::spatial::run_spatial(study, study_path, &mut set)?,
         Family::Osim => {
             let r = crate::osim_run::run(study, study_path, &mut set)?;
-            let mut warnings = Vec::new();
+            let mut warnings = r.warnings.clone();
+            warnings.extend(r.model_warnings.iter().cloned());
             if !r.so_failures.is_empty() {
                 warnings.push(format!("static optimization: {} of {} frames not solved (summary.json → static_optimization.failures)", r.so_failures.len(), r.frames));
             }

@@ -579,8 +579,30 @@ impl Study {
         if let Some(g) = self.model.gravity {
             pos("[model] gravity", Some(g))?;
         }
-        if let Cutoff::Hz(f) = self.markers.cutoff_hz {
-            pos("[markers] cutoff_hz", Some(f))?;
+        let cut = |what: &str, c: Option<Cutoff>| -> Result<()> {
+            if let Some(Cutoff::Hz(f)) = c {
+                if !(f.is_finite() && f >= 0.5) {
+                    bail!(Study, "{p}: {what} = {f}: expected a cut-off of 0.5 Hz or more (a lower one removes the motion itself), or \"none\"");
+                }
+            }
+            Ok(())
+        };
+        cut("[markers] cutoff_hz", Some(self.markers.cutoff_hz))?;
+        cut("[forces] cutoff_hz", self.forces.as_ref().and_then(|f| f.cutoff_hz))?;
+        cut("[coordinates] cutoff_hz", self.coordinates.as_ref().map(|c| c.cutoff_hz))?;
+        for (name, o) in &self.model.segments {
+            if let Some(c) = o.com {
+                if !(0.0..=1.0).contains(&c) {
+                    bail!(Study, "{p}: [model.segments.{name}] com = {c}: expected a fraction of the segment from its proximal end, 0 to 1");
+                }
+            }
+            for (k, v) in [("mass", o.mass), ("inertia", o.inertia), ("length", o.length)] {
+                if let Some(v) = v {
+                    if !(v.is_finite() && v > 0.0) {
+                        bail!(Study, "{p}: [model.segments.{name}] {k} = {v}: expected a positive number");
+                    }
+                }
+            }
         }
         if self.markers.order == 0 || self.markers.order > 8 {
             bail!(Study, "{p}: [markers] order = {}: expected 1 to 8", self.markers.order);

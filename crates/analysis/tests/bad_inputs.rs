@@ -1,0 +1,157 @@
+//! Issue 13's list of inputs that used to run to exit 0 with meaningless results: each now gives
+//! an error (nothing written) or a warning (in summary.json → warnings) that names the problem.
+use myodyn_analysis::runner;
+use myodyn_analysis::study::Study;
+use std::path::{Path, PathBuf};
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+
+fn data(rel: &str) -> Option<PathBuf> {
+    let p = Path::new(DATA).join(rel);
+    if p.exists() {
+        Some(p)
+    } else {
+        println!("SKIPPED (data absent): {}", p.display());
+        None
+    }
+}
+
+fn winter_study(trc: &Path, mot: &Path, extra_forces: &str, extra: &str) -> String {
+    format!(
+        r#"
+[subject]
+mass_kg = 56.7
+[model]
+builtin = "leg3"
+[markers]
+file = "{}"
+landmarks = {{ hip = "hip", knee = "knee", ankle = "ankle", toe = "mt5" }}
+cutoff_hz = 6.0
+[forces]
+file = "{}"
+segment = "foot"
+cutoff_hz = "none"
+threshold_n = 10.0
+{extra_forces}
+{extra}
+"#,
+        trc.display(),
+        mot.display()
+    )
+}
+
+/// Run a study text in a fresh folder: Ok(warnings) or Err(message); on error nothing is written.
+fn run(dir: &Path, text: &str) -> Result<Vec<String>, String> {
+    let p = dir.join("study.toml");
+    std::fs::write(&p, text).unwrap();
+    let out = dir.join("out");
+    let _ = std::fs::remove_dir_all(&out);
+    let r = Study::load(&p).and_then(|s| runner::run(&s, &p, &out, None));
+    match r {
+        Ok(o) => {
+            let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+            assert_eq!(s["warnings"].as_array().unwrap().len(), o.warnings.len());
+            Ok(o.warnings)
+        }
+        Err(e) => {
+            assert!(!out.exists(), "an error must write nothing: {e}");
+            Err(e.to_string())
+        }
+    }
+}
+
+#[test]
+fn winter_bad_inputs_are_named() {
+    let (Some(trc), Some(mot)) = (data("winter-gait/walk.trc"), data("winter-gait/walk_grf.mot")) else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // the example itself: no error; skin markers make the shank and foot lengths vary by more
+    // than 5 % (7.6 % and 9.5 %), which is said
+    let w = run(d, &winter_study(&trc, &mot, "", "")).unwrap();
+    assert!(w.iter().all(|w| w.contains("rigid-segment")) && w.iter().any(|w| w.contains("foot length")), "{w:?}");
+    // markers in metres in a TRC whose header says mm
+    let text = std::fs::read_to_string(&trc).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    for l in lines.iter_mut().skip(6) {
+        let f: Vec<String> = l.split('\t').enumerate().map(|(i, v)| if i >= 2 { v.parse::<f64>().map(|x| format!("{}", x / 1000.0)).unwrap_or_else(|_| v.to_string()) } else { v.to_string() }).collect();
+        *l = f.join("\t");
+    }
+    let metres = d.join("metres.trc");
+    std::fs::write(&metres, lines.join("\n") + "\n").unwrap();
+    let e = run(d, &winter_study(&metres, &mot, "", "")).unwrap_err();
+    assert!(e.contains("thigh") && e.contains("units"), "{e}");
+    // a plate that never exceeds the threshold
+    let e = run(d, &winter_study(&trc, &mot, "", "").replace("threshold_n = 10.0", "threshold_n = 5000.0")).unwrap_err();
+    assert!(e.contains("never exceeds") && e.contains("5000"), "{e}");
+    // markers and forces whose time ranges do not overlap
+    let grf = myodyn_mocap::sto::read(&mot).unwrap();
+    let shifted = d.join("late_grf.mot");
+    let mut s = String::from("late\nversion=1\nnRows=");
+    s += &format!("{}\nnColumns={}\ninDegrees=no\nendheader\ntime\t{}\n", grf.time.len(), grf.labels.len() + 1, grf.labels.join("\t"));
+    for (i, t) in grf.time.iter().enumerate() {
+        s += &format!("{}", t + 100.0);
+        for c in &grf.columns {
+            s += &format!("\t{}", c[i]);
+        }
+        s += "\n";
+    }
+    std::fs::write(&shifted, s).unwrap();
+    let e = run(d, &winter_study(&trc, &shifted, "", "")).unwrap_err();
+    assert!(e.contains("do not overlap"), "{e}");
+    // study values
+    for (extra, needle) in [
+        ("[model.segments.thigh]\ncom = 7.0\n", "com = 7"),
+        ("[model.segments.thigh]\nmass = -2.0\n", "mass = -2"),
+    ] {
+        let e = run(d, &winter_study(&trc, &mot, "", "").replace("[markers]", &format!("{extra}[markers]"))).unwrap_err();
+        assert!(e.contains(needle), "{extra}: {e}");
+    }
+    let e = run(d, &winter_study(&trc, &mot, "", "").replace("threshold_n = 10.0", "threshold_n = -10.0")).unwrap_err();
+    assert!(e.contains("threshold_n = -10"), "{e}");
+    let e = run(d, &winter_study(&trc, &mot, "", "").replace("cutoff_hz = 6.0", "cutoff_hz = 0.0001")).unwrap_err();
+    assert!(e.contains("0.0001") && e.contains("0.5 Hz"), "{e}");
+    let e = run(d, &winter_study(&trc, &mot, "", "").replace("cutoff_hz = 6.0", "cutoff_hz = 40.0")).unwrap_err();
+    assert!(e.contains("Nyquist"), "{e}");
+    // the old `plane = "xz"` on a Y-up file: [lab] vertical = "+z"
+    let e = run(d, &winter_study(&trc, &mot, "", "[lab]\nvertical = \"+z\"\n")).unwrap_err();
+    assert!(e.contains("vertical") && e.contains("+y"), "{e}");
+}
+
+#[test]
+fn opensim_coordinates_missing_or_out_of_time_are_named() {
+    let Some(dir) = data("opensim-gait10dof18musc") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let ik = myodyn_mocap::sto::read(&dir.join("reference/IK/subject01_walk_IK.mot")).unwrap();
+    let write_mot = |name: &str, shift: f64, drop: &str| -> PathBuf {
+        let keep: Vec<usize> = (0..ik.labels.len()).filter(|&k| ik.labels[k] != drop).collect();
+        let mut s = format!("ik\nversion=1\nnRows={}\nnColumns={}\ninDegrees=yes\nendheader\ntime", ik.time.len(), keep.len() + 1);
+        for &k in &keep {
+            s += &format!("\t{}", ik.labels[k]);
+        }
+        s += "\n";
+        for (i, t) in ik.time.iter().enumerate() {
+            s += &format!("{}", t + shift);
+            for &k in &keep {
+                s += &format!("\t{}", ik.columns[k][i]);
+            }
+            s += "\n";
+        }
+        let p = d.join(name);
+        std::fs::write(&p, s).unwrap();
+        p
+    };
+    let study = |coords: &Path| {
+        format!(
+            "[model]\nosim = \"{}\"\n[coordinates]\nfile = \"{}\"\ncutoff_hz = 6.0\n[forces]\nfile = \"{}\"\nloads = \"{}\"\n",
+            dir.join("subject01.osim").display(),
+            coords.display(),
+            dir.join("ExperimentalData/subject01_walk_grf.mot").display(),
+            dir.join("ExperimentalData/subject01_walk_grf.xml").display()
+        )
+    };
+    let w = run(d, &study(&write_mot("missing.mot", 0.0, "lumbar_extension"))).unwrap();
+    assert!(w.iter().any(|w| w.contains("lumbar_extension") && w.contains("default")), "{w:?}");
+    let e = run(d, &study(&write_mot("late.mot", 100.0, ""))).unwrap_err();
+    assert!(e.contains("do not overlap"), "{e}");
+}
