@@ -183,8 +183,31 @@ impl<'m> Dynamics<'m> {
             let r_fm = r12 * r3;
             let e = [a1, r1 * a2, r12 * a3];
             let w_rel = e[0] * sd[0] + e[1] * sd[1] + e[2] * sd[2];
-            let ed1 = (a1 * sd[0]).cross(&e[1]);
-            let ed2 = (a1 * sd[0] + e[1] * sd[1]).cross(&e[2]);
+            // Rates of the rotated axes e₂, e₃ as Simbody's FunctionBased mobilizer (the
+            // CustomJoint of OpenSim) computes them (MobilizedBodyImpl.h, buildHdot):
+            // ė₂ = ω₁ × e₂, ė₃ = ω₂ × e₃ with ω₁ the rotation rate due to the joint's first
+            // mobility only and ω₂ that due to its first two (all of them when it has ≤ 2).
+            // When rotation k is driven by mobility k (every PinJoint, Universal, Gimbal,
+            // hip-like CustomJoint) this is the exact ω₁ = a₁ṡ₁, ω₂ = a₁ṡ₁ + e₂ṡ₂; when one
+            // coordinate drives several rotations (Rajagopal's knee and patella splines)
+            // Simbody uses the whole joint rate, and so, to agree with OpenSim, does this.
+            let nmob = jt.coordinates.len();
+            let mut om1 = Vector3::zeros();
+            let mut om2 = Vector3::zeros();
+            for k in 0..3 {
+                if let Some(c) = jt.axes[k].coordinate {
+                    let mob = jt.coordinates.iter().position(|&x| x == c).unwrap_or(0);
+                    let w = e[k] * sd[k];
+                    if mob == 0 {
+                        om1 += w;
+                    }
+                    if nmob <= 2 || mob <= 1 {
+                        om2 += w;
+                    }
+                }
+            }
+            let ed1 = om1.cross(&e[1]);
+            let ed2 = om2.cross(&e[2]);
             let wd_rel = e[0] * sdd[0] + e[1] * sdd[1] + e[2] * sdd[2] + ed1 * sd[1] + ed2 * sd[2];
             let b = [jt.axes[3].axis, jt.axes[4].axis, jt.axes[5].axis];
             let p_fm = b[0] * s[3] + b[1] * s[4] + b[2] * s[5];

@@ -144,6 +144,42 @@ impl IdResult {
     }
 }
 
+/// OpenSim's InverseDynamicsTool column name of a coordinate's generalized force:
+/// `<name>_moment` for Rotational coordinates, `<name>_force` for Translational **and
+/// Coupled** ones (`getMotionType() == Rotational ? "_moment" : "_force"`).
+pub fn generalized_force_label(name: &str, motion: MotionType) -> String {
+    match motion {
+        MotionType::Rotational => format!("{name}_moment"),
+        MotionType::Translational | MotionType::Coupled => format!("{name}_force"),
+    }
+}
+
+/// Indices of the frames of `time` inside the window `[start, end]` widened by `tol`
+/// seconds on each side (e.g. half a sample: OpenSim stamps processed frames a fraction of
+/// a microsecond off the data's times, so `start = 0.0` must still select a frame at
+/// −5·10⁻⁷ s). `None` bounds are open. Returns `start_index..end_index` (possibly empty).
+pub fn window_frames(
+    time: &[f64],
+    start: Option<f64>,
+    end: Option<f64>,
+    tol: f64,
+) -> std::ops::Range<usize> {
+    let lo = start.map_or(0, |s| time.partition_point(|&t| t < s - tol));
+    let hi = end.map_or(time.len(), |e| time.partition_point(|&t| t <= e + tol));
+    lo..hi.max(lo)
+}
+
+/// Half the median sample interval of `time` (0 for fewer than two samples): the tolerance
+/// [`window_frames`] should use for a window given in the data's own times.
+pub fn half_sample(time: &[f64]) -> f64 {
+    if time.len() < 2 {
+        return 0.0;
+    }
+    let mut d: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
+    d.sort_by(|a, b| a.total_cmp(b));
+    0.5 * d[d.len() / 2]
+}
+
 /// Processed kinematics `(time, q, u, udot)` according to `processing`.
 pub fn process_coordinates(
     coords: &CoordinateTable,
@@ -278,6 +314,7 @@ pub fn run_id(
             ),
         });
     }
+    model.check_supported(crate::model::Analysis::InverseDynamics)?;
     let (time, q, u, udot) = process_coordinates(coords, opts.processing)?;
     run_id_processed(model, time, q, u, udot, loads)
 }
@@ -294,6 +331,7 @@ pub fn run_id_processed(
     udot: Vec<Vec<f64>>,
     loads: Option<&ExternalLoads>,
 ) -> Result<IdResult> {
+    model.check_supported(crate::model::Analysis::InverseDynamics)?;
     let nc = model.coordinates.len();
     let nf = time.len();
     for (what, v) in [("q", &q), ("u", &u), ("udot", &udot)] {
@@ -307,10 +345,7 @@ pub fn run_id_processed(
     let labels: Vec<String> = model
         .coordinates
         .iter()
-        .map(|c| match c.motion_type {
-            MotionType::Rotational => format!("{}_moment", c.name),
-            MotionType::Translational => format!("{}_force", c.name),
-        })
+        .map(|c| generalized_force_label(&c.name, c.motion_type))
         .collect();
     let mut reaction_labels = Vec::with_capacity(6 * model.joints.len());
     for j in &model.joints {

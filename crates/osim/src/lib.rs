@@ -17,11 +17,13 @@
 //! Units are SI with radians inside; angles in degrees in files are converted on reading.
 #![warn(missing_docs)]
 
+pub mod coupler;
 pub mod dynamics;
 pub mod error;
 pub mod function;
 pub mod id;
 pub mod ik;
+pub mod joints;
 pub mod loads;
 pub mod model;
 pub mod so;
@@ -30,11 +32,12 @@ pub mod spline;
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
 pub use function::{CubicSpline, Function};
-pub use id::{process_coordinates, run_id, run_id_processed, CoordinateTable, IdOptions, IdResult, Processing};
+pub use id::{generalized_force_label, half_sample, process_coordinates, window_frames, run_id, run_id_processed, CoordinateTable, IdOptions, IdResult, Processing};
 pub use ik::{run_ik, CoordinateTask, IkOptions, IkResult, IkTasks, MarkerTask};
 pub use loads::{ExternalForce, ExternalLoads};
+pub use coupler::CoordinateCoupler;
 pub use model::{
-    Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
+    Analysis, Blocker, Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
     PathPoint, PathPointKind, Transform, TransformAxis, Warning,
 };
 pub use so::{

@@ -13,7 +13,9 @@
 //! axis; a `WeldJoint` has six constant zero functions.
 
 use crate::error::{OsimError, Result};
+use crate::coupler::CoordinateCoupler;
 use crate::function::{CubicSpline, Function};
+use crate::so::{Actuator, ActuatorKind};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use roxmltree::{Document, Node};
 use std::collections::{BTreeMap, HashMap};
@@ -85,6 +87,12 @@ pub enum MotionType {
     Rotational,
     /// Length, m; its generalized force is a force (N).
     Translational,
+    /// OpenSim's `Coordinate::Coupled`: the coordinate drives its joint only through
+    /// functions that are not a `LinearFunction` of slope ±1 (e.g. a patella coordinate whose
+    /// rotations and translations are splines of it). OpenSim labels its generalized force
+    /// `_force` and never converts it between degrees and radians in files (an
+    /// `inDegrees=yes` file holds it in radians).
+    Coupled,
 }
 
 /// A generalized coordinate (OpenSim `Coordinate`).
@@ -94,7 +102,10 @@ pub struct Coordinate {
     pub name: String,
     /// Owning joint (index into [`OsimModel::joints`]).
     pub joint: usize,
-    /// Rotational if any rotation axis of its joint depends on it, else translational.
+    /// OpenSim's rule (CustomJoint::constructCoordinates): Rotational / Translational if a
+    /// rotation / translation axis is a `LinearFunction` of slope ±1 of it (the last such
+    /// axis wins), else Coupled if any axis depends on it; a coordinate on no axis is
+    /// reported Translational (OpenSim: Undefined, which it treats like Translational).
     pub motion_type: MotionType,
     /// Default value (rad or m).
     pub default_value: f64,
@@ -130,6 +141,14 @@ pub enum JointKind {
     Pin,
     /// `WeldJoint` (no mobility).
     Weld,
+    /// `UniversalJoint`: rotation about F's x, then about the rotated y (coordinates rx, ry).
+    Universal,
+    /// `GimbalJoint`: body-fixed x–y–z rotation sequence (coordinates rx, ry, rz; q̇ = u).
+    Gimbal,
+    /// `PlanarJoint`: rotation about F's z, translation along F's x and y (rz, tx, ty).
+    Planar,
+    /// `SliderJoint`: translation along F's x axis (tx).
+    Slider,
 }
 
 /// A joint between a parent body and a child body.
@@ -279,8 +298,37 @@ pub struct OsimModel {
     pub markers: Vec<Marker>,
     /// Muscles (Millard2012 / Thelen2003).
     pub muscles: Vec<Muscle>,
-    /// Everything present in the file but not modelled.
+    /// Enforced `CoordinateCouplerConstraint`s (see [`crate::coupler`]).
+    pub couplers: Vec<CoordinateCoupler>,
+    /// The model's own enabled `CoordinateActuator`s (OpenSim SO's `use_model_force_set`);
+    /// zero force in inverse dynamics (no controls), as in OpenSim.
+    pub coordinate_actuators: Vec<Actuator>,
+    /// Elements present in the file but not modelled whose absence cannot change inverse
+    /// dynamics, static optimization or joint reactions (console-level notes).
     pub warnings: Vec<Warning>,
+    /// Elements not modelled whose absence would change an analysis: the analysis refuses
+    /// to run ([`OsimModel::check_supported`]) naming the element.
+    pub blockers: Vec<Blocker>,
+}
+
+/// An analysis of this crate, for [`OsimModel::check_supported`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Analysis {
+    /// Inverse dynamics (OpenSim InverseDynamicsTool, muscles excluded).
+    InverseDynamics,
+    /// Static optimization and joint reactions with its forces.
+    StaticOptimization,
+}
+
+/// An element not modelled whose absence would change the analyses it names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blocker {
+    /// Where and what.
+    pub warning: Warning,
+    /// It would change inverse dynamics.
+    pub changes_id: bool,
+    /// It would change static optimization / joint reactions.
+    pub changes_so: bool,
 }
 
 struct Ctx<'a> {
@@ -493,6 +541,8 @@ impl OsimModel {
 
     /// Parses `.osim` XML text; `file` names it in messages.
     pub fn from_str_named(xml: &str, file: &str) -> Result<Self> {
+        let fixed = qualified_tag_names(xml);
+        let xml: &str = &fixed;
         let doc = Document::parse(xml).map_err(|e| OsimError::Xml {
             file: file.to_string(),
             message: e.to_string(),
@@ -606,17 +656,15 @@ impl OsimModel {
         let mut global_frames: HashMap<String, (usize, Transform)> = HashMap::new();
         let js = child(m, "JointSet").and_then(|j| child(j, "objects"));
         for j in js.iter().flat_map(|n| elements(*n)) {
-            let kind = match j.tag_name().name() {
-                "CustomJoint" => JointKind::Custom,
-                "PinJoint" => JointKind::Pin,
-                "WeldJoint" => JointKind::Weld,
-                other => {
+            let kind = match crate::joints::joint_kind(j.tag_name().name()) {
+                Ok(k) => k,
+                Err(why) => {
                     return Err(OsimError::Unsupported {
                         file: file.into(),
                         line: cx.line(j),
-                        element: other.into(),
+                        element: j.tag_name().name().into(),
                         name: j.attribute("name").unwrap_or("").into(),
-                        message: "supported joints: CustomJoint, PinJoint, WeldJoint".into(),
+                        message: why,
                     })
                 }
             };
@@ -763,6 +811,31 @@ impl OsimModel {
                     axes[2] = zero(ey);
                     axis_coord_names[0] = Some(names[0].to_string());
                 }
+                JointKind::Universal | JointKind::Gimbal | JointKind::Planar | JointKind::Slider => {
+                    let slots = crate::joints::axis_slots(kind);
+                    if names.len() != slots.len() {
+                        return Err(cx.invalid(
+                            j,
+                            format!(
+                                "{} needs {} coordinates, found {}",
+                                j.tag_name().name(),
+                                slots.len(),
+                                names.len()
+                            ),
+                        ));
+                    }
+                    for (&(slot, axis), name) in slots.iter().zip(&names) {
+                        axes[slot] = TransformAxis {
+                            axis,
+                            coordinate: None,
+                            function: Function::Linear {
+                                slope: 1.0,
+                                intercept: 0.0,
+                            },
+                        };
+                        axis_coord_names[slot] = Some(name.to_string());
+                    }
+                }
                 JointKind::Custom => {
                     let st = req(&cx, j, "SpatialTransform")?;
                     let tas: Vec<Node> = elements(st)
@@ -816,6 +889,18 @@ impl OsimModel {
                         };
                     }
                 }
+            }
+            // OpenSim orders a CustomJoint's coordinates (its Simbody mobilities) by first
+            // appearance in rotation1..translation3 (CustomJoint::constructCoordinates,
+            // issue #3191); coordinates on no axis keep their file order after them.
+            if kind == JointKind::Custom {
+                let rank = |n: &str| {
+                    axis_coord_names
+                        .iter()
+                        .position(|a| a.as_deref() == Some(n))
+                        .unwrap_or(6)
+                };
+                coord_nodes.sort_by_key(|(n, _)| rank(n));
             }
             raw.push(RawJoint {
                 joint: Joint {
@@ -903,14 +988,14 @@ impl OsimModel {
                 if let Some(cn) = &r.axis_coord_names[s] {
                     let ci = local[cn];
                     r.joint.axes[s].coordinate = Some(ci);
-                    if s < 3 {
-                        coordinates[ci].motion_type = MotionType::Rotational;
-                    }
                 } else if !r.joint.axes[s].function.is_constant() {
                     // A non-constant function without an argument is evaluated at 0 by OpenSim.
                     let v = r.joint.axes[s].function.value(0.0);
                     r.joint.axes[s].function = Function::Constant(v);
                 }
+            }
+            for &ci in &r.joint.coordinates {
+                coordinates[ci].motion_type = crate::joints::motion_type(&r.joint.axes, ci);
             }
             joints.push(r.joint);
         }
@@ -956,15 +1041,73 @@ impl OsimModel {
             }
         }
 
-        // Forces: muscles as data, everything else reported.
+        // Forces: muscles and coordinate actuators as data, everything else reported.
         let mut muscles = Vec::new();
-        if let Some(fs) = child(m, "ForceSet").and_then(|x| child(x, "objects")) {
+        let mut coordinate_actuators = Vec::new();
+        let mut blockers = Vec::new();
+        let block = |n: Node, msg: &str, id: bool, so: bool| Blocker {
+            warning: cx.warn(n, msg),
+            changes_id: id,
+            changes_so: so,
+        };
+        let force_set = child(m, "ForceSet");
+        let force_defaults = force_set.and_then(|x| child(x, "defaults"));
+        if let Some(fs) = force_set.and_then(|x| child(x, "objects")) {
             for f in elements(fs) {
-                let kind = match f.tag_name().name() {
+                let tag = f.tag_name().name();
+                let kind = match tag {
                     "Millard2012EquilibriumMuscle" => MuscleKind::Millard2012Equilibrium,
                     "Thelen2003Muscle" => MuscleKind::Thelen2003,
+                    "CoordinateActuator" => {
+                        if let Some(a) =
+                            coordinate_actuator(&cx, f, force_defaults, &coord_index, &mut warnings)?
+                        {
+                            coordinate_actuators.push(a);
+                        }
+                        continue;
+                    }
+                    t if !boolean(&cx, f, "appliesForce", true)?
+                        || boolean(&cx, f, "isDisabled", false)? =>
+                    {
+                        warnings.push(cx.warn(f, format!("<{t}> disabled (appliesForce false); ignored")));
+                        continue;
+                    }
+                    t if t.contains("Muscle") => {
+                        blockers.push(block(
+                            f,
+                            &format!(
+                                "muscle model not modelled (inverse \
+                                 dynamics excludes muscles; static optimization would lack it)"
+                            ),
+                            false,
+                            true,
+                        ));
+                        continue;
+                    }
+                    t if t.ends_with("Actuator") => {
+                        blockers.push(block(
+                            f,
+                            &format!(
+                                "not supported as a model force: zero force in inverse \
+                                 dynamics (no controls), but static optimization with the \
+                                 model's force set would use it"
+                            ),
+                            false,
+                            true,
+                        ));
+                        continue;
+                    }
                     _ => {
-                        warnings.push(cx.warn(f, "force element not modelled; ignored"));
+                        blockers.push(block(
+                            f,
+                            &format!(
+                                "this force element is not modelled \
+                                 and OpenSim applies it in inverse dynamics and static \
+                                 optimization"
+                            ),
+                            true,
+                            true,
+                        ));
                         continue;
                     }
                 };
@@ -978,14 +1121,54 @@ impl OsimModel {
                 )?);
             }
         }
+        // Constraints: couplers modelled; OpenSim's ID ignores every constraint, SO does not.
+        let mut couplers = Vec::new();
+        if let Some(s) = child(m, "ConstraintSet").and_then(|x| child(x, "objects")) {
+            for e in elements(s) {
+                let tag = e.tag_name().name();
+                let enforced =
+                    boolean(&cx, e, "isEnforced", true)? && !boolean(&cx, e, "isDisabled", false)?;
+                if !enforced {
+                    warnings.push(cx.warn(e, format!("<{tag}> not enforced; ignored")));
+                    continue;
+                }
+                if tag == "CoordinateCouplerConstraint" {
+                    couplers.push(parse_coupler(&cx, e, &coord_index)?);
+                } else {
+                    blockers.push(block(
+                        e,
+                        &format!(
+                            "constraint not modelled (inverse \
+                             dynamics ignores constraints as OpenSim does; static optimization \
+                             would need it)"
+                        ),
+                        false,
+                        true,
+                    ));
+                }
+            }
+        }
+        for (k, a) in couplers.iter().enumerate() {
+            if couplers[..k].iter().any(|b| b.dependent == a.dependent)
+                || couplers.iter().any(|b| b.independent == a.dependent)
+            {
+                return Err(OsimError::Unsupported {
+                    file: file.into(),
+                    line: a.line,
+                    element: "CoordinateCouplerConstraint".into(),
+                    name: a.name.clone(),
+                    message: format!(
+                        "coordinate '{}' is dependent in more than one coupler or is itself \
+                         an independent coordinate (chained couplers are not supported)",
+                        coordinates[a.dependent].name
+                    ),
+                });
+            }
+        }
         for (set, what) in [
-            (
-                "ConstraintSet",
-                "constraint ignored: dynamics computed without it",
-            ),
-            ("ContactGeometrySet", "contact geometry ignored"),
-            ("ControllerSet", "controller ignored"),
-            ("ProbeSet", "probe ignored"),
+            ("ContactGeometrySet", "contact geometry ignored (no contact force uses it)"),
+            ("ControllerSet", "controller ignored (controls do not enter ID or SO)"),
+            ("ProbeSet", "probe ignored (outputs only)"),
             ("ComponentSet", "component ignored"),
         ] {
             if let Some(s) = child(m, set).and_then(|x| child(x, "objects")) {
@@ -1003,8 +1186,43 @@ impl OsimModel {
             coordinates,
             markers,
             muscles,
+            couplers,
+            coordinate_actuators,
             warnings,
+            blockers,
         })
+    }
+
+    /// `Ok` if every element of the file that `analysis` depends on is modelled; otherwise
+    /// an [`OsimError::Unsupported`] naming the first such element (its tag, name, line and
+    /// "not supported").
+    pub fn check_supported(&self, analysis: Analysis) -> Result<()> {
+        let b = self.blockers.iter().find(|b| match analysis {
+            Analysis::InverseDynamics => b.changes_id,
+            Analysis::StaticOptimization => b.changes_so,
+        });
+        match b {
+            None => Ok(()),
+            Some(b) => Err(OsimError::Unsupported {
+                file: format!("model '{}'", self.name),
+                line: b.warning.line,
+                element: b.warning.element.clone(),
+                name: b.warning.name.clone(),
+                message: format!(
+                    "{} (the model has {} such element(s); see OsimModel::blockers)",
+                    b.warning.message,
+                    self.blockers.len()
+                ),
+            }),
+        }
+    }
+
+    /// Whether coordinate `c` is constrained in OpenSim's sense (`Coordinate::isConstrained`:
+    /// locked, prescribed, or the dependent coordinate of an enforced coupler); OpenSim's
+    /// static optimization does not balance constrained coordinates.
+    pub fn is_constrained(&self, c: usize) -> bool {
+        let k = &self.coordinates[c];
+        k.locked || k.prescribed || self.couplers.iter().any(|p| p.dependent == c)
     }
 
     /// Index of the coordinate called `name`.
@@ -1164,4 +1382,163 @@ fn parse_muscle(
         return Err(cx.invalid(f, "muscle needs max_isometric_force >= 0, optimal_fiber_length > 0, tendon_slack_length >= 0"));
     }
     Ok(mus)
+}
+
+fn parse_coupler(
+    cx: &Ctx,
+    e: Node,
+    coord_index: &HashMap<String, usize>,
+) -> Result<CoordinateCoupler> {
+    let name = e.attribute("name").unwrap_or("").to_string();
+    let ind: Vec<String> = child(e, "independent_coordinate_names")
+        .map(|c| text(c).split_whitespace().map(str::to_string).collect())
+        .unwrap_or_default();
+    if ind.len() != 1 {
+        return Err(OsimError::Unsupported {
+            file: cx.file.into(),
+            line: cx.line(e),
+            element: "CoordinateCouplerConstraint".into(),
+            name,
+            message: format!(
+                "{} independent coordinates {ind:?}: only couplers of one independent \
+                 coordinate are supported",
+                ind.len()
+            ),
+        });
+    }
+    let dep_node = req(cx, e, "dependent_coordinate_name")?;
+    let find = |n: &str, at: Node| {
+        coord_index
+            .get(n)
+            .copied()
+            .ok_or_else(|| cx.invalid(at, format!("coordinate '{n}' not found in the model")))
+    };
+    let dependent = find(text(dep_node), dep_node)?;
+    let independent = find(&ind[0], e)?;
+    if dependent == independent {
+        return Err(cx.invalid(e, "dependent and independent coordinate are the same"));
+    }
+    let fnode = req(cx, e, "coupled_coordinates_function")?;
+    let f = elements(fnode)
+        .next()
+        .ok_or_else(|| cx.invalid(fnode, "empty coupled_coordinates_function"))?;
+    Ok(CoordinateCoupler {
+        name,
+        line: cx.line(e),
+        dependent,
+        independent,
+        function: function_node(cx, f)?,
+        scale: num_or(cx, e, "scale_factor", 1.0)?,
+    })
+}
+
+/// A model `CoordinateActuator` (properties missing from the element come from the
+/// ForceSet's `<defaults>` entry of that type, as OpenSim reads them); `None` if disabled.
+fn coordinate_actuator(
+    cx: &Ctx,
+    f: Node,
+    defaults: Option<Node>,
+    coord_index: &HashMap<String, usize>,
+    warnings: &mut Vec<Warning>,
+) -> Result<Option<Actuator>> {
+    let def = defaults.and_then(|d| child(d, "CoordinateActuator"));
+    let prop = |tag: &str| child(f, tag).or_else(|| def.and_then(|d| child(d, tag)));
+    let value = |tag: &str, default: f64| -> Result<f64> {
+        match prop(tag) {
+            None => Ok(default),
+            Some(n) => parse_control_value(text(n))
+                .ok_or_else(|| cx.invalid(n, format!("<{tag}> '{}' is not a number", text(n)))),
+        }
+    };
+    let flag = |tag: &str, default: bool| -> Result<bool> {
+        match prop(tag) {
+            None => Ok(default),
+            Some(n) => match text(n) {
+                "true" | "1" => Ok(true),
+                "false" | "0" => Ok(false),
+                t => Err(cx.invalid(n, format!("<{tag}> '{t}': expected true or false"))),
+            },
+        }
+    };
+    if !flag("appliesForce", true)? || flag("isDisabled", false)? {
+        warnings.push(cx.warn(f, "CoordinateActuator disabled (appliesForce false); ignored"));
+        return Ok(None);
+    }
+    let cnode = prop("coordinate").ok_or_else(|| cx.invalid(f, "missing <coordinate>"))?;
+    let cname = text(cnode);
+    let coordinate = *coord_index
+        .get(cname)
+        .ok_or_else(|| cx.invalid(cnode, format!("coordinate '{cname}' not found in the model")))?;
+    let optimal_force = value("optimal_force", 1.0)?;
+    if !(optimal_force > 0.0 && optimal_force.is_finite()) {
+        return Err(cx.invalid(f, format!("optimal_force {optimal_force}: expected > 0")));
+    }
+    let lo = value("min_control", f64::NEG_INFINITY)?;
+    let hi = value("max_control", f64::INFINITY)?;
+    if !(lo <= hi) {
+        return Err(cx.invalid(f, format!("min_control {lo} > max_control {hi}")));
+    }
+    Ok(Some(Actuator {
+        name: f.attribute("name").unwrap_or("").to_string(),
+        kind: ActuatorKind::Coordinate { coordinate },
+        optimal_force,
+        control_range: [lo, hi],
+    }))
+}
+
+/// A control bound as OpenSim writes it: a number, `Inf`/`inf`/`infinity` with sign, or NaN
+/// refused.
+pub(crate) fn parse_control_value(t: &str) -> Option<f64> {
+    let t = t.trim();
+    let (neg, body) = match t.strip_prefix('-') {
+        Some(b) => (true, b),
+        None => (false, t.strip_prefix('+').unwrap_or(t)),
+    };
+    let v = if body.eq_ignore_ascii_case("inf") || body.eq_ignore_ascii_case("infinity") {
+        f64::INFINITY
+    } else {
+        let v: f64 = body.parse().ok()?;
+        if !v.is_finite() {
+            return None;
+        }
+        v
+    };
+    Some(if neg { -v } else { v })
+}
+
+/// OpenSim writes some nested property objects with C++-qualified tag names such as
+/// `<HuntCrossleyForce::ContactParametersSet>`, which its own XML reader accepts but which are
+/// not XML names. They are renamed `HuntCrossleyForce__ContactParametersSet` (same length, so
+/// line numbers are kept) before parsing; nothing this crate reads has such a name.
+fn qualified_tag_names(xml: &str) -> std::borrow::Cow<'_, str> {
+    if !xml.contains("::") {
+        return std::borrow::Cow::Borrowed(xml);
+    }
+    let mut b = xml.as_bytes().to_vec();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'<' {
+            let mut j = i + 1;
+            if j < b.len() && b[j] == b'/' {
+                j += 1;
+            }
+            if j < b.len() && (b[j].is_ascii_alphabetic() || b[j] == b'_') {
+                while j < b.len()
+                    && (b[j].is_ascii_alphanumeric() || matches!(b[j], b'_' | b':' | b'-' | b'.'))
+                {
+                    if b[j] == b':' && j + 1 < b.len() && b[j + 1] == b':' {
+                        b[j] = b'_';
+                        b[j + 1] = b'_';
+                        j += 1;
+                    }
+                    j += 1;
+                }
+            }
+            i = j.max(i + 1);
+        } else {
+            i += 1;
+        }
+    }
+    // Only ASCII ':' bytes were replaced by ASCII '_', so the text is still UTF-8.
+    std::borrow::Cow::Owned(String::from_utf8(b).unwrap_or_else(|_| xml.to_string()))
 }

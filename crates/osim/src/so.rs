@@ -108,6 +108,15 @@ pub struct ActuatorSet {
 impl ActuatorSet {
     /// Reads a ForceSet file of `PointActuator`, `TorqueActuator` and `CoordinateActuator`
     /// elements bound to `model`; any other element is an error naming it and its line.
+    ///
+    /// Read as OpenSim 4.6 reads it: a property missing from an element takes the value of
+    /// the `<defaults>` entry of the same type; files older than document version 10905
+    /// (e.g. `<ActuatorSet>` files without `<OpenSimDocument>`) are converted like OpenSim's
+    /// `updateFromXMLNode`: `<Force>` → PointActuator (`body_B` → body, `point_B` → point,
+    /// direction = −`direction_A`, `force_is_global` = true), `<Torque>` → TorqueActuator
+    /// (`body_B` → bodyA, `body_A` → bodyB, axis = −`direction_A`), `<GeneralizedForce>` →
+    /// CoordinateActuator; their `min_force`/`max_force` are not control bounds (controls
+    /// stay unbounded, as OpenSim reads them). Control bounds accept `Inf`, `infinity`.
     pub fn from_file(path: impl AsRef<Path>, model: &OsimModel) -> Result<Self> {
         let path = path.as_ref();
         Self::from_str_named(&read_file(path)?, &path.display().to_string(), model)
@@ -127,17 +136,67 @@ impl ActuatorSet {
             name: n.attribute("name").unwrap_or("").into(),
             message: msg,
         };
-        let get = child_text;
+        let root = doc.root_element();
+        let version: u32 = if root.tag_name().name() == "OpenSimDocument" {
+            root.attribute("Version").and_then(|v| v.parse().ok()).unwrap_or(0)
+        } else {
+            0
+        };
+        let old = version < 10905;
+        let new_tag = |t: &str| -> String {
+            match t {
+                "Force" if old => "PointActuator".into(),
+                "Torque" if old => "TorqueActuator".into(),
+                "GeneralizedForce" => "CoordinateActuator".into(),
+                t => t.into(),
+            }
+        };
+        // Old property name → new, per (new) type.
+        let renamed = |ty: &str, tag: &str| -> String {
+            if !old {
+                return tag.into();
+            }
+            match (ty, tag) {
+                ("PointActuator", "body") => "body_B".into(),
+                ("PointActuator", "point") => "point_B".into(),
+                ("PointActuator", "direction") => "direction_A".into(),
+                ("TorqueActuator", "bodyA") => "body_B".into(),
+                ("TorqueActuator", "bodyB") => "body_A".into(),
+                ("TorqueActuator", "axis") => "direction_A".into(),
+                _ => tag.into(),
+            }
+        };
+        let set = doc
+            .descendants()
+            .find(|n| n.is_element() && child_elem(*n, "objects").is_some())
+            .ok_or_else(|| OsimError::Data {
+                source_name: file.into(),
+                message: "no <objects> element (expected an OpenSim ForceSet)".into(),
+            })?;
+        let defaults: Vec<(String, roxmltree::Node)> = child_elem(set, "defaults")
+            .map(|d| {
+                d.children()
+                    .filter(|c| c.is_element())
+                    .map(|c| (new_tag(c.tag_name().name()), c))
+                    .collect()
+            })
+            .unwrap_or_default();
+        // Text of property `tag` of element `n` (new name), else of its type's default.
+        let get = |n: roxmltree::Node, tag: &str| -> Option<String> {
+            let ty = new_tag(n.tag_name().name());
+            let key = renamed(&ty, tag);
+            child_text(n, &key).or_else(|| {
+                defaults
+                    .iter()
+                    .find(|(t, _)| *t == ty)
+                    .and_then(|(_, d)| child_text(*d, &key))
+            })
+        };
         let number = |n: roxmltree::Node, tag: &str, default: f64| -> Result<f64> {
             match get(n, tag) {
                 None => Ok(default),
-                Some(t) => match t.as_str() {
-                    "Inf" | "inf" | "+Inf" => Ok(f64::INFINITY),
-                    "-Inf" | "-inf" => Ok(f64::NEG_INFINITY),
-                    _ => t
-                        .parse::<f64>()
-                        .map_err(|_| invalid(n, format!("<{tag}> '{t}' is not a number"))),
-                },
+                Some(t) => crate::model::parse_control_value(&t)
+                    .ok_or_else(|| invalid(n, format!("<{tag}> '{t}' is not a number"))),
             }
         };
         let vec3 = |n: roxmltree::Node, tag: &str, default: [f64; 3]| -> Result<Vector3<f64>> {
@@ -170,16 +229,11 @@ impl ActuatorSet {
                 .body_index(last)
                 .ok_or_else(|| invalid(n, format!("<{tag}> '{b}': the model has no such body")))
         };
-        let objects = doc
-            .descendants()
-            .find(|n| n.is_element() && n.tag_name().name() == "objects")
-            .ok_or_else(|| OsimError::Data {
-                source_name: file.into(),
-                message: "no <objects> element (expected an OpenSim ForceSet)".into(),
-            })?;
+        let objects = child_elem(set, "objects").expect("found above");
         let mut actuators = Vec::new();
         for a in objects.children().filter(|c| c.is_element()) {
-            let tag = a.tag_name().name();
+            let tag_owned = new_tag(a.tag_name().name());
+            let tag = tag_owned.as_str();
             let name = a.attribute("name").unwrap_or("").to_string();
             let disabled = boolean(a, "isDisabled", false)? || !boolean(a, "appliesForce", true)?;
             let kind =
@@ -193,8 +247,8 @@ impl ActuatorSet {
                             body: body(a, "body")?,
                             point: vec3(a, "point", [0.0; 3])?,
                             point_is_global: boolean(a, "point_is_global", false)?,
-                            direction: d / d.norm(),
-                            force_is_global: boolean(a, "force_is_global", false)?,
+                            direction: if old { -d / d.norm() } else { d / d.norm() },
+                            force_is_global: old || boolean(a, "force_is_global", false)?,
                         }
                     }
                     "TorqueActuator" => {
@@ -205,7 +259,7 @@ impl ActuatorSet {
                         ActuatorKind::Torque {
                             body_a: body(a, "bodyA")?,
                             body_b: body(a, "bodyB")?,
-                            axis: ax / ax.norm(),
+                            axis: if old { -ax / ax.norm() } else { ax / ax.norm() },
                             torque_is_global: boolean(a, "torque_is_global", true)?,
                         }
                     }
@@ -254,6 +308,10 @@ impl ActuatorSet {
         }
         Ok(ActuatorSet { actuators })
     }
+}
+
+fn child_elem<'a, 'i>(n: roxmltree::Node<'a, 'i>, tag: &str) -> Option<roxmltree::Node<'a, 'i>> {
+    n.children().find(|c| c.is_element() && c.tag_name().name() == tag)
 }
 
 /// Thelen 2003 / Millard 2012 (De Groote 2016 fit) active force–length and force–velocity
@@ -484,6 +542,10 @@ pub struct SoOptions {
     pub exponent: f64,
     /// Solver options of myodyn-muscle.
     pub sharing: SharingOptions,
+    /// OpenSim's `use_model_force_set` (default true): the model's own enabled
+    /// `CoordinateActuator`s ([`OsimModel::coordinate_actuators`]) take part, before the
+    /// actuator file's. Read by [`StaticOptimization::with_options`].
+    pub use_model_force_set: bool,
 }
 
 impl Default for SoOptions {
@@ -491,6 +553,7 @@ impl Default for SoOptions {
         SoOptions {
             exponent: 2.0,
             sharing: SharingOptions::default(),
+            use_model_force_set: true,
         }
     }
 }
@@ -510,6 +573,13 @@ pub struct SoResult {
     pub n_muscles: usize,
     /// Frames that were not solved: `(frame, message)`. Empty when every frame is solved.
     pub failures: Vec<(usize, String)>,
+    /// Per frame: whether it was solved. Activations, forces and reactions of an unsolved
+    /// frame are NaN (never a finite best guess).
+    pub solved: Vec<bool>,
+    /// Coordinates whose equations are balanced, in model order: every coordinate but the
+    /// constrained ones ([`OsimModel::is_constrained`]: locked, prescribed, coupler-dependent),
+    /// as OpenSim's `StaticOptimization` (`_accelerationIndices`).
+    pub balanced_coordinates: Vec<usize>,
     /// JointReaction labels (`<joint>_on_<child>_in_ground_fx … _mz`).
     pub reaction_labels: Vec<String>,
     /// Joint reactions with muscles `[column][frame]`, N and N·m.
@@ -520,7 +590,8 @@ pub struct SoResult {
 #[derive(Debug)]
 pub struct StaticOptimization<'m> {
     model: &'m OsimModel,
-    actuators: &'m ActuatorSet,
+    /// The model's coordinate actuators (if used) then the actuator file's.
+    acts: Vec<Actuator>,
     muscles: Vec<usize>,
     /// Differences from OpenSim that apply to this model (e.g. non-default curve parameters).
     pub warnings: Vec<Warning>,
@@ -549,8 +620,14 @@ const MILLARD_DEFAULTS: [(&str, f64); 7] = [
 ];
 
 impl<'m> StaticOptimization<'m> {
-    /// Prepares SO for the enabled muscles of `model` plus `actuators`.
+    /// Prepares SO for the enabled muscles of `model`, the model's own coordinate actuators
+    /// (OpenSim's default `use_model_force_set = true`) and `actuators`.
     pub fn new(model: &'m OsimModel, actuators: &'m ActuatorSet) -> Self {
+        Self::with_options(model, actuators, &SoOptions::default())
+    }
+
+    /// As [`StaticOptimization::new`], taking `use_model_force_set` from `opts`.
+    pub fn with_options(model: &'m OsimModel, actuators: &'m ActuatorSet, opts: &SoOptions) -> Self {
         let muscles: Vec<usize> = (0..model.muscles.len())
             .filter(|&m| model.muscles[m].applies_force)
             .collect();
@@ -575,9 +652,14 @@ impl<'m> StaticOptimization<'m> {
                 }
             }
         }
+        let acts = if opts.use_model_force_set {
+            model.coordinate_actuators.iter().chain(&actuators.actuators).cloned().collect()
+        } else {
+            actuators.actuators.clone()
+        };
         StaticOptimization {
             model,
-            actuators,
+            acts,
             muscles,
             warnings,
         }
@@ -597,7 +679,7 @@ impl<'m> StaticOptimization<'m> {
         let model = self.model;
         let nm = self.muscles.len();
         let nf = id.time.len();
-        let acts = &self.actuators.actuators;
+        let acts = &self.acts;
         let err = |m: String| OsimError::Data {
             source_name: format!("static optimization of model '{}'", model.name),
             message: m,
@@ -611,6 +693,7 @@ impl<'m> StaticOptimization<'m> {
         if nf == 0 {
             return Err(err("no frames".into()));
         }
+        model.check_supported(crate::model::Analysis::StaticOptimization)?;
         // Variables: muscles, then each actuator's positive part and (if it can be negative)
         // its negative part.
         let mut var_of: Vec<(usize, f64)> = Vec::new(); // (column in output, sign)
@@ -670,6 +753,7 @@ impl<'m> StaticOptimization<'m> {
                 dst[mid..].copy_from_slice(&src[mid..]);
             }
             out.failures.extend(s2.failures);
+            out.solved[mid..].copy_from_slice(&s2.solved[mid..]);
         }
         Ok(out)
     }
@@ -688,7 +772,7 @@ impl<'m> StaticOptimization<'m> {
         let nc = model.coordinates.len();
         let nf = id.time.len();
         let nm = self.muscles.len();
-        let acts = &self.actuators.actuators;
+        let acts = &self.acts;
         let na = acts.len();
         let err = |m: String| OsimError::Data {
             source_name: format!("static optimization of model '{}'", model.name),
@@ -697,6 +781,11 @@ impl<'m> StaticOptimization<'m> {
         let (var_of, lb, ub) = (&prep.var_of, &prep.lb, &prep.ub);
         let nv = var_of.len();
         let w = vec![1.0; nv];
+        // Balanced coordinates (OpenSim: not constrained) and the couplers folding a
+        // dependent coordinate's equation into its independent one's.
+        let rows: Vec<usize> = (0..nc).filter(|&c| !model.is_constrained(c)).collect();
+        let nr = rows.len();
+        let coupled = !model.couplers.is_empty();
         let mut amat = vec![0.0; nc * nv];
         let mut b = vec![0.0; nc];
         let mut x = vec![0.0; nv];
@@ -740,6 +829,8 @@ impl<'m> StaticOptimization<'m> {
             forces: vec![vec![0.0; nf]; ncol],
             n_muscles: nm,
             failures: Vec::new(),
+            solved: vec![true; nf],
+            balanced_coordinates: rows.clone(),
             reaction_labels: id.reaction_labels.clone(),
             reactions: vec![vec![0.0; nf]; 6 * model.joints.len()],
         };
@@ -747,12 +838,33 @@ impl<'m> StaticOptimization<'m> {
         for (j, jt) in model.joints.iter().enumerate() {
             inboard[jt.child_body] = j;
         }
+        let frames_start = frames.start;
         for k in frames {
             for c in 0..nc {
                 qf[c] = id.q[c][k];
                 uf[c] = id.u[c][k];
                 af[c] = id.udot[c][k];
                 b[c] = id.columns[c][k];
+            }
+            // (q, u from the data; u̇ of constrained coordinates from their constraints, as
+            // OpenSim's forward dynamics) => (ID generalized forces b).
+            if coupled || rows.len() < nc {
+                for (c, co) in model.coordinates.iter().enumerate() {
+                    if co.locked {
+                        af[c] = 0.0;
+                    }
+                }
+                for cp in &model.couplers {
+                    let i = cp.independent;
+                    af[cp.dependent] = cp.dependent_rates(qf[i], uf[i], af[i]).1;
+                }
+                dynm.kinematics(&qf, &uf, &af);
+                let mut nl = 0;
+                if let Some(l) = loads {
+                    l.evaluate(id.time[k], &dynm, &mut applied[..next]);
+                    nl = next;
+                }
+                dynm.inverse_dynamics(&applied[..nl], &mut b);
             }
             dynm.kinematics(&qf, &uf, &af);
             geo.update(&dynm, &qf, &uf)
@@ -817,27 +929,44 @@ impl<'m> StaticOptimization<'m> {
                     };
                 }
             }
-            if k == 0 {
+            // (all coordinate rows) => (balanced rows): a coupler's dependent equation is
+            // added to its independent one with the constraint's Jacobian s·f'(q_i), then only
+            // unconstrained coordinates are kept (first `nr` rows).
+            for cp in &model.couplers {
+                let (_, d1, _) = cp.eval(qf[cp.independent]);
+                let (i, d) = (cp.independent, cp.dependent);
+                for v in 0..nv {
+                    amat[i * nv + v] += d1 * amat[d * nv + v];
+                }
+                b[i] += d1 * b[d];
+            }
+            for (r, &c) in rows.iter().enumerate() {
+                if r != c {
+                    amat.copy_within(c * nv..(c + 1) * nv, r * nv);
+                    b[r] = b[c];
+                }
+            }
+            if k == frames_start {
                 // Rigid motions of the whole model (e.g. the pelvis-to-ground coordinates) change no
                 // muscle length: their rows vanish to rounding.
-                let big = amat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                if let Some(c) =
-                    (0..nc).find(|&c| (0..nv).all(|v| amat[c * nv + v].abs() <= 1e-9 * big))
+                let big = amat[..nr * nv].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if let Some(r) =
+                    (0..nr).find(|&r| (0..nv).all(|v| amat[r * nv + v].abs() <= 1e-9 * big))
                 {
                     return Err(err(format!(
                         "coordinate '{}' is moved by no muscle and no actuator; add a reserve or \
                          residual actuator for it ([muscles] actuators = \"…xml\")",
-                        model.coordinates[c].name
+                        model.coordinates[rows[r]].name
                     )));
                 }
             }
             let prob = Problem {
-                k: nc,
+                k: nr,
                 n: nv,
                 ng: 0,
-                a: &amat,
+                a: &amat[..nr * nv],
                 g: &[],
-                b: &b,
+                b: &b[..nr],
                 lb,
                 ub,
                 w: &w,
@@ -861,7 +990,7 @@ impl<'m> StaticOptimization<'m> {
                         k,
                         format!(
                         "t = {} s: infeasible; largest unbalanced generalized force {r:.4} on '{}'",
-                        id.time[k], model.coordinates[c].name
+                        id.time[k], model.coordinates[rows[c]].name
                     ),
                     ));
                 }
@@ -875,6 +1004,8 @@ impl<'m> StaticOptimization<'m> {
             for (v, &(colj, sign)) in var_of.iter().enumerate() {
                 out.activations[colj][k] += sign * x[v];
             }
+            let ok = matches!(outcome, Outcome::Solved { .. });
+            out.solved[k] = ok;
             for col in 0..ncol {
                 let a = out.activations[col][k];
                 out.forces[col][k] = if col < nm {
@@ -882,6 +1013,16 @@ impl<'m> StaticOptimization<'m> {
                 } else {
                     a * acts[col - nm].optimal_force
                 };
+                if !ok {
+                    out.activations[col][k] = f64::NAN;
+                    out.forces[col][k] = f64::NAN;
+                }
+            }
+            if !ok {
+                for r in out.reactions.iter_mut() {
+                    r[k] = f64::NAN;
+                }
+                continue;
             }
             // JointReaction: external loads + muscle tensions + point/torque actuators.
             let mut nl = 0;

@@ -53,7 +53,7 @@ fn ik_matches_opensim_reference() {
                 println!("{:18} RMS {:.5} deg", co.name, rms.to_degrees());
                 worst_rot = worst_rot.max(rms.to_degrees());
             }
-            MotionType::Translational => {
+            MotionType::Translational | MotionType::Coupled => {
                 println!("{:18} RMS {:.5} mm", co.name, rms * 1e3);
                 worst_tr = worst_tr.max(rms * 1e3);
             }

@@ -96,7 +96,8 @@ fn wrap_objects_and_other_forces_are_warnings() {
     let xml = wrap(&format!(
         r#"{BODY}
 <JointSet><objects><WeldJoint name="w"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame></WeldJoint></objects></JointSet>
-<ForceSet><objects><CoordinateActuator name="act"/></objects></ForceSet>"#
+<ForceSet><objects><PointToPointSpring name="spr"/></objects></ForceSet>
+<ProbeSet><objects><JointInternalPowerProbe name="probe"/></objects></ProbeSet>"#
     ));
     let m = OsimModel::from_str_named(&xml, "t.osim").unwrap();
     let names: Vec<_> = m
@@ -105,7 +106,12 @@ fn wrap_objects_and_other_forces_are_warnings() {
         .map(|w| (w.element.as_str(), w.name.as_str()))
         .collect();
     assert!(names.contains(&("WrapCylinder", "cyl")), "{names:?}");
-    assert!(names.contains(&("CoordinateActuator", "act")), "{names:?}");
+    assert!(names.contains(&("JointInternalPowerProbe", "probe")), "{names:?}");
+    // A force element that would change ID and SO is not a mere warning: the analyses
+    // refuse the model, naming it.
+    assert_eq!(m.blockers.len(), 1);
+    let e = m.check_supported(myodyn_osim::Analysis::InverseDynamics).unwrap_err().to_string();
+    assert!(e.contains("<PointToPointSpring> 'spr'") && e.contains("not supported"), "{e}");
 }
 
 #[test]
