@@ -36,12 +36,10 @@ pub fn joint_kind(tag: &str) -> std::result::Result<JointKind, String> {
         "PlanarJoint" => JointKind::Planar,
         "SliderJoint" => JointKind::Slider,
         "BallJoint" | "FreeJoint" => {
-            return Err(format!(
-                "its Simbody mobilizer's generalized speeds are \
+            return Err("its Simbody mobilizer's generalized speeds are \
                  angular-velocity components, not rates of its Euler-angle coordinates, so \
                  per-coordinate generalized forces would differ from OpenSim's; replace it \
-                 with a CustomJoint (or GimbalJoint) of the same rotation sequence"
-            ))
+                 with a CustomJoint (or GimbalJoint) of the same rotation sequence".into())
         }
         "EllipsoidJoint" => {
             return Err("the Ellipsoid mobilizer's \
@@ -49,10 +47,8 @@ pub fn joint_kind(tag: &str) -> std::result::Result<JointKind, String> {
                 .into())
         }
         _ => {
-            return Err(format!(
-                "(supported joints: CustomJoint, PinJoint, \
-                 WeldJoint, UniversalJoint, GimbalJoint, PlanarJoint, SliderJoint)"
-            ))
+            return Err("(supported joints: CustomJoint, PinJoint, \
+                 WeldJoint, UniversalJoint, GimbalJoint, PlanarJoint, SliderJoint)".into())
         }
     })
 }

@@ -1075,10 +1075,8 @@ impl OsimModel {
                     t if t.contains("Muscle") => {
                         blockers.push(block(
                             f,
-                            &format!(
-                                "muscle model not modelled (inverse \
-                                 dynamics excludes muscles; static optimization would lack it)"
-                            ),
+                            "muscle model not modelled (inverse \
+                                 dynamics excludes muscles; static optimization would lack it)",
                             false,
                             true,
                         ));
@@ -1087,11 +1085,9 @@ impl OsimModel {
                     t if t.ends_with("Actuator") => {
                         blockers.push(block(
                             f,
-                            &format!(
-                                "not supported as a model force: zero force in inverse \
+                            "not supported as a model force: zero force in inverse \
                                  dynamics (no controls), but static optimization with the \
-                                 model's force set would use it"
-                            ),
+                                 model's force set would use it",
                             false,
                             true,
                         ));
@@ -1100,11 +1096,9 @@ impl OsimModel {
                     _ => {
                         blockers.push(block(
                             f,
-                            &format!(
-                                "this force element is not modelled \
+                            "this force element is not modelled \
                                  and OpenSim applies it in inverse dynamics and static \
-                                 optimization"
-                            ),
+                                 optimization",
                             true,
                             true,
                         ));
@@ -1137,11 +1131,9 @@ impl OsimModel {
                 } else {
                     blockers.push(block(
                         e,
-                        &format!(
-                            "constraint not modelled (inverse \
+                        "constraint not modelled (inverse \
                              dynamics ignores constraints as OpenSim does; static optimization \
-                             would need it)"
-                        ),
+                             would need it)",
                         false,
                         true,
                     ));
@@ -1475,7 +1467,7 @@ fn coordinate_actuator(
     }
     let lo = value("min_control", f64::NEG_INFINITY)?;
     let hi = value("max_control", f64::INFINITY)?;
-    if !(lo <= hi) {
+    if lo.is_nan() || hi.is_nan() || lo > hi {
         return Err(cx.invalid(f, format!("min_control {lo} > max_control {hi}")));
     }
     Ok(Some(Actuator {

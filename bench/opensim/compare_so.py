@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""Side-by-side: OpenSim 4.6 Static Optimization (AnalyzeTool) vs myodyn-osim's library.
+
+Same inputs on both sides: model, coordinates (low-passed at --cutoff, OpenSim processing),
+external loads, an actuator file appended to the model's force set (use_model_force_set true,
+activation exponent 2, muscle physiology). OpenSim runs in a temporary directory in a
+subprocess (its console output is parsed for "could not find a solution at time = t");
+myodyn runs `cargo run --release -p myodyn-osim --example run_so`. Prints frames solved by
+each, frames OpenSim solves that myodyn does not, and per-column correlation r and RMS
+difference over the frames both solve (muscle paths: wrapping is not modelled by this
+branch, so r is a path-geometry figure too).
+
+Usage (repository root, private venv):
+    .venv-tools/bin/python bench/opensim/compare_so.py MODEL COORDS [--loads X.xml]
+        [--cutoff 6] [--actuators A.xml] [--start T0] [--end T1]
+"""
+import argparse, os, re, subprocess, sys, tempfile, shutil, time
+import numpy as np
+
+
+def read_sto(path):
+    with open(path) as f:
+        lines = f.read().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.strip().lower() == "endheader")
+    labels = lines[k + 1].split("\t")
+    data = np.array([[float(x) for x in l.split("\t")] for l in lines[k + 2:] if l.strip()])
+    return labels, data
+
+
+OSIM = r'''
+import sys, opensim as osim
+setup = sys.argv[1]
+tool = osim.AnalyzeTool(setup)
+tool.run()
+'''
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("model"); ap.add_argument("coords")
+    ap.add_argument("--loads"); ap.add_argument("--cutoff", type=float, default=6.0)
+    ap.add_argument("--actuators"); ap.add_argument("--start", type=float); ap.add_argument("--end", type=float)
+    ap.add_argument("--myodyn", default="target/release/examples/run_so")
+    a = ap.parse_args()
+    model, coords = os.path.abspath(a.model), os.path.abspath(a.coords)
+    loads = os.path.abspath(a.loads) if a.loads else None
+    acts = os.path.abspath(a.actuators) if a.actuators else None
+    work = tempfile.mkdtemp()
+    import opensim as osim
+    sto = osim.Storage(coords)
+    t0 = a.start if a.start is not None else sto.getFirstTime()
+    t1 = a.end if a.end is not None else sto.getLastTime()
+    so_xml = f"""<StaticOptimization name="StaticOptimization"><on>true</on><start_time>{t0}</start_time>
+  <end_time>{t1}</end_time><step_interval>1</step_interval><in_degrees>true</in_degrees>
+  <use_model_force_set>true</use_model_force_set><activation_exponent>2</activation_exponent>
+  <use_muscle_physiology>true</use_muscle_physiology>
+  <optimizer_convergence_criterion>0.0001</optimizer_convergence_criterion>
+  <optimizer_max_iterations>100</optimizer_max_iterations></StaticOptimization>"""
+    xml = f"""<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000"><AnalyzeTool name="cmp">
+  <model_file>{model}</model_file><replace_force_set>false</replace_force_set>
+  <force_set_files>{acts or ''}</force_set_files><results_directory>{work}</results_directory>
+  <output_precision>10</output_precision><initial_time>{t0}</initial_time><final_time>{t1}</final_time>
+  <solve_for_equilibrium_for_auxiliary_states>false</solve_for_equilibrium_for_auxiliary_states>
+  <AnalysisSet name="Analyses"><objects>{so_xml}</objects><groups /></AnalysisSet>
+  <external_loads_file>{loads or ''}</external_loads_file><coordinates_file>{coords}</coordinates_file>
+  <lowpass_cutoff_frequency_for_coordinates>{a.cutoff}</lowpass_cutoff_frequency_for_coordinates>
+</AnalyzeTool></OpenSimDocument>"""
+    with open(f"{work}/setup.xml", "w") as f:
+        f.write(xml)
+    with open(f"{work}/run.py", "w") as f:
+        f.write(OSIM)
+    t = time.perf_counter()
+    p = subprocess.run([sys.executable, f"{work}/run.py", f"{work}/setup.xml"], cwd=work, capture_output=True, text=True)
+    t_osim = time.perf_counter() - t
+    log = p.stdout + p.stderr
+    if p.returncode != 0:
+        print(log[-3000:]); sys.exit(2)
+    failed_osim = sorted(float(x) for x in re.findall(r"could not find a solution at time = ([-0-9.eE+]+)", log))
+    lo, do = read_sto(f"{work}/cmp_StaticOptimization_force.sto")
+    exe = a.myodyn
+    if not os.path.exists(exe):
+        subprocess.run(["cargo", "build", "--release", "-p", "myodyn-osim", "--example", "run_so"], check=True)
+    t = time.perf_counter()
+    r = subprocess.run([exe, model, coords, loads or "-", str(a.cutoff), acts or "-", f"{work}/my.sto", str(t0), str(t1)],
+                       capture_output=True, text=True)
+    t_my = time.perf_counter() - t
+    if r.returncode != 0:
+        print("myodyn failed:", r.stderr[-2000:]); sys.exit(2)
+    lm, dm = read_sto(f"{work}/my.sto")
+    tol = 0.5 * np.median(np.diff(do[:, 0])) if len(do) > 1 else 1e-6
+    pairs = [(i, j) for i, tt in enumerate(do[:, 0]) for j in np.nonzero(np.abs(dm[:, 0] - tt) < tol)[0][:1]]
+    osim_ok = [i for i in range(len(do)) if not any(abs(do[i, 0] - ft) < 1e-6 for ft in failed_osim)]
+    my_ok = set(j for j in range(len(dm)) if np.all(np.isfinite(dm[j, 1:])))
+    pj = dict(pairs)
+    missed = [do[i, 0] for i in osim_ok if pj.get(i) not in my_ok]
+    print(f"model {os.path.basename(model)}: OpenSim {osim.__version__} solved {len(osim_ok)} of {len(do)} frames "
+          f"({t_osim:.1f} s incl. start-up); myodyn solved {len(my_ok)} of {len(dm)} ({t_my:.2f} s process)")
+    print(f"  frames OpenSim solves and myodyn does not: {len(missed)} {missed[:10]}")
+    both = [(i, j) for i, j in pairs if i in osim_ok and j in my_ok]
+    rs = []
+    skipped = []
+    for c, lab in enumerate(lo[1:], 1):
+        if lab not in lm:
+            skipped.append(lab); continue
+        x = do[[i for i, _ in both], c]; y = dm[[j for _, j in both], lm.index(lab)]
+        rr = np.corrcoef(x, y)[0, 1] if np.std(x) > 1e-9 and np.std(y) > 1e-9 else float("nan")
+        rs.append((rr, lab, np.sqrt(np.mean((x - y) ** 2)), np.max(np.abs(x))))
+    rs.sort(key=lambda v: (np.nan_to_num(v[0], nan=2.0)))
+    for rr, lab, rms, mx in rs[:12]:
+        print(f"  {lab:28s} r {rr:7.4f}  RMS {rms:9.3f}  (OpenSim max {mx:.1f})")
+    if skipped:
+        print(f"  OpenSim columns not in myodyn's output (external loads are not actuators): {len(skipped)}, e.g. {skipped[:3]}")
+    finite = [v[0] for v in rs if np.isfinite(v[0])]
+    if finite:
+        print(f"  columns: {len(rs)}; r min {min(finite):.4f}, median {np.median(finite):.4f}; columns with r >= 0.95: "
+              f"{sum(1 for v in finite if v >= 0.95)} of {len(finite)}")
+    shutil.rmtree(work)
+    sys.exit(1 if missed else 0)
+
+
+if __name__ == "__main__":
+    main()
