@@ -19,7 +19,9 @@ Examples (see bench/opensim/README.md for the full list and the figures):
 """
 import argparse, os, subprocess, sys, tempfile, time, shutil
 import numpy as np
+_here = os.getcwd(); os.chdir(tempfile.gettempdir())  # opensim.log is opened at import
 import opensim as osim
+os.chdir(_here)
 
 
 def read_sto(path):

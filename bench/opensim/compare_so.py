@@ -46,7 +46,10 @@ def main():
     loads = os.path.abspath(a.loads) if a.loads else None
     acts = os.path.abspath(a.actuators) if a.actuators else None
     work = tempfile.mkdtemp()
+    here = os.getcwd()
+    os.chdir(work)  # opensim.log goes here
     import opensim as osim
+    os.chdir(here)
     sto = osim.Storage(coords)
     t0 = a.start if a.start is not None else sto.getFirstTime()
     t1 = a.end if a.end is not None else sto.getLastTime()
@@ -76,7 +79,7 @@ def main():
     log = p.stdout + p.stderr
     if p.returncode != 0:
         print(log[-3000:]); sys.exit(2)
-    failed_osim = sorted(float(x) for x in re.findall(r"could not find a solution at time = ([-0-9.eE+]+)", log))
+    failed_osim = sorted(float(x) for x in re.findall(r"could not find a solution at time = ([-+]?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)", log))
     lo, do = read_sto(f"{work}/cmp_StaticOptimization_force.sto")
     exe = a.myodyn
     if not os.path.exists(exe):
