@@ -32,6 +32,7 @@ import sys, opensim as osim
 setup = sys.argv[1]
 tool = osim.AnalyzeTool(setup)
 tool.run()
+print("OPENSIM_VERSION", osim.__version__)
 '''
 
 
@@ -46,13 +47,9 @@ def main():
     loads = os.path.abspath(a.loads) if a.loads else None
     acts = os.path.abspath(a.actuators) if a.actuators else None
     work = tempfile.mkdtemp()
-    here = os.getcwd()
-    os.chdir(work)  # opensim.log goes here
-    import opensim as osim
-    os.chdir(here)
-    sto = osim.Storage(coords)
-    t0 = a.start if a.start is not None else sto.getFirstTime()
-    t1 = a.end if a.end is not None else sto.getLastTime()
+    _, cd = read_sto(coords)  # OpenSim itself only runs in the subprocess (cwd = work)
+    t0 = a.start if a.start is not None else cd[0, 0]
+    t1 = a.end if a.end is not None else cd[-1, 0]
     so_xml = f"""<StaticOptimization name="StaticOptimization"><on>true</on><start_time>{t0}</start_time>
   <end_time>{t1}</end_time><step_interval>1</step_interval><in_degrees>true</in_degrees>
   <use_model_force_set>true</use_model_force_set><activation_exponent>2</activation_exponent>
@@ -79,6 +76,7 @@ def main():
     log = p.stdout + p.stderr
     if p.returncode != 0:
         print(log[-3000:]); sys.exit(2)
+    version = (re.findall(r"OPENSIM_VERSION (\S+)", log) or ["?"])[0]
     failed_osim = sorted(float(x) for x in re.findall(r"could not find a solution at time = ([-+]?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)", log))
     lo, do = read_sto(f"{work}/cmp_StaticOptimization_force.sto")
     exe = a.myodyn
@@ -97,7 +95,7 @@ def main():
     my_ok = set(j for j in range(len(dm)) if np.all(np.isfinite(dm[j, 1:])))
     pj = dict(pairs)
     missed = [do[i, 0] for i in osim_ok if pj.get(i) not in my_ok]
-    print(f"model {os.path.basename(model)}: OpenSim {osim.__version__} solved {len(osim_ok)} of {len(do)} frames "
+    print(f"model {os.path.basename(model)}: OpenSim {version} solved {len(osim_ok)} of {len(do)} frames "
           f"({t_osim:.1f} s incl. start-up); myodyn solved {len(my_ok)} of {len(dm)} ({t_my:.2f} s process)")
     print(f"  frames OpenSim solves and myodyn does not: {len(missed)} {missed[:10]}")
     both = [(i, j) for i, j in pairs if i in osim_ok and j in my_ok]
