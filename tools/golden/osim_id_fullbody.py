@@ -14,13 +14,18 @@ Usage (from the repository root):
         ../shared/data/opensim-models/Models/Rajagopal/Rajagopal2016.osim \
         crates/osim/tests/golden/osim_id_rajagopal2016.txt
 """
-import sys
+import os, shutil, sys, tempfile
 import numpy as np
-import opensim as osim
 
-path, out = sys.argv[1], sys.argv[2]
+path, out = sys.argv[1], os.path.abspath(sys.argv[2])
 nstates = int(sys.argv[3]) if len(sys.argv) > 3 else 4
-model = osim.Model(path)
+# OpenSim changes into the model's directory while loading it and writes opensim.log into
+# the working directory: load a copy in a temporary directory, never in ../shared/data.
+work = tempfile.mkdtemp()
+shutil.copy(path, work)
+os.chdir(work)
+import opensim as osim
+model = osim.Model(os.path.join(work, os.path.basename(path)))
 for i in range(model.getForceSet().getSize()):
     model.getForceSet().get(i).set_appliesForce(False)
 cs = model.getCoordinateSet()

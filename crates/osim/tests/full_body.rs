@@ -83,90 +83,12 @@ fn rajagopal2016_inverse_dynamics_matches_opensim() {
 }
 
 /// A leg with a knee (coordinate `knee`, pure rotation) and a patella whose rotation and
-/// translation are splines of its own coordinate `pat` (Coupled), coupled to the knee; a
-/// locked ankle; one muscle over the knee. Written after Leg6Dof9Musc / Rajagopal's patella.
+/// translation are splines of its own coordinate `pat` (Coupled), coupled to the knee
+/// (`pat = 0.8 knee`); a locked ankle; two Thelen muscles over the knee, one via the patella.
+/// Written after Leg6Dof9Musc / Rajagopal's patella; OpenSim 4.6 reads it (knee Rotational,
+/// pat Coupled, ankle locked) and tools/golden/osim_so_coupled_locked.py ran its SO.
 fn coupled_leg_xml() -> String {
-    let body = |n: &str| {
-        format!(
-            r#"<Body name="{n}"><mass>2</mass><mass_center>0 -0.2 0</mass_center><inertia>0.02 0.01 0.02 0 0 0</inertia></Body>"#
-        )
-    };
-    let axis = |name: &str, coord: &str, ax: &str, f: &str| {
-        format!(r#"<TransformAxis name="{name}"><coordinates>{coord}</coordinates><axis>{ax}</axis>{f}</TransformAxis>"#)
-    };
-    let lin = r#"<LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction>"#;
-    let zero = r#"<Constant name="function"><value>0</value></Constant>"#;
-    let spl = r#"<SimmSpline name="function"><x>0 0.5 1 1.5 2</x><y>0 0.1 0.15 0.17 0.18</y></SimmSpline>"#;
-    let spl_t = r#"<SimmSpline name="function"><x>0 0.5 1 1.5 2</x><y>0.02 0.025 0.03 0.032 0.033</y></SimmSpline>"#;
-    let custom = |name: &str, parent: &str, child: &str, coord: &str, axes: String| {
-        format!(
-            r#"<CustomJoint name="{name}"><socket_parent_frame>{parent}</socket_parent_frame><socket_child_frame>{child}</socket_child_frame>
-<coordinates>{coord}</coordinates><SpatialTransform>{axes}</SpatialTransform></CustomJoint>"#
-        )
-    };
-    let knee_axes = format!(
-        "{}{}{}{}{}{}",
-        axis("rotation1", "knee", "0 0 1", lin),
-        axis("rotation2", "", "1 0 0", zero),
-        axis("rotation3", "", "0 1 0", zero),
-        axis("translation1", "", "1 0 0", zero),
-        axis("translation2", "", "0 1 0", zero),
-        axis("translation3", "", "0 0 1", zero)
-    );
-    let pat_axes = format!(
-        "{}{}{}{}{}{}",
-        axis("rotation1", "pat", "0 0 1", spl),
-        axis("rotation2", "", "1 0 0", zero),
-        axis("rotation3", "", "0 1 0", zero),
-        axis("translation1", "pat", "1 0 0", spl_t),
-        axis("translation2", "", "0 1 0", zero),
-        axis("translation3", "", "0 0 1", zero)
-    );
-    format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?><OpenSimDocument Version="40000"><Model name="leg">
-<BodySet><objects>{}{}{}{}</objects></BodySet>
-<JointSet><objects>
-<WeldJoint name="hip"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/thigh</socket_child_frame></WeldJoint>
-{}
-{}
-<PinJoint name="ankle"><socket_parent_frame>/bodyset/shank</socket_parent_frame><socket_child_frame>/bodyset/foot</socket_child_frame>
-<coordinates><Coordinate name="ankle"><default_value>0.1</default_value><locked>true</locked></Coordinate></coordinates></PinJoint>
-</objects></JointSet>
-<ConstraintSet><objects><CoordinateCouplerConstraint name="pat_con"><coupled_coordinates_function><LinearFunction><coefficients>0.8 0</coefficients></LinearFunction></coupled_coordinates_function>
-<independent_coordinate_names>knee</independent_coordinate_names><dependent_coordinate_name>pat</dependent_coordinate_name><scale_factor>1</scale_factor></CoordinateCouplerConstraint></objects></ConstraintSet>
-<ForceSet><objects>
-<Thelen2003Muscle name="quad"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.03</tendon_slack_length>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="o"><socket_parent_frame>/bodyset/thigh</socket_parent_frame><location>0.05 -0.05 0</location></PathPoint>
-<PathPoint name="p"><socket_parent_frame>/bodyset/patella</socket_parent_frame><location>0.02 0 0</location></PathPoint>
-<PathPoint name="i"><socket_parent_frame>/bodyset/shank</socket_parent_frame><location>0.04 -0.1 0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-<Thelen2003Muscle name="ham"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.03</tendon_slack_length>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="o"><socket_parent_frame>/bodyset/thigh</socket_parent_frame><location>-0.05 -0.05 0</location></PathPoint>
-<PathPoint name="i"><socket_parent_frame>/bodyset/shank</socket_parent_frame><location>-0.04 -0.1 0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-</objects></ForceSet>
-</Model></OpenSimDocument>"#,
-        body("thigh"),
-        body("shank"),
-        body("patella"),
-        body("foot"),
-        custom(
-            "knee",
-            "/bodyset/thigh",
-            "/bodyset/shank",
-            r#"<Coordinate name="knee"><range>0 2</range></Coordinate>"#,
-            knee_axes
-        ),
-        custom(
-            "patellofemoral",
-            "/bodyset/thigh",
-            "/bodyset/patella",
-            r#"<Coordinate name="pat"><range>0 2</range></Coordinate>"#,
-            pat_axes
-        )
-    )
+    include_str!("golden/coupled_leg.osim").to_string()
 }
 
 #[test]
@@ -478,4 +400,36 @@ fn joint_types_are_supported_or_refused_by_name() {
             assert!((ta[i] - tb[i]).abs() < 1e-12, "{}: {ta:?} vs {tb:?}", ma.joints[0].name);
         }
     }
+}
+
+
+#[test]
+fn coupled_and_locked_static_optimization_matches_opensim() {
+    // OpenSim 4.6 SO (tools/golden/osim_so_coupled_locked.py) on the motion its own writer
+    // made (patella coordinate in radians in an inDegrees=yes file): it balances the knee
+    // only, with the patella's equation folded in and the ankle locked.
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/");
+    let m = OsimModel::from_file(format!("{dir}coupled_leg.osim")).unwrap();
+    let st = myodyn_mocap::sto::read(std::path::Path::new(&format!("{dir}coupled_leg_motion.mot"))).unwrap();
+    let (c, _) = CoordinateTable::from_storage(&m, &st).unwrap();
+    let id = myodyn_osim::run_id(&m, &c, None, &IdOptions { processing: Processing::OpenSim { cutoff_hz: Some(6.0) } }).unwrap();
+    let acts = ActuatorSet::default();
+    let r = StaticOptimization::new(&m, &acts).run(&id, None, &SoOptions::default()).unwrap();
+    let gold = myodyn_mocap::sto::read(std::path::Path::new(&format!("{dir}coupled_leg_so_forces.sto"))).unwrap();
+    assert!(r.solved.iter().all(|s| *s));
+    let mut worst: f64 = 0.0;
+    let mut compared = 0;
+    for (j, name) in ["quad", "ham"].iter().enumerate() {
+        let g = &gold.columns[gold.index_of(name).expect("column")];
+        let peak = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for (k, &tg) in gold.time.iter().enumerate() {
+            let Some(i) = r.time.iter().position(|&t| (t - tg).abs() < 1e-6) else { continue };
+            let d = (r.forces[j][i] - g[k]).abs();
+            worst = worst.max(d / peak);
+            compared += 1;
+        }
+    }
+    assert!(compared >= 2 * 50, "frames compared: {compared}");
+    println!("coupled leg SO: worst |ΔF| / peak vs OpenSim {worst:.2e}");
+    assert!(worst < 0.01, "worst relative difference {worst}");
 }
