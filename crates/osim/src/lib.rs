@@ -1,8 +1,11 @@
 //! # myodyn-osim — OpenSim interoperability
 //!
 //! * [`OsimModel::from_file`] reads OpenSim 4 `.osim` models (bodies, CustomJoint / PinJoint /
-//!   WeldJoint with their `SpatialTransform` functions, coordinates, markers, muscles as data)
-//!   and lists everything it does not model in [`OsimModel::warnings`].
+//!   WeldJoint / UniversalJoint / GimbalJoint / PlanarJoint / SliderJoint (see [`joints`]),
+//!   coordinates with OpenSim's motion types, markers, muscles, the model's
+//!   CoordinateActuators and CoordinateCouplerConstraints ([`coupler`]) as data), lists what it
+//!   ignores harmlessly in [`OsimModel::warnings`] and what an analysis would need in
+//!   [`OsimModel::blockers`] (that analysis then refuses, naming the element).
 //! * [`Dynamics`] computes forward kinematics and recursive Newton–Euler inverse dynamics over
 //!   the joint-coordinate tree, coupled joints included, with joint reactions.
 //! * [`run_id`] runs OpenSim-style inverse dynamics on a coordinates table and external loads,
