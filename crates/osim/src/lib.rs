@@ -1,8 +1,11 @@
 //! # myodyn-osim — OpenSim interoperability
 //!
 //! * [`OsimModel::from_file`] reads OpenSim 4 `.osim` models (bodies, CustomJoint / PinJoint /
-//!   WeldJoint with their `SpatialTransform` functions, coordinates, markers, muscles as data)
-//!   and lists everything it does not model in [`OsimModel::warnings`].
+//!   WeldJoint / UniversalJoint / GimbalJoint / PlanarJoint / SliderJoint (see [`joints`]),
+//!   coordinates with OpenSim's motion types, markers, muscles, the model's
+//!   CoordinateActuators and CoordinateCouplerConstraints ([`coupler`]) as data), lists what it
+//!   ignores harmlessly in [`OsimModel::warnings`] and what an analysis would need in
+//!   [`OsimModel::blockers`] (that analysis then refuses, naming the element).
 //! * [`Dynamics`] computes forward kinematics and recursive Newton–Euler inverse dynamics over
 //!   the joint-coordinate tree, coupled joints included, with joint reactions.
 //! * [`run_id`] runs OpenSim-style inverse dynamics on a coordinates table and external loads,
@@ -21,11 +24,13 @@
 #![warn(missing_docs)]
 
 pub mod curves;
+pub mod coupler;
 pub mod dynamics;
 pub mod error;
 pub mod function;
 pub mod id;
 pub mod ik;
+pub mod joints;
 pub mod loads;
 pub mod model;
 pub mod muscle_analysis;
@@ -37,11 +42,12 @@ pub use curves::{BezierCurve, MillardCurves, MillardMuscle};
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};
 pub use error::{OsimError, Result};
 pub use function::{CubicSpline, Function};
-pub use id::{process_coordinates, run_id, run_id_processed, CoordinateTable, IdOptions, IdResult, Processing};
+pub use id::{generalized_force_label, half_sample, process_coordinates, window_frames, run_id, run_id_processed, CoordinateTable, IdOptions, IdResult, Processing};
 pub use ik::{run_ik, CoordinateTask, IkOptions, IkResult, IkTasks, MarkerTask};
 pub use loads::{ExternalForce, ExternalLoads};
+pub use coupler::CoordinateCoupler;
 pub use model::{
-    Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
+    Analysis, Blocker, Body, Coordinate, Joint, JointKind, Marker, MotionType, Muscle, MuscleKind, OsimModel,
     PathPoint, PathPointKind, Transform, TransformAxis, Warning,
 };
 pub use wrap::{PathWrap, WrapMethod, WrapObject, WrapShape};

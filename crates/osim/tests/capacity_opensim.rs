@@ -8,20 +8,13 @@ use std::path::PathBuf;
 
 const MODELS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/opensim-models/Models");
 
-/// Reads a model; Rajagopal2016's wrist `UniversalJoint`s are welded (no muscle crosses them).
+/// Reads a model (Rajagopal2016's wrist `UniversalJoint`s are supported as they are).
 fn load(rel: &str) -> Option<OsimModel> {
     let path = format!("{MODELS}/{rel}");
-    let Ok(mut xml) = std::fs::read_to_string(&path) else {
+    let Ok(xml) = std::fs::read_to_string(&path) else {
         println!("SKIPPED (data absent): {path}");
         return None;
     };
-    while let Some(a) = xml.find("<UniversalJoint ") {
-        let b = xml[a..].find("</UniversalJoint>").unwrap() + a;
-        let j = &xml[a..b];
-        let (cs, ce) = (j.find("<coordinates>").unwrap(), j.find("</coordinates>").unwrap() + 14);
-        let weld = format!("<WeldJoint {}{}</WeldJoint>", &j[16..cs], &j[ce..]);
-        xml.replace_range(a..b + 17, &weld);
-    }
     Some(OsimModel::from_str_named(&xml, &path).unwrap())
 }
 

@@ -10,29 +10,14 @@ const RAJAGOPAL: &str = concat!(
     "/../../../shared/data/opensim-models/Models/Rajagopal/Rajagopal2016.osim"
 );
 
-/// Rajagopal2016 with its two wrist `UniversalJoint`s welded (only the arms' hands move with
-/// them; no muscle crosses them), so this crate can read it.
+/// Rajagopal2016 as it is (its wrist `UniversalJoint`s are supported).
 fn rajagopal() -> Option<OsimModel> {
     let Ok(xml) = std::fs::read_to_string(RAJAGOPAL) else {
         println!("SKIPPED (data absent): {RAJAGOPAL}");
         return None;
     };
-    let mut out = String::with_capacity(xml.len());
-    let mut rest = xml.as_str();
-    while let Some(a) = rest.find("<UniversalJoint ") {
-        out.push_str(&rest[..a]);
-        let b = rest[a..].find("</UniversalJoint>").expect("closed") + a;
-        let joint = &rest[a..b];
-        let cs = joint.find("<coordinates>").expect("coordinates");
-        let ce = joint.find("</coordinates>").expect("coordinates") + "</coordinates>".len();
-        out.push_str("<WeldJoint ");
-        out.push_str(&joint["<UniversalJoint ".len()..cs]);
-        out.push_str(&joint[ce..]);
-        out.push_str("</WeldJoint>");
-        rest = &rest[b + "</UniversalJoint>".len()..];
-    }
-    out.push_str(rest);
-    Some(OsimModel::from_str_named(&out, RAJAGOPAL).unwrap())
+    // the wrists are UniversalJoints, supported since the joints work (no welding needed)
+    Some(OsimModel::from_str_named(&xml, RAJAGOPAL).unwrap())
 }
 
 fn golden(name: &str) -> Vec<Vec<String>> {
