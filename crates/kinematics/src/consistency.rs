@@ -25,7 +25,7 @@
 //! distances of a noisy cluster generally are not).
 
 use crate::error::KinError;
-use crate::linalg::sym_pinv_solve;
+use crate::linalg::{cholesky, cholesky_inverse, psd_pinv_solve, sym_pinv_solve};
 
 /// A rigid link: the distance between points `a` and `b` is fixed to `length` (m), or to the trial
 /// mean of the measured distance when `length` is `None`.
@@ -70,6 +70,8 @@ pub struct ConsistencyOptions {
     /// Convergence: every | |r_a − r_b| − L | and every component of the Lagrangian gradient below
     /// this (m; default 1e-12).
     pub tolerance: f64,
+    /// Linear solver of the Newton step (default [`ConsistencySolver::Schur`]).
+    pub solver: ConsistencySolver,
 }
 
 impl Default for ConsistencyOptions {
@@ -77,8 +79,30 @@ impl Default for ConsistencyOptions {
         Self {
             max_iterations: 50,
             tolerance: 1e-12,
+            solver: ConsistencySolver::Schur,
         }
     }
+}
+
+/// How the Newton step's KKT system is solved. Both routes compute the same step (the
+/// minimum-norm solution of the singular KKT system), so they follow the same iterates and stop
+/// at the same iteration, up to rounding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ConsistencySolver {
+    /// Elimination of the position step. The Hessian of the Lagrangian is `H = (I + Ω(λ)) ⊗ I_D`
+    /// with `Ω` the `N × N` weighted graph Laplacian of the constraints (N points), factorised by
+    /// Cholesky; the multiplier step is the minimum-norm solution of the `M × M` Schur complement
+    /// system `J H⁻¹ Jᵀ Δλ = J H⁻¹ g + c`, by Cholesky with diagonal pivoting (which finds the
+    /// rank: the independent subset of the redundant rigid-body distances). Cost per iteration
+    /// O(N³ + M²(D + 1) + M³/3) instead of the O(60 (ND + M)³) of the eigen-decomposition. An
+    /// iteration where `I + Ω` is not positive definite (large multipliers of short links far
+    /// from the constraint set) is done by the reference route instead; see
+    /// [`ConsistencyReport::fallback_frames`].
+    #[default]
+    Schur,
+    /// The whole `(ND + M)`-square KKT matrix solved by a symmetric (cyclic Jacobi)
+    /// eigen-decomposition pseudo-inverse: the original route, kept as the reference.
+    DensePinv,
 }
 
 /// Length statistics of one distance constraint over the trial.
@@ -119,6 +143,9 @@ pub struct ConsistencyReport<const D: usize> {
     pub displacement: Vec<PointStats>,
     /// Largest number of Newton iterations any frame needed.
     pub max_iterations_used: usize,
+    /// Frames where at least one Newton iteration of the [`ConsistencySolver::Schur`] route had
+    /// to be done by the dense reference step (0 with [`ConsistencySolver::DensePinv`]).
+    pub fallback_frames: usize,
 }
 
 fn dist<const D: usize>(p: &[f64; D], q: &[f64; D]) -> f64 {
@@ -164,6 +191,21 @@ pub fn make_consistent<const D: usize>(
     links: &[Link],
     bodies: &[RigidBody],
     opts: &ConsistencyOptions,
+) -> Result<ConsistencyReport<D>, KinError> {
+    make_consistent_with_progress(points, links, bodies, opts, &mut |_, _| {})
+}
+
+/// [`make_consistent`] that calls `progress(done, total)` after each frame (`total` = number of
+/// frames), e.g. to draw a progress bar; the library itself never prints.
+///
+/// # Errors
+/// As [`make_consistent`].
+pub fn make_consistent_with_progress<const D: usize>(
+    points: &[Vec<[f64; D]>],
+    links: &[Link],
+    bodies: &[RigidBody],
+    opts: &ConsistencyOptions,
+    progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ConsistencyReport<D>, KinError> {
     let np = points.len();
     if np == 0 {
@@ -292,105 +334,36 @@ pub fn make_consistent<const D: usize>(
 
     let before = stats(points, &cons);
     let mut out: Vec<Vec<[f64; D]>> = points.to_vec();
-    let nv = np * D;
-    let m = cons.len();
-    let n = nv + m;
-    let mut kkt = vec![0.0; n * n];
-    let mut rhs = vec![0.0; n];
-    let mut evec = vec![0.0; n * n];
-    let mut tmp = vec![0.0; n];
-    let mut r = vec![0.0; nv];
-    let mut meas = vec![0.0; nv];
-    let mut lam = vec![0.0; m];
-    let mut dvec = vec![0.0; m * D];
+    let mut ws = Work::new(np, D, cons.len());
     let mut max_it = 0;
+    let mut fallback = 0;
     for f in 0..nf {
         for j in 0..np {
             for d in 0..D {
-                meas[j * D + d] = points[j][f][d];
-                r[j * D + d] = points[j][f][d];
+                ws.meas[j * D + d] = points[j][f][d];
             }
         }
-        let mut converged = false;
-        let mut violation = f64::INFINITY;
-        let mut it = 0;
-        while it <= opts.max_iterations {
-            // residuals and gradient of the Lagrangian
-            violation = 0.0;
-            for (k, &(a, b, len)) in cons.iter().enumerate() {
-                let mut s = 0.0;
-                for d in 0..D {
-                    let v = r[a * D + d] - r[b * D + d];
-                    dvec[k * D + d] = v;
-                    s += v * v;
-                }
-                rhs[nv + k] = -0.5 * (s - len * len);
-                violation = violation.max((s.sqrt() - len).abs());
+        let res = newton_frame::<D>(&cons, np, &mut ws, opts);
+        let it = match res {
+            Ok(it) => it,
+            Err((iterations, violation)) => {
+                return Err(KinError::NoConvergence {
+                    frame: f,
+                    iterations,
+                    violation,
+                })
             }
-            for i in 0..nv {
-                rhs[i] = -(r[i] - meas[i]);
-            }
-            for (k, &(a, b, _)) in cons.iter().enumerate() {
-                for d in 0..D {
-                    let g = lam[k] * dvec[k * D + d];
-                    rhs[a * D + d] -= g;
-                    rhs[b * D + d] += g;
-                }
-            }
-            let stationarity = rhs[..nv].iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
-            if violation <= opts.tolerance && stationarity <= opts.tolerance {
-                converged = true;
-                break;
-            }
-            if it == opts.max_iterations {
-                break;
-            }
-            // KKT matrix
-            kkt.iter_mut().for_each(|v| *v = 0.0);
-            for i in 0..nv {
-                kkt[i * n + i] = 1.0;
-            }
-            for (k, &(a, b, _)) in cons.iter().enumerate() {
-                let l = lam[k];
-                for d in 0..D {
-                    let (ia, ib) = (a * D + d, b * D + d);
-                    kkt[ia * n + ia] += l;
-                    kkt[ib * n + ib] += l;
-                    kkt[ia * n + ib] -= l;
-                    kkt[ib * n + ia] -= l;
-                    let g = dvec[k * D + d];
-                    let row = nv + k;
-                    kkt[row * n + ia] = g;
-                    kkt[ia * n + row] = g;
-                    kkt[row * n + ib] = -g;
-                    kkt[ib * n + row] = -g;
-                }
-            }
-            sym_pinv_solve(&mut kkt, &mut rhs, &mut evec, &mut tmp, n, 1e-13);
-            for i in 0..nv {
-                r[i] += rhs[i];
-            }
-            for k in 0..m {
-                lam[k] += rhs[nv + k];
-            }
-            if !r.iter().all(|v| v.is_finite()) {
-                break;
-            }
-            it += 1;
-        }
-        if !converged {
-            return Err(KinError::NoConvergence {
-                frame: f,
-                iterations: it,
-                violation,
-            });
-        }
+        };
         max_it = max_it.max(it);
+        if ws.dense_steps > 0 && opts.solver == ConsistencySolver::Schur {
+            fallback += 1;
+        }
         for j in 0..np {
             for d in 0..D {
-                out[j][f][d] = r[j * D + d];
+                out[j][f][d] = ws.r[j * D + d];
             }
         }
+        progress(f + 1, nf);
     }
     let after = stats(&out, &cons);
     let displacement = (0..np)
@@ -413,5 +386,258 @@ pub fn make_consistent<const D: usize>(
         after,
         displacement,
         max_iterations_used: max_it,
+        fallback_frames: fallback,
     })
+}
+
+/// Scratch of the per-frame iteration, allocated once per call (the frame loop allocates nothing).
+struct Work {
+    /// Measured and current positions, `[point * D + d]`.
+    meas: Vec<f64>,
+    r: Vec<f64>,
+    /// Multipliers, warm-started from the previous frame.
+    lam: Vec<f64>,
+    /// `r_a − r_b` per constraint, `[k * D + d]`.
+    dvec: Vec<f64>,
+    /// Negative Lagrangian gradient (`nv`) then `−c` (`m`).
+    rhs: Vec<f64>,
+    // dense reference route
+    kkt: Vec<f64>,
+    evec: Vec<f64>,
+    tmp: Vec<f64>,
+    // Schur route
+    hs: Vec<f64>,
+    ginv: Vec<f64>,
+    col: Vec<f64>,
+    u: Vec<f64>,
+    w: Vec<f64>,
+    schur: Vec<f64>,
+    bs: Vec<f64>,
+    perm: Vec<usize>,
+    mtmp: Vec<f64>,
+    gram: Vec<f64>,
+    /// Iterations of the current frame done by the dense route.
+    dense_steps: usize,
+}
+
+impl Work {
+    fn new(np: usize, dim: usize, m: usize) -> Work {
+        let nv = np * dim;
+        let n = nv + m;
+        // the dense matrices serve the reference route and the fallback step of the Schur route
+        // (allocated here so that the frame loop never allocates)
+        Work {
+            meas: vec![0.0; nv],
+            r: vec![0.0; nv],
+            lam: vec![0.0; m],
+            dvec: vec![0.0; m * dim],
+            rhs: vec![0.0; n],
+            kkt: vec![0.0; n * n],
+            evec: vec![0.0; n * n],
+            tmp: vec![0.0; n],
+            hs: vec![0.0; np * np],
+            ginv: vec![0.0; np * np],
+            col: vec![0.0; np],
+            u: vec![0.0; nv],
+            w: vec![0.0; nv],
+            schur: vec![0.0; m * m],
+            bs: vec![0.0; m],
+            perm: vec![0; m],
+            mtmp: vec![0.0; m],
+            gram: vec![0.0; m * m],
+            dense_steps: 0,
+        }
+    }
+}
+
+/// One frame of Lagrange–Newton iteration from `r = meas` and the multipliers in `ws.lam`.
+///
+/// (measured positions, constraints, warm multipliers) => (consistent positions in `ws.r`,
+/// multipliers in `ws.lam`); `Ok(iterations)` or `Err((iterations, max violation))`.
+fn newton_frame<const D: usize>(
+    cons: &[(usize, usize, f64)],
+    np: usize,
+    ws: &mut Work,
+    opts: &ConsistencyOptions,
+) -> Result<usize, (usize, f64)> {
+    let nv = np * D;
+    let m = cons.len();
+    ws.r.copy_from_slice(&ws.meas);
+    ws.dense_steps = 0;
+    let mut violation;
+    let mut it = 0;
+    loop {
+        // (r, λ) => (r_a − r_b, −c, −∇L, violation, stationarity)
+        violation = 0.0f64;
+        for (k, &(a, b, len)) in cons.iter().enumerate() {
+            let mut s = 0.0;
+            for d in 0..D {
+                let v = ws.r[a * D + d] - ws.r[b * D + d];
+                ws.dvec[k * D + d] = v;
+                s += v * v;
+            }
+            ws.rhs[nv + k] = -0.5 * (s - len * len);
+            violation = violation.max((s.sqrt() - len).abs());
+        }
+        for i in 0..nv {
+            ws.rhs[i] = -(ws.r[i] - ws.meas[i]);
+        }
+        for (k, &(a, b, _)) in cons.iter().enumerate() {
+            for d in 0..D {
+                let g = ws.lam[k] * ws.dvec[k * D + d];
+                ws.rhs[a * D + d] -= g;
+                ws.rhs[b * D + d] += g;
+            }
+        }
+        let stationarity = ws.rhs[..nv].iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+        if violation <= opts.tolerance && stationarity <= opts.tolerance {
+            return Ok(it);
+        }
+        if it == opts.max_iterations || violation.is_nan() || stationarity.is_nan() {
+            return Err((it, violation));
+        }
+        // (r, λ, −∇L, −c) => (Δr, Δλ) in rhs: the same minimum-norm Newton step by either route
+        if opts.solver == ConsistencySolver::DensePinv || !schur_step::<D>(cons, np, ws) {
+            dense_step::<D>(cons, nv, ws);
+            ws.dense_steps += 1;
+        }
+        // the step is in rhs: Δr then Δλ
+        for i in 0..nv {
+            ws.r[i] += ws.rhs[i];
+        }
+        for k in 0..m {
+            ws.lam[k] += ws.rhs[nv + k];
+        }
+        it += 1;
+        if !ws.r.iter().all(|v| v.is_finite()) {
+            return Err((it, violation));
+        }
+    }
+}
+
+/// Reference step: (dense KKT matrix of r, λ; right-hand side) => (minimum-norm step in
+/// `ws.rhs`) by eigen-decomposition pseudo-inverse.
+fn dense_step<const D: usize>(cons: &[(usize, usize, f64)], nv: usize, ws: &mut Work) {
+    let n = nv + cons.len();
+    let kkt = &mut ws.kkt;
+    kkt.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..nv {
+        kkt[i * n + i] = 1.0;
+    }
+    for (k, &(a, b, _)) in cons.iter().enumerate() {
+        let l = ws.lam[k];
+        for d in 0..D {
+            let (ia, ib) = (a * D + d, b * D + d);
+            kkt[ia * n + ia] += l;
+            kkt[ib * n + ib] += l;
+            kkt[ia * n + ib] -= l;
+            kkt[ib * n + ia] -= l;
+            let g = ws.dvec[k * D + d];
+            let row = nv + k;
+            kkt[row * n + ia] = g;
+            kkt[ia * n + row] = g;
+            kkt[row * n + ib] = -g;
+            kkt[ib * n + row] = -g;
+        }
+    }
+    sym_pinv_solve(kkt, &mut ws.rhs, &mut ws.evec, &mut ws.tmp, n, 1e-13);
+}
+
+/// Schur-complement step. With `g` = −∇ₓL and `c` the constraint values, the KKT system
+/// `H Δr + Jᵀ Δλ = g`, `J Δr = −c` with `H = (I + Ω) ⊗ I_D` is solved as
+///
+/// ```text
+/// (Ω, λ) => G = (I + Ω)⁻¹            N × N Cholesky, then the inverse
+/// (G, J, g, c) => S = J H⁻¹ Jᵀ,  s = J H⁻¹ g + c
+/// (S, s) => Δλ = S⁺ s                 pivoted Cholesky, minimum-norm solution
+/// (G, g, J, Δλ) => Δr = H⁻¹ (g − Jᵀ Δλ)
+/// ```
+///
+/// This is the reference's step: with `H` positive definite the null space of the KKT matrix is
+/// `{(0, μ) : Jᵀ μ = 0}`, so its pseudo-inverse solution replaces `c` by its projection on
+/// range(J) and takes `Δλ ∈ range(J)` = range(S), which is `S⁺ s` (the part of `c` outside
+/// range(J) is annihilated by `S⁺` too). Returns `false` (no step) when `I + Ω` is not positive
+/// definite or `S` not semi-definite.
+fn schur_step<const D: usize>(cons: &[(usize, usize, f64)], np: usize, ws: &mut Work) -> bool {
+    let nv = np * D;
+    let m = cons.len();
+    let hs = &mut ws.hs;
+    hs.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..np {
+        hs[i * np + i] = 1.0;
+    }
+    for (k, &(a, b, _)) in cons.iter().enumerate() {
+        let l = ws.lam[k];
+        hs[a * np + a] += l;
+        hs[b * np + b] += l;
+        hs[a * np + b] -= l;
+        hs[b * np + a] -= l;
+    }
+    if !cholesky(hs, np) {
+        return false;
+    }
+    cholesky_inverse(hs, &mut ws.ginv, &mut ws.col, np);
+    let g = &ws.ginv;
+    // u = H⁻¹ (−∇L)
+    for i in 0..np {
+        for d in 0..D {
+            let mut s = 0.0;
+            for j in 0..np {
+                s += g[i * np + j] * ws.rhs[j * D + d];
+            }
+            ws.u[i * D + d] = s;
+        }
+    }
+    for (k, &(a, b, _)) in cons.iter().enumerate() {
+        let dk = &ws.dvec[k * D..k * D + D];
+        let mut s = 0.0;
+        for d in 0..D {
+            s += dk[d] * (ws.u[a * D + d] - ws.u[b * D + d]);
+        }
+        // J H⁻¹ g + c, and rhs holds −c
+        ws.bs[k] = s - ws.rhs[nv + k];
+        for (l, &(al, bl, _)) in cons.iter().enumerate().take(k + 1) {
+            let dl = &ws.dvec[l * D..l * D + D];
+            let mut dot = 0.0;
+            for d in 0..D {
+                dot += dk[d] * dl[d];
+            }
+            let v = dot * (g[a * np + al] - g[a * np + bl] - g[b * np + al] + g[b * np + bl]);
+            ws.schur[k * m + l] = v;
+            ws.schur[l * m + k] = v;
+        }
+    }
+    if psd_pinv_solve(
+        &mut ws.schur,
+        &mut ws.bs,
+        &mut ws.perm,
+        &mut ws.mtmp,
+        &mut ws.gram,
+        m,
+        1e-12,
+    )
+    .is_none()
+    {
+        return false;
+    }
+    // w = g − Jᵀ Δλ, Δr = H⁻¹ w
+    ws.w.copy_from_slice(&ws.rhs[..nv]);
+    for (k, &(a, b, _)) in cons.iter().enumerate() {
+        for d in 0..D {
+            let v = ws.bs[k] * ws.dvec[k * D + d];
+            ws.w[a * D + d] -= v;
+            ws.w[b * D + d] += v;
+        }
+    }
+    for i in 0..np {
+        for d in 0..D {
+            let mut s = 0.0;
+            for j in 0..np {
+                s += g[i * np + j] * ws.w[j * D + d];
+            }
+            ws.rhs[i * D + d] = s;
+        }
+    }
+    ws.rhs[nv..nv + m].copy_from_slice(&ws.bs[..m]);
+    true
 }

@@ -21,7 +21,8 @@ mod linalg;
 mod sagittal;
 
 pub use consistency::{
-    make_consistent, ConsistencyOptions, ConsistencyReport, Link, LinkStats, PointStats, RigidBody,
+    make_consistent, make_consistent_with_progress, ConsistencyOptions, ConsistencyReport,
+    ConsistencySolver, Link, LinkStats, PointStats, RigidBody,
 };
 pub use dlt::{reconstruct, Dlt2, Dlt3, Reconstruction};
 pub use error::KinError;

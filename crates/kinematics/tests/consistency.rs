@@ -313,3 +313,234 @@ fn consistency_errors() {
         Err(KinError::NoConvergence { frame: 0, .. })
     ));
 }
+
+/// Rotation about axis `k` (0 x, 1 y, 2 z) by `a` (rad).
+fn rot(k: usize, a: f64) -> Matrix3<f64> {
+    let axis = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()][k];
+    *nalgebra::Rotation3::from_axis_angle(&axis, a).matrix()
+}
+
+/// The consistency problem of the body44 jump's lower body (the largest group of
+/// `myodyn_natural3d::jump`): a rigid pelvis of 6 points (3 pelvis markers, T12, both hip
+/// centres); per leg a thigh triangle (hip, knee, knee axis point), a shank triangle (knee,
+/// ankle, ankle axis point) and a rigid foot (ankle, heel, toe): 18 points, 33 distances.
+/// Returns the noisy points (`sigma` m white noise) over `nf` frames of a squat-like motion,
+/// the links and the rigid bodies.
+fn legs_problem(nf: usize, sigma: f64, seed: u64) -> (Vec<Vec<[f64; 3]>>, Vec<Link>, Vec<RigidBody>) {
+    let mut rng = Rng(seed);
+    let pelvis = [
+        Vector3::new(0.02, 0.0, 0.12),   // RASI
+        Vector3::new(0.02, 0.0, -0.12),  // LASI
+        Vector3::new(-0.15, 0.02, 0.0),  // SACR
+        Vector3::new(-0.08, 0.25, 0.0),  // T12
+        Vector3::new(-0.03, -0.08, 0.08),  // right hip centre
+        Vector3::new(-0.03, -0.08, -0.08), // left hip centre
+    ];
+    let mut pts = vec![Vec::with_capacity(nf); 18];
+    for f in 0..nf {
+        let t = f as f64 / 100.0;
+        let w = 2.0 * std::f64::consts::PI * 0.8 * t;
+        let rp = rot(1, 0.3 * w.sin()) * rot(2, 0.2 * (w + 0.3).sin());
+        let o = Vector3::new(0.3 * t, 0.95 - 0.15 * (1.0 - w.cos()), 0.01 * w.sin());
+        let mut p: Vec<Vector3<f64>> = pelvis.iter().map(|v| o + rp * v).collect();
+        for s in 0..2 {
+            let side = if s == 0 { 1.0 } else { -1.0 };
+            let h = p[4 + s];
+            let ph = 0.6 * (w + s as f64).sin();
+            let rt = rp * rot(2, 0.4 + ph) * rot(0, 0.1 * side * w.cos());
+            let k = h + rt * Vector3::new(0.0, -0.42, 0.0);
+            let kax = k + rt * Vector3::new(0.0, 0.0, 0.05 * side);
+            let rs = rt * rot(2, -0.8 - 0.5 * (w + s as f64).cos()) * rot(1, 0.1 * side);
+            let a = k + rs * Vector3::new(0.0, -0.40, 0.0);
+            let aax = a + rs * Vector3::new(0.0, 0.0, 0.05 * side);
+            let rf = rs * rot(2, 0.3 * (w - 0.5).sin());
+            let heel = a + rf * Vector3::new(-0.05, -0.06, 0.01 * side);
+            let toe = a + rf * Vector3::new(0.16, -0.07, 0.02 * side);
+            p.extend([h, k, a, heel, toe, kax, aax]);
+        }
+        // p: 0..6 pelvis, then per side 7 (a duplicate of the hip centre first)
+        let order = [0, 1, 2, 3, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19];
+        for (j, &i) in order.iter().enumerate() {
+            let v = p[i];
+            pts[j].push([
+                v.x + sigma * rng.normal(),
+                v.y + sigma * rng.normal(),
+                v.z + sigma * rng.normal(),
+            ]);
+        }
+    }
+    // indices: 0 RASI 1 LASI 2 SACR 3 T12, per side base b = 4 + 7 s: h, k, a, heel, toe, kax, aax
+    let mut links = Vec::new();
+    let mut bodies = vec![RigidBody {
+        points: vec![0, 1, 2, 3, 4, 11],
+    }];
+    for s in 0..2 {
+        let b = 4 + 7 * s;
+        let (h, k, a) = (b, b + 1, b + 2);
+        links.extend([
+            Link::new(h, k),
+            Link::new(k, a),
+            Link::new(h, b + 5),
+            Link::new(k, b + 5),
+            Link::new(k, b + 6),
+            Link::new(a, b + 6),
+        ]);
+        bodies.push(RigidBody {
+            points: vec![a, b + 3, b + 4],
+        });
+    }
+    (pts, links, bodies)
+}
+
+fn max_diff<const D: usize>(a: &[Vec<[f64; D]>], b: &[Vec<[f64; D]>]) -> f64 {
+    let mut worst = 0.0f64;
+    for (pa, pb) in a.iter().zip(b) {
+        for (x, y) in pa.iter().zip(pb) {
+            let d: f64 = x.iter().zip(y).map(|(u, v)| (u - v) * (u - v)).sum();
+            worst = worst.max(d.sqrt());
+        }
+    }
+    worst
+}
+
+#[test]
+fn schur_route_equals_dense_reference_on_noisy_legs() {
+    let dense = ConsistencyOptions {
+        solver: ConsistencySolver::DensePinv,
+        ..ConsistencyOptions::default()
+    };
+    let fast = ConsistencyOptions::default();
+    for (sigma, seed) in [(0.002, 1), (0.003, 4), (0.005, 2)] {
+        let (pts, links, bodies) = legs_problem(120, sigma, seed);
+        let t = std::time::Instant::now();
+        let a = make_consistent(&pts, &links, &bodies, &fast).unwrap();
+        let t_fast = t.elapsed().as_secs_f64() / 120.0;
+        let t = std::time::Instant::now();
+        let b = make_consistent(&pts, &links, &bodies, &dense).unwrap();
+        let t_dense = t.elapsed().as_secs_f64() / 120.0;
+        assert_eq!(a.after.len(), 33);
+        let d = max_diff(&a.points, &b.points);
+        eprintln!(
+            "noise {sigma} m: max |fast − reference| {d:.3e} m; iterations {} vs {}; fallback frames {}; {:.1} µs vs {:.1} µs per frame",
+            a.max_iterations_used, b.max_iterations_used, a.fallback_frames, t_fast * 1e6, t_dense * 1e6
+        );
+        // the same iterates: same iteration count; the dense step is borrowed only where the
+        // Hessian is indefinite (large multipliers on the 5 cm axis-point links at high noise)
+        assert_eq!(a.max_iterations_used, b.max_iterations_used);
+        assert_eq!(b.fallback_frames, 0);
+        if sigma <= 0.002 {
+            assert_eq!(a.fallback_frames, 0);
+        } else {
+            assert!(a.fallback_frames <= 12, "{}", a.fallback_frames);
+        }
+        assert!(d <= 1e-10, "{d:e}");
+        for s in &a.after {
+            assert!(s.max_abs_deviation < 1e-10, "{s:?}");
+        }
+        // the same statistics (lengths from the same template frame)
+        for (x, y) in a.before.iter().zip(&b.before) {
+            assert_eq!(x, y);
+        }
+    }
+}
+
+#[test]
+fn schur_route_equals_dense_reference_planar_and_clusters() {
+    let dense = ConsistencyOptions {
+        solver: ConsistencySolver::DensePinv,
+        ..ConsistencyOptions::default()
+    };
+    // planar chain (D = 2), links only: no redundancy
+    let meas = noisy_leg(200, 5);
+    let links = [Link::new(0, 1), Link::new(1, 2), Link::new(2, 3)];
+    let a = make_consistent(&meas, &links, &[], &ConsistencyOptions::default()).unwrap();
+    let b = make_consistent(&meas, &links, &[], &dense).unwrap();
+    let d = max_diff(&a.points, &b.points);
+    eprintln!("planar chain: max |fast − reference| {d:.3e} m");
+    assert!(d <= 1e-10 && a.fallback_frames == 0, "{d:e}");
+    // planar rigid quadrilateral (6 distances for 5 degrees of freedom: one redundant) plus a link
+    let mut rng = Rng(11);
+    let shape = [[0.0, 0.0], [0.2, 0.0], [0.25, 0.1], [0.02, 0.12]];
+    let mut pts = vec![Vec::new(); 5];
+    for f in 0..100 {
+        let (c, s) = ((0.03 * f as f64).cos(), (0.03 * f as f64).sin());
+        for (j, q) in shape.iter().enumerate() {
+            pts[j].push([
+                c * q[0] - s * q[1] + 0.004 * rng.normal(),
+                s * q[0] + c * q[1] + 0.004 * rng.normal(),
+            ]);
+        }
+        let p2 = pts[2][f];
+        pts[4].push([
+            p2[0] + 0.3 + 0.004 * rng.normal(),
+            p2[1] + 0.004 * rng.normal(),
+        ]);
+    }
+    let body = [RigidBody {
+        points: vec![0, 1, 2, 3],
+    }];
+    let l = [Link::new(2, 4)];
+    let a = make_consistent(&pts, &l, &body, &ConsistencyOptions::default()).unwrap();
+    let b = make_consistent(&pts, &l, &body, &dense).unwrap();
+    let d = max_diff(&a.points, &b.points);
+    eprintln!("planar rigid quadrilateral: max |fast − reference| {d:.3e} m");
+    assert!(d <= 1e-10 && a.fallback_frames == 0, "{d:e}");
+    // two rigid 3D clusters sharing a point (a spherical joint), 5 points each
+    let mut rng = Rng(12);
+    let s1 = [
+        [0.0, 0.0, 0.0],
+        [0.1, 0.0, 0.01],
+        [0.0, 0.08, 0.0],
+        [0.03, 0.02, 0.06],
+        [0.0, -0.3, 0.0],
+    ];
+    let s2 = [[0.08, 0.0, 0.0], [0.0, 0.0, 0.07], [0.05, 0.05, 0.05], [0.0, -0.3, 0.02]];
+    let mut pts = vec![Vec::new(); 9];
+    for f in 0..80 {
+        let a = 0.02 * f as f64;
+        let r1 = nalgebra::Rotation3::from_euler_angles(0.3 * a.sin(), a, 0.1 * a);
+        let r2 = r1 * nalgebra::Rotation3::from_euler_angles(0.0, 0.0, -0.5 - 0.4 * a.sin());
+        let j = r1 * Vector3::from(s1[4]);
+        let mut all: Vec<Vector3<f64>> = s1.iter().map(|p| r1 * Vector3::from(*p)).collect();
+        all.extend(s2.iter().map(|p| j + r2 * Vector3::from(*p)));
+        for (k, p) in all.iter().enumerate() {
+            pts[k].push([
+                p.x + 0.003 * rng.normal(),
+                p.y + 0.003 * rng.normal(),
+                p.z + 0.003 * rng.normal(),
+            ]);
+        }
+    }
+    let bodies = [
+        RigidBody {
+            points: vec![0, 1, 2, 3, 4],
+        },
+        RigidBody {
+            points: vec![4, 5, 6, 7, 8],
+        },
+    ];
+    let a = make_consistent(&pts, &[], &bodies, &ConsistencyOptions::default()).unwrap();
+    let b = make_consistent(&pts, &[], &bodies, &dense).unwrap();
+    let d = max_diff(&a.points, &b.points);
+    eprintln!(
+        "two 3D clusters with a shared point: max |fast − reference| {d:.3e} m, iterations {} vs {}",
+        a.max_iterations_used, b.max_iterations_used
+    );
+    assert!(d <= 1e-10 && a.fallback_frames == 0, "{d:e}");
+}
+
+#[test]
+fn progress_is_reported_per_frame() {
+    let meas = noisy_leg(25, 3);
+    let links = [Link::new(0, 1), Link::new(1, 2), Link::new(2, 3)];
+    let mut calls = Vec::new();
+    make_consistent_with_progress(
+        &meas,
+        &links,
+        &[],
+        &ConsistencyOptions::default(),
+        &mut |done, total| calls.push((done, total)),
+    )
+    .unwrap();
+    assert_eq!(calls, (1..=25).map(|d| (d, 25)).collect::<Vec<_>>());
+}

@@ -607,6 +607,9 @@ pub struct LegsOptions {
     pub contact_threshold_n: f64,
     /// Ground vertical axis index of the data (1 = y for OpenSim files, 2 = z for C3D).
     pub vertical_axis: usize,
+    /// Linear solver of the kinematic-consistency step (default: the fast Schur route; the
+    /// dense pseudo-inverse reference is kept for comparisons).
+    pub consistency_solver: myodyn_kinematics::ConsistencySolver,
 }
 
 impl Default for LegsOptions {
@@ -618,6 +621,7 @@ impl Default for LegsOptions {
             order: 2,
             contact_threshold_n: 20.0,
             vertical_axis: 1,
+            consistency_solver: myodyn_kinematics::ConsistencySolver::default(),
         }
     }
 }
@@ -650,6 +654,12 @@ pub struct LegsResult {
     pub landmark_rms_m: f64,
     /// Body mass used (kg).
     pub mass_kg: f64,
+    /// The kinematically consistent landmarks, `[landmark][frame]` (m, data axes): 0 RASIS,
+    /// 1 LASIS, 2 SACR, then per side (right, left; base 3 + 7 s) HJC, KJC, AJC, heel, toe, knee
+    /// axis point, ankle axis point.
+    pub consistent_landmarks: Vec<Vec<[f64; 3]>>,
+    /// Frames where the consistency step fell back to the dense reference solver.
+    pub consistency_fallback_frames: usize,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -898,7 +908,11 @@ pub fn run_legs(
             points: vec![b + 2, b + 3, b + 4],
         }); // foot
     }
-    let rep = make_consistent(&lm, &links, &bodies, &ConsistencyOptions::default())?;
+    let copts = ConsistencyOptions {
+        solver: opts.consistency_solver,
+        ..ConsistencyOptions::default()
+    };
+    let rep = make_consistent(&lm, &links, &bodies, &copts)?;
     let before = rep.before.iter().map(|l| l.range).fold(0.0, f64::max);
     let cl = &rep.points;
     let p = |i: usize, f: usize| v3(cl[i][f]);
@@ -1199,6 +1213,8 @@ pub fn run_legs(
         length_variation_after: after,
         landmark_rms_m: (rms_acc / (8 * nf) as f64).sqrt(),
         mass_kg: subject.mass_kg,
+        consistent_landmarks: rep.points,
+        consistency_fallback_frames: rep.fallback_frames,
     })
 }
 

@@ -138,6 +138,9 @@ pub struct JumpOptions {
     pub offset_window_s: (f64, f64),
     /// Plate index (0-based) under the right and the left foot.
     pub plate_of_foot: [usize; 2],
+    /// Linear solver of the kinematic-consistency step (default: the fast Schur route; the
+    /// dense pseudo-inverse reference is kept for comparisons).
+    pub consistency_solver: myodyn_kinematics::ConsistencySolver,
 }
 
 impl Default for JumpOptions {
@@ -151,6 +154,7 @@ impl Default for JumpOptions {
             contact_threshold_n: 20.0,
             offset_window_s: (0.70, 1.18),
             plate_of_foot: [1, 0],
+            consistency_solver: myodyn_kinematics::ConsistencySolver::default(),
         }
     }
 }
@@ -196,6 +200,12 @@ pub struct JumpResult {
     pub source: PathBuf,
     /// Plausibility of the foot markers, right then left.
     pub foot_checks: [FootMarkerCheck; 2],
+    /// The kinematically consistent landmarks, `[landmark][frame]` (m, the ground axes of the
+    /// moments and reactions), in the module's landmark order.
+    pub consistent_landmarks: Vec<Vec<[f64; 3]>>,
+    /// Frames (summed over the independent groups) where the consistency step fell back to the
+    /// dense reference solver.
+    pub consistency_fallback_frames: usize,
 }
 
 /// Whether one side's heel/toe markers can be on a foot (a marker that goes below the floor, or
@@ -496,8 +506,10 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
     // 1e-10 m is far below marker noise; the model's own lengths are exact anyway (rebuilt from angles)
     let copts = ConsistencyOptions {
         tolerance: 1e-10,
+        solver: opts.consistency_solver,
         ..ConsistencyOptions::default()
     };
+    let mut fallback_frames = 0;
     let mut consistent = lm.clone();
     let mut before = 0.0f64;
     for (links, bodies) in &groups {
@@ -522,6 +534,7 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
             .collect();
         let rep = make_consistent(&sub, &l2, &b2, &copts)?;
         before = rep.before.iter().map(|l| l.range).fold(before, f64::max);
+        fallback_frames += rep.fallback_frames;
         for (k, &g) in pts.iter().enumerate() {
             consistent[g] = rep.points[k].clone();
         }
@@ -903,6 +916,8 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
         sign_notes,
         source: c.source.clone(),
         foot_checks,
+        consistent_landmarks: consistent,
+        consistency_fallback_frames: fallback_frames,
     })
 }
 
