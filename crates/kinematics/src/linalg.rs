@@ -118,46 +118,56 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
 /// symmetric, row-major `n × n`); `col` is scratch of length `n`.
 pub(crate) fn cholesky_inverse(l: &[f64], inv: &mut [f64], col: &mut [f64], n: usize) {
     for c in 0..n {
-        // solve L y = e_c (y_i = 0 for i < c), then Lᵀ x = y
-        col[..n].iter_mut().for_each(|v| *v = 0.0);
+        // solve L y = e_c (y_i = 0 for i < c), then Lᵀ x = y for x_i, i ≥ c only (back
+        // substitution from the bottom needs no x_k with k < i); the rest by symmetry
         col[c] = 1.0 / l[c * n + c];
         for i in c + 1..n {
-            let mut s = 0.0;
-            for k in c..i {
-                s -= l[i * n + k] * col[k];
-            }
-            col[i] = s / l[i * n + i];
+            let row = &l[i * n + c..i * n + i];
+            let s: f64 = row.iter().zip(&col[c..i]).map(|(a, b)| a * b).sum();
+            col[i] = -s / l[i * n + i];
         }
-        for i in (0..n).rev() {
+        for i in (c..n).rev() {
             let mut s = col[i];
             for k in i + 1..n {
                 s -= l[k * n + i] * col[k];
             }
             col[i] = s / l[i * n + i];
         }
-        for i in 0..n {
+        for i in c..n {
             inv[i * n + c] = col[i];
+            inv[c * n + i] = col[i];
         }
     }
 }
 
 /// Minimum-norm least-squares solution `x = s⁺ b` of the symmetric positive semi-definite system
 /// `s x = b`, from a Cholesky factorisation with diagonal pivoting (Higham, *Accuracy and
-/// Stability of Numerical Algorithms*, 2nd ed., §10.3), `P s Pᵀ = L Lᵀ` with `L` (`n × r`) of
-/// full column rank `r`: then `s⁺ = Pᵀ L (Lᵀ L)⁻² Lᵀ P`. The factorisation stops when the largest
+/// Stability of Numerical Algorithms*, 2nd ed., §10.3), `P s Pᵀ = [L₁₁; L₂₁] [L₁₁; L₂₁]ᵀ` with
+/// `L₁₁` (`r × r`) lower triangular, `r` the rank. The factorisation stops when the largest
 /// remaining pivot is at most `rel_tol` times the largest diagonal entry of `s` (the rank
-/// decision, like the eigenvalue cut-off of [`sym_pinv_solve`]). For `n × n` this costs about
-/// `n³/3` flops against the tens of `n³` of the Jacobi eigen-decomposition.
+/// decision, like the eigenvalue cut-off of [`sym_pinv_solve`]). Then, with the null-space basis
+/// `Z = Pᵀ [−L₁₁⁻ᵀ L₂₁ᵀ; I]` (`n × (n − r)`) and `Π = I − Z (ZᵀZ)⁻¹ Zᵀ` the orthogonal
+/// projector on range(s):
 ///
-/// `s` (row-major `n × n`, both triangles) is destroyed, `b` is replaced by `x`; `perm`, `tmp`
-/// (length `n`) and `gram` (`n × n`) are scratch. Returns the rank, or `None` if `s` is not
+/// ```text
+/// (s) => P, L₁₁, L₂₁, r           pivoted Cholesky, lower triangle only
+/// (L, b) => b' = Π b              b projected on range(s)
+/// (L, b') => x_B                  basic solution, L₁₁ L₁₁ᵀ x₁ = b'₁, x₂ = 0 (exact as b' ∈ range)
+/// (x_B) => x = Π x_B              the solution in range(s) = the minimum-norm one = s⁺ b
+/// ```
+///
+/// About `n³/6` flops (plus `(n − r) r²/2` for `Z`), against the tens of `n³` of the Jacobi
+/// eigen-decomposition.
+///
+/// `s` (row-major `n × n`, lower triangle read) is destroyed, `b` is replaced by `x`; `perm`,
+/// `tmp` (length `n`) and `z` (`n × n`) are scratch. Returns the rank, or `None` if `s` is not
 /// positive semi-definite beyond round-off or not finite.
 pub(crate) fn psd_pinv_solve(
     s: &mut [f64],
     b: &mut [f64],
     perm: &mut [usize],
     tmp: &mut [f64],
-    gram: &mut [f64],
+    z: &mut [f64],
     n: usize,
     rel_tol: f64,
 ) -> Option<usize> {
@@ -169,9 +179,9 @@ pub(crate) fn psd_pinv_solve(
         return None;
     }
     let tol = rel_tol * dmax;
-    // outer-product (right-looking) factorisation of the symmetrically permuted matrix, swaps
-    // done physically: row i of the working matrix is row perm[i] of the original; the columns
-    // left of the current one hold L, the trailing block the (full, symmetric) Schur complement
+    // right-looking factorisation of the symmetrically permuted matrix on the lower triangle,
+    // swaps done physically (row i of the working matrix is row perm[i] of the original): the
+    // columns left of the current one hold L, the trailing lower triangle the Schur complement
     let mut rank = n;
     for j in 0..n {
         let (mut p, mut best) = (j, f64::NEG_INFINITY);
@@ -190,10 +200,15 @@ pub(crate) fn psd_pinv_solve(
             break;
         }
         if p != j {
-            for k in 0..n {
+            // symmetric swap of indices j < p in lower-triangle storage
+            for k in 0..j {
                 s.swap(j * n + k, p * n + k);
             }
-            for k in 0..n {
+            s.swap(j * n + j, p * n + p);
+            for k in j + 1..p {
+                s.swap(k * n + j, p * n + k);
+            }
+            for k in p + 1..n {
                 s.swap(k * n + j, k * n + p);
             }
             perm.swap(j, p);
@@ -201,16 +216,20 @@ pub(crate) fn psd_pinv_solve(
         }
         let d = best.sqrt();
         s[j * n + j] = d;
+        let inv = 1.0 / d;
+        // column j of L, also kept contiguous in tmp for the rank-1 update of the trailing block
         for i in j + 1..n {
-            s[i * n + j] /= d;
+            s[i * n + j] *= inv;
+            tmp[i] = s[i * n + j];
         }
         for i in j + 1..n {
-            let lij = s[i * n + j];
+            let lij = tmp[i];
             if lij == 0.0 {
                 continue;
             }
-            for k in j + 1..n {
-                s[i * n + k] -= lij * s[k * n + j];
+            let row = &mut s[i * n + j + 1..=i * n + i];
+            for (x, &l) in row.iter_mut().zip(&tmp[j + 1..=i]) {
+                *x -= lij * l;
             }
         }
     }
@@ -221,56 +240,193 @@ pub(crate) fn psd_pinv_solve(
         }
     }
     let r = rank;
-    // L is s[i * n + j] for j < r, i >= j (rows in pivoted order)
-    // y = Lᵀ b
-    for j in 0..r {
-        let mut v = 0.0;
-        for i in j..n {
-            v += s[i * n + j] * b[i];
-        }
-        tmp[j] = v;
-    }
-    // M = Lᵀ L (r × r, lower triangle, row-major with stride r), then its Cholesky factor
-    for j in 0..r {
-        for k in 0..=j {
-            let mut v = 0.0;
-            for i in j..n {
-                v += s[i * n + j] * s[i * n + k];
-            }
-            gram[j * r + k] = v;
-        }
-    }
-    if !cholesky(gram, r) {
-        return None;
-    }
-    // w = M⁻¹ M⁻¹ y: two solves with R Rᵀ
-    for _ in 0..2 {
+    let q = n - r;
+    // Z (pivoted order) stored column-wise: z[c * n + i], c < q; rows r.. are the identity,
+    // rows ..r solve L₁₁ᵀ y = −(row r + c of L₂₁)ᵀ
+    for c in 0..q {
+        let zc = &mut z[c * n..c * n + n];
         for i in 0..r {
-            let mut v = tmp[i];
-            for k in 0..i {
-                v -= gram[i * r + k] * tmp[k];
-            }
-            tmp[i] = v / gram[i * r + i];
+            zc[i] = -s[(r + c) * n + i];
         }
         for i in (0..r).rev() {
-            let mut v = tmp[i];
+            let mut v = zc[i];
             for k in i + 1..r {
-                v -= gram[k * r + i] * tmp[k];
+                v -= s[k * n + i] * zc[k];
             }
-            tmp[i] = v / gram[i * r + i];
+            zc[i] = v / s[i * n + i];
+        }
+        for i in r..n {
+            zc[i] = if i - r == c { 1.0 } else { 0.0 };
         }
     }
-    // x' = L w (in pivoted order, into b), then x[perm[i]] = x'[i]
-    for i in 0..n {
-        let mut v = 0.0;
-        for j in 0..r.min(i + 1) {
-            v += s[i * n + j] * tmp[j];
+    // ZᵀZ (q × q) and its Cholesky factor in the trailing block of `s` (free now: it held the
+    // round-off Schur complement)
+    for a in 0..q {
+        for c in 0..=a {
+            let mut v = 0.0;
+            for i in 0..n {
+                v += z[a * n + i] * z[c * n + i];
+            }
+            s[(r + a) * n + r + c] = v;
         }
-        b[i] = v;
     }
+    if q > 0 && !cholesky_sub(s, n, r, q) {
+        return None;
+    }
+    // b' = Π b, then the basic solution, then x = Π x_B
+    project_out(s, z, b, tmp, n, r, q);
+    for i in 0..r {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= s[i * n + k] * b[k];
+        }
+        b[i] = v / s[i * n + i];
+    }
+    for i in (0..r).rev() {
+        let mut v = b[i];
+        for k in i + 1..r {
+            v -= s[k * n + i] * b[k];
+        }
+        b[i] = v / s[i * n + i];
+    }
+    for v in b.iter_mut().take(n).skip(r) {
+        *v = 0.0;
+    }
+    project_out(s, z, b, tmp, n, r, q);
     tmp[..n].copy_from_slice(&b[..n]);
     for i in 0..n {
         b[perm[i]] = tmp[i];
     }
     Some(rank)
+}
+
+/// Cholesky in place of the `q × q` block of `s` (row stride `n`) starting at `(r, r)`.
+fn cholesky_sub(s: &mut [f64], n: usize, r: usize, q: usize) -> bool {
+    let at = |i: usize, j: usize| (r + i) * n + r + j;
+    for j in 0..q {
+        let mut d = s[at(j, j)];
+        for k in 0..j {
+            d -= s[at(j, k)] * s[at(j, k)];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        s[at(j, j)] = d;
+        for i in j + 1..q {
+            let mut v = s[at(i, j)];
+            for k in 0..j {
+                v -= s[at(i, k)] * s[at(j, k)];
+            }
+            s[at(i, j)] = v / d;
+        }
+    }
+    true
+}
+
+/// `v ← v − Z (ZᵀZ)⁻¹ Zᵀ v` with `Z` in `z` (column-wise, `q` columns of length `n`) and the
+/// Cholesky factor of `ZᵀZ` in the `(r, r)` block of `s`; `tmp[..q]` is scratch.
+fn project_out(s: &[f64], z: &[f64], v: &mut [f64], tmp: &mut [f64], n: usize, r: usize, q: usize) {
+    if q == 0 {
+        return;
+    }
+    let at = |i: usize, j: usize| (r + i) * n + r + j;
+    for c in 0..q {
+        let mut w = 0.0;
+        for i in 0..n {
+            w += z[c * n + i] * v[i];
+        }
+        tmp[c] = w;
+    }
+    for i in 0..q {
+        let mut w = tmp[i];
+        for k in 0..i {
+            w -= s[at(i, k)] * tmp[k];
+        }
+        tmp[i] = w / s[at(i, i)];
+    }
+    for i in (0..q).rev() {
+        let mut w = tmp[i];
+        for k in i + 1..q {
+            w -= s[at(k, i)] * tmp[k];
+        }
+        tmp[i] = w / s[at(i, i)];
+    }
+    for c in 0..q {
+        let t = tmp[c];
+        for i in 0..n {
+            v[i] -= t * z[c * n + i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic pseudo-random numbers in [−1, 1).
+    fn rnd(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn psd_pinv_equals_eigen_pinv_on_rank_deficient_matrices() {
+        let mut st = 0x9e3779b97f4a7c15u64;
+        for (n, rank) in [(1, 1), (5, 5), (6, 4), (12, 9), (33, 30), (20, 1), (8, 0)] {
+            // s = A Aᵀ with A n × rank, and an inconsistent right-hand side
+            let a: Vec<f64> = (0..n * rank).map(|_| rnd(&mut st)).collect();
+            let mut s = vec![0.0; n * n];
+            for i in 0..n {
+                for j in 0..n {
+                    s[i * n + j] = (0..rank).map(|k| a[i * rank + k] * a[j * rank + k]).sum();
+                }
+            }
+            let b: Vec<f64> = (0..n).map(|_| rnd(&mut st)).collect();
+            let (mut s1, mut x1) = (s.clone(), b.clone());
+            let (mut v, mut t) = (vec![0.0; n * n], vec![0.0; n]);
+            sym_pinv_solve(&mut s1, &mut x1, &mut v, &mut t, n, 1e-12);
+            let (mut s2, mut x2) = (s.clone(), b.clone());
+            let (mut perm, mut z) = (vec![0; n], vec![0.0; n * n]);
+            let r = psd_pinv_solve(&mut s2, &mut x2, &mut perm, &mut t, &mut z, n, 1e-12);
+            assert_eq!(r, Some(rank), "n {n}");
+            let scale = x1.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            let err = x1.iter().zip(&x2).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            assert!(err <= 1e-9 * scale, "n {n} rank {rank}: {err:e} (scale {scale:e})");
+        }
+        // not positive semi-definite
+        let mut s = vec![1.0, 0.0, 0.0, -1.0];
+        let mut b = vec![1.0, 1.0];
+        let (mut perm, mut t, mut z) = (vec![0; 2], vec![0.0; 2], vec![0.0; 4]);
+        assert_eq!(psd_pinv_solve(&mut s, &mut b, &mut perm, &mut t, &mut z, 2, 1e-12), None);
+    }
+
+    #[test]
+    fn cholesky_inverse_is_the_inverse() {
+        let mut st = 12345u64;
+        let n = 18;
+        let a: Vec<f64> = (0..n * n).map(|_| rnd(&mut st)).collect();
+        let mut h = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                h[i * n + j] = (0..n).map(|k| a[i * n + k] * a[j * n + k]).sum::<f64>()
+                    + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        let mut l = h.clone();
+        assert!(cholesky(&mut l, n));
+        let (mut inv, mut col) = (vec![0.0; n * n], vec![0.0; n]);
+        cholesky_inverse(&l, &mut inv, &mut col, n);
+        for i in 0..n {
+            for j in 0..n {
+                let p: f64 = (0..n).map(|k| h[i * n + k] * inv[k * n + j]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((p - want).abs() < 1e-10, "({i}, {j}): {p}");
+            }
+        }
+        let mut not_pd = vec![1.0, 2.0, 2.0, 1.0];
+        assert!(!cholesky(&mut not_pd, 2));
+    }
 }
