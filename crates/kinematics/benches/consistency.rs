@@ -19,7 +19,7 @@ mod common;
 fn planar(c: &mut Criterion) {
     let nf = 1000;
     let l = [0.42, 0.40, 0.15];
-    let mut pts = vec![Vec::with_capacity(nf); 4];
+    let mut pts: Vec<Vec<[f64; 2]>> = (0..4).map(|_| Vec::with_capacity(nf)).collect();
     for f in 0..nf {
         let t = f as f64 / 100.0;
         let q = [-1.57 + 0.4 * t.sin(), -1.6 + 0.5 * t.cos(), 0.1 * t.sin()];

@@ -15,14 +15,24 @@
 //! ```
 //!
 //! (`J` the constraint Jacobian, `∇²c_k` constant for distance constraints), which converges
-//! quadratically. The system is solved by a symmetric eigen-decomposition pseudo-inverse, so
-//! redundant constraints (all pairwise distances of a rigid body) are handled. Each frame starts
-//! from its own measurement with the multipliers of the previous frame (warm start).
+//! quadratically. The system is singular when constraints are redundant (all pairwise distances
+//! of a rigid body); each step is its minimum-norm (pseudo-inverse) solution. The default route
+//! ([`ConsistencySolver::Schur`]) computes that step through the `N × N` Hessian (N points; it is
+//! `(I + Ω(λ)) ⊗ I_D`, `Ω` the weighted Laplacian of the constraint graph) and the `M × M` Schur
+//! complement on the multipliers with a rank-revealing pivoted Cholesky; the original dense
+//! eigen-decomposition of the whole KKT matrix ([`ConsistencySolver::DensePinv`]) is kept as the
+//! reference. Both follow the same iterates (equal to rounding: the test suite checks 1e-10 m on
+//! both body44 examples and on synthetic noisy frames; they agree to about 1e-15 m). The body44
+//! jump's 18-point, 33-distance group costs about 40 µs per frame instead of about 30 ms. Each
+//! frame starts from its own measurement with the multipliers of the previous frame (warm start).
 //!
 //! Rigid bodies are expanded into all pairwise distances of their points. Their lengths come from a
 //! template frame — the frame whose pairwise distances are closest (least squares) to the trial
 //! means — so that the lengths are those of a realisable shape (trial means of the pairwise
 //! distances of a noisy cluster generally are not).
+
+// Dense index arithmetic mirrors the matrix formulas; the negated comparisons reject NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::error::KinError;
 use crate::linalg::{cholesky, cholesky_inverse, psd_pinv_solve, sym_pinv_solve};

@@ -1,5 +1,8 @@
-//! In-place dense symmetric eigen-decomposition (cyclic Jacobi) used for rank-robust solves
-//! without allocation.
+//! In-place dense symmetric solvers without allocation: cyclic Jacobi eigen-decomposition
+//! pseudo-inverse (the reference), Cholesky and its inverse, and the minimum-norm solution of a
+//! positive semi-definite system by pivoted Cholesky (the fast consistency step).
+// Dense index arithmetic mirrors the matrix formulas; the negated comparisons reject NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 /// Cyclic Jacobi eigen-decomposition of the symmetric row-major `n × n` matrix `a` (destroyed:
 /// its diagonal ends up holding the eigenvalues); `v` receives the eigenvectors as columns.

@@ -49,7 +49,7 @@ pub fn legs_problem(
         Vector3::new(-0.03, -0.08, 0.08),  // right hip centre
         Vector3::new(-0.03, -0.08, -0.08), // left hip centre
     ];
-    let mut pts = vec![Vec::with_capacity(nf); 18];
+    let mut pts: Vec<Vec<[f64; 3]>> = (0..18).map(|_| Vec::with_capacity(nf)).collect();
     for f in 0..nf {
         let t = f as f64 / 100.0;
         let w = 2.0 * std::f64::consts::PI * 0.8 * t;
