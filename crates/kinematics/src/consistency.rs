@@ -426,6 +426,8 @@ struct Work {
     perm: Vec<usize>,
     mtmp: Vec<f64>,
     gram: Vec<f64>,
+    /// `G[a_k, ·] − G[b_k, ·]` per constraint (`M × N`).
+    wk: Vec<f64>,
     /// Iterations of the current frame done by the dense route.
     dense_steps: usize,
 }
@@ -455,6 +457,7 @@ impl Work {
             perm: vec![0; m],
             mtmp: vec![0.0; m],
             gram: vec![0.0; m * m],
+            wk: vec![0.0; m * np],
             dense_steps: 0,
         }
     }
@@ -590,12 +593,19 @@ fn schur_step<const D: usize>(cons: &[(usize, usize, f64)], np: usize, ws: &mut 
     let g = &ws.ginv;
     // u = H⁻¹ (−∇L)
     for i in 0..np {
-        for d in 0..D {
-            let mut s = 0.0;
-            for j in 0..np {
-                s += g[i * np + j] * ws.rhs[j * D + d];
+        let mut acc = [0.0; D];
+        for (j, &gij) in g[i * np..i * np + np].iter().enumerate() {
+            for d in 0..D {
+                acc[d] += gij * ws.rhs[j * D + d];
             }
-            ws.u[i * D + d] = s;
+        }
+        ws.u[i * D..i * D + D].copy_from_slice(&acc);
+    }
+    // rows of G for each constraint, W_k = G[a_k, ·] − G[b_k, ·]
+    for (k, &(a, b, _)) in cons.iter().enumerate() {
+        let (ga, gb) = (&g[a * np..a * np + np], &g[b * np..b * np + np]);
+        for ((w, &x), &y) in ws.wk[k * np..k * np + np].iter_mut().zip(ga).zip(gb) {
+            *w = x - y;
         }
     }
     for (k, &(a, b, _)) in cons.iter().enumerate() {
@@ -606,15 +616,15 @@ fn schur_step<const D: usize>(cons: &[(usize, usize, f64)], np: usize, ws: &mut 
         }
         // J H⁻¹ g + c, and rhs holds −c
         ws.bs[k] = s - ws.rhs[nv + k];
+        // lower triangle of S (all psd_pinv_solve reads)
+        let wk = &ws.wk[k * np..k * np + np];
         for (l, &(al, bl, _)) in cons.iter().enumerate().take(k + 1) {
             let dl = &ws.dvec[l * D..l * D + D];
             let mut dot = 0.0;
             for d in 0..D {
                 dot += dk[d] * dl[d];
             }
-            let v = dot * (g[a * np + al] - g[a * np + bl] - g[b * np + al] + g[b * np + bl]);
-            ws.schur[k * m + l] = v;
-            ws.schur[l * m + k] = v;
+            ws.schur[k * m + l] = dot * (wk[al] - wk[bl]);
         }
     }
     if psd_pinv_solve(
@@ -640,13 +650,13 @@ fn schur_step<const D: usize>(cons: &[(usize, usize, f64)], np: usize, ws: &mut 
         }
     }
     for i in 0..np {
-        for d in 0..D {
-            let mut s = 0.0;
-            for j in 0..np {
-                s += g[i * np + j] * ws.w[j * D + d];
+        let mut acc = [0.0; D];
+        for (j, &gij) in g[i * np..i * np + np].iter().enumerate() {
+            for d in 0..D {
+                acc[d] += gij * ws.w[j * D + d];
             }
-            ws.rhs[i * D + d] = s;
         }
+        ws.rhs[i * D..i * D + D].copy_from_slice(&acc);
     }
     ws.rhs[nv..nv + m].copy_from_slice(&ws.bs[..m]);
     true

@@ -129,12 +129,13 @@ pub(crate) fn cholesky_inverse(l: &[f64], inv: &mut [f64], col: &mut [f64], n: u
             let s: f64 = row.iter().zip(&col[c..i]).map(|(a, b)| a * b).sum();
             col[i] = -s / l[i * n + i];
         }
+        // column-oriented (axpy with the contiguous row i of L): no serial dependency chain
         for i in (c..n).rev() {
-            let mut s = col[i];
-            for k in i + 1..n {
-                s -= l[k * n + i] * col[k];
+            let x = col[i] / l[i * n + i];
+            col[i] = x;
+            for (y, &lik) in col[c..i].iter_mut().zip(&l[i * n + c..i * n + i]) {
+                *y -= lik * x;
             }
-            col[i] = s / l[i * n + i];
         }
         for i in c..n {
             inv[i * n + c] = col[i];
@@ -252,11 +253,11 @@ pub(crate) fn psd_pinv_solve(
             zc[i] = -s[(r + c) * n + i];
         }
         for i in (0..r).rev() {
-            let mut v = zc[i];
-            for k in i + 1..r {
-                v -= s[k * n + i] * zc[k];
+            let x = zc[i] / s[i * n + i];
+            zc[i] = x;
+            for (y, &lik) in zc[..i].iter_mut().zip(&s[i * n..i * n + i]) {
+                *y -= lik * x;
             }
-            zc[i] = v / s[i * n + i];
         }
         for i in r..n {
             zc[i] = if i - r == c { 1.0 } else { 0.0 };
@@ -286,11 +287,11 @@ pub(crate) fn psd_pinv_solve(
         b[i] = v / s[i * n + i];
     }
     for i in (0..r).rev() {
-        let mut v = b[i];
-        for k in i + 1..r {
-            v -= s[k * n + i] * b[k];
+        let x = b[i] / s[i * n + i];
+        b[i] = x;
+        for (y, &lik) in b[..i].iter_mut().zip(&s[i * n..i * n + i]) {
+            *y -= lik * x;
         }
-        b[i] = v / s[i * n + i];
     }
     for v in b.iter_mut().take(n).skip(r) {
         *v = 0.0;
