@@ -23,7 +23,7 @@
 //! eigen-decomposition of the whole KKT matrix ([`ConsistencySolver::DensePinv`]) is kept as the
 //! reference. Both follow the same iterates (equal to rounding: the test suite checks 1e-10 m on
 //! both body44 examples and on synthetic noisy frames; they agree to about 1e-15 m). The body44
-//! jump's 18-point, 33-distance group costs about 40 µs per frame instead of about 30 ms. Each
+//! jump's consistency costs some 40–65 µs per frame instead of about 30 ms. Each
 //! frame starts from its own measurement with the multipliers of the previous frame (warm start).
 //!
 //! Rigid bodies are expanded into all pairwise distances of their points. Their lengths come from a
