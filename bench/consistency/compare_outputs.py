@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare every CSV (and the numbers of summary.json) of two `myodyn spatial` output folders.
+"""Compare every CSV (and the numbers of summary.json) of two `myodyn run` output folders.
 
 Usage: compare_outputs.py BASELINE_DIR NEW_DIR [--rel 1e-6] [--abs 1e-9]
 

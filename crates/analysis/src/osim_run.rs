@@ -303,7 +303,8 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     let mut id = run_id_processed(&model, time, q, u, udot, loads.as_ref()).map_err(|e| err!("inverse dynamics: {e}"))?;
     if let (Some(w), None) = (&study.time, &ik_tables) {
         let (a, b) = (w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY));
-        let keep: Vec<usize> = (0..id.time.len()).filter(|&i| id.time[i] >= a - 1e-9 && id.time[i] <= b + 1e-9).collect();
+        // OpenSim stamps its first frame a few 1e-7 s early: select with half a sample's tolerance
+        let keep: Vec<usize> = myodyn_osim::window_frames(&id.time, w.start, w.end, myodyn_osim::half_sample(&id.time)).collect();
         if keep.is_empty() {
             bail!("[time] start = {a}, end = {b}: no frame lies in that window ({} to {} s)", id.time[0], id.time[id.time.len() - 1]);
         }
@@ -380,6 +381,32 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     so_written?;
     if let Some((_, e)) = &ik_tables {
         outset.write_csv("ik_marker_errors.csv", e)?;
+    }
+    // [output] muscle_analysis: OpenSim MuscleAnalysis-style lengths and moment arms
+    if study.output.as_ref().and_then(|o| o.muscle_analysis).unwrap_or(false) {
+        let ma = myodyn_osim::MuscleAnalysis::run(&model, &id.time, &id.q, Some(&id.u)).map_err(|e| err!("muscle analysis: {e}"))?;
+        let mut lt = Table::new("muscle_tendon_lengths", ma.time.clone());
+        for (m, name) in ma.muscles.iter().enumerate() {
+            lt.push(name.clone(), ma.length[m].clone());
+        }
+        outset.write_csv("muscle_tendon_lengths.csv", &lt)?;
+        let mut text = String::from("time,muscle,coordinate,moment_arm\n");
+        let mut buf = zmij::Buffer::new();
+        for (m, c) in ma.spanned(1e-9) {
+            for (k, &t) in ma.time.iter().enumerate() {
+                text.push_str(buf.format(t));
+                text.push(',');
+                text.push_str(&ma.muscles[m]);
+                text.push(',');
+                text.push_str(&ma.coordinates[c]);
+                text.push(',');
+                text.push_str(buf.format(ma.moment_arm[m][c][k]));
+                text.push('\n');
+            }
+        }
+        outset.write_text("moment_arms.csv", &text)?;
+        facts["muscle_analysis"] = json!({"muscle_tendon_lengths": "m, per muscle (path with wrapping, as OpenSim's MuscleAnalysis)",
+            "moment_arms": "m, long format time,muscle,coordinate,moment_arm; pairs whose moment arm exceeds 1e-9 m somewhere; OpenSim's computeMomentArm convention (−∂L/∂q at its tangent points)"});
     }
     let so_failures = so_result.as_ref().map(|(r, _)| r.failures.clone()).unwrap_or_default();
     let jm = &id_tables[0].1;

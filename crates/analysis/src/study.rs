@@ -397,6 +397,9 @@ pub struct OutputSection {
     pub clinical: Option<bool>,
     /// Write SVG plots (default true; models that plot: leg3, body12, body44).
     pub plots: Option<bool>,
+    /// OpenSim models: also write muscle_tendon_lengths.csv and moment_arms.csv (OpenSim
+    /// MuscleAnalysis-style; default false).
+    pub muscle_analysis: Option<bool>,
 }
 
 /// `[time]`.
@@ -659,6 +662,9 @@ impl Study {
         let is_c3d = |f: &Path| f.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
         let planar_only = "a key of the planar leg";
         let o = self.output.as_ref();
+        if family != Family::Osim {
+            not_for("[output] muscle_analysis", o.is_some_and(|o| o.muscle_analysis.is_some()), "it is the OpenSim models' MuscleAnalysis")?;
+        }
         match family {
             Family::Leg3 => {
                 if !has_markers {
@@ -808,7 +814,7 @@ impl Study {
                 not_for("[contact]", self.contact.is_some(), "it is for body12")?;
                 not_for("[forward]", self.forward.is_some(), "the round trip is for leg3")?;
                 not_for("[time]", self.time.is_some(), "the trial is analysed whole")?;
-                not_for("[output]", o.is_some(), "it writes no plots or clinical tables")?;
+                not_for("[output]", o.is_some_and(|o| o.plots.is_some() || o.clinical.is_some() || o.muscle_analysis.is_some()), "it writes no plots or clinical tables")?;
             }
             Family::Osim => {
                 not_for("[model] segments / gravity", !self.model.segments.is_empty() || self.model.gravity.is_some(), "an .osim model has its own")?;
@@ -819,7 +825,7 @@ impl Study {
                 not_for("[inverse_dynamics]", self.inverse_dynamics.is_some(), "OpenSim's ID has one formulation")?;
                 not_for("[contact]", self.contact.is_some(), "it is for body12")?;
                 not_for("[forward]", self.forward.is_some(), "the round trip is for leg3")?;
-                not_for("[output]", o.is_some(), "OpenSim runs write tables and .sto files only")?;
+                not_for("[output] plots / clinical", o.is_some_and(|o| o.plots.is_some() || o.clinical.is_some()), "OpenSim runs write tables and .sto files only")?;
                 if let Some(m) = &self.muscles {
                     for (k, set) in [("set", m.set.is_some()), ("hill", m.hill.is_some()), ("reserves", m.reserves.is_some()), ("reserve_weight", m.reserve_weight.is_some()), ("reserve_torque", m.reserve_torque.is_some()), ("pelvis", m.pelvis.is_some()), ("specific_tension", m.specific_tension.is_some())] {
                         if set {
