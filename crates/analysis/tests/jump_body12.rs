@@ -300,6 +300,17 @@ fn write(r: &jump::JumpResult, dir: &std::path::Path, study: &std::path::Path) -
     set.commit().unwrap()
 }
 
+/// The example study's analysis, run once and shared by the tests that read it.
+fn example_jump() -> &'static (jump::JumpConfig, jump::JumpResult) {
+    static R: std::sync::OnceLock<(jump::JumpConfig, jump::JumpResult)> = std::sync::OnceLock::new();
+    R.get_or_init(|| {
+        let study = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/jump/study.toml"));
+        let cfg = jump_cfg(&study).unwrap();
+        let r = jump::analyse_jump(&cfg).unwrap();
+        (cfg, r)
+    })
+}
+
 fn jump_file() -> Option<PathBuf> {
     let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/jump/vertical_jump_sample_jump2.c3d"));
     if p.exists() {
@@ -322,8 +333,7 @@ fn real_jump_meets_the_issue_figures() {
     assert_ne!(lat, med);
     // the study file of the examples
     let study = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/jump/study.toml"));
-    let cfg = jump_cfg(&study).unwrap();
-    let r = jump::analyse_jump(&cfg).unwrap();
+    let (cfg, r) = example_jump();
     let s = &r.summary;
     let num = |k: &str| s[k].as_f64().unwrap_or_else(|| panic!("summary key {k}"));
     let g = num("flight_gravity_mps2");
@@ -384,6 +394,7 @@ fn real_jump_meets_the_issue_figures() {
     let mut cfg2 = cfg.clone();
     cfg2.mass_kg = Some(70.0);
     cfg2.plots = false;
+    cfg2.muscles = None;
     let r2 = jump::analyse_jump(&cfg2).unwrap();
     assert_eq!(r2.body_mass_kg, 70.0);
     assert!((r2.planar.model.total_mass() - 70.0).abs() < 1e-9);
@@ -499,10 +510,9 @@ fn synthetic_support_hybrid_meets_the_joint_torques_and_the_free_body_balance_be
 fn real_jump_hybrid_actuation() {
     let Some(_) = jump_file() else { return };
     let study = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/jump/study.toml"));
-    let cfg = jump_cfg(&study).unwrap();
+    let (cfg, r) = example_jump();
     let o = cfg.muscles.as_ref().expect("the example turns the muscles on");
     assert_eq!(o.set, "leg23");
-    let r = jump::analyse_jump(&cfg).unwrap();
     let mr = r.muscles.as_ref().unwrap();
     let p = &r.planar;
     let nf = p.time.len();

@@ -107,3 +107,33 @@ fn failing_run_leaves_output_folder_untouched() {
     assert_eq!(names, vec!["keep.txt".to_string()]);
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 2, "no staging folder left beside the output");
 }
+
+/// The planar body12 and 3D body44 studies of one jump report the same body mass and the same
+/// phases: both come from the one trial stage (`jump::trial_jump`).
+#[test]
+fn body12_and_body44_of_one_jump_share_mass_and_phases() {
+    if !Path::new(DATA).exists() {
+        println!("SKIPPED (data absent): {DATA}");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let mut summaries = Vec::new();
+    for name in ["jump", "body44_jump"] {
+        let study = Path::new(EXAMPLES).join(name).join("study.toml");
+        let out = tmp.path().join(name);
+        run_study(&study, &out).unwrap();
+        let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        summaries.push(s);
+    }
+    let (a, b) = (&summaries[0], &summaries[1]);
+    assert_eq!(a["body_mass_kg"], b["body_mass_kg"]);
+    assert_eq!(a["body_mass_source"], b["body_mass_source"]);
+    let m = a["body_mass_kg"].as_f64().unwrap();
+    assert!((m - 62.88).abs() < 0.01, "{m}");
+    assert_eq!(a["phases"], b["phases"]);
+    let ph = a["phases"].as_array().unwrap();
+    assert_eq!(ph.iter().map(|p| p["kind"].as_str().unwrap()).collect::<Vec<_>>(), ["support", "flight", "support"]);
+    for s in &summaries {
+        assert!(s["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("right foot markers")), "{}", s["warnings"]);
+    }
+}
