@@ -113,7 +113,7 @@ pub fn c3d_info(path: &Path, json: bool) -> Result<String> {
 /// load is applied (a zero force has no moment about any point); the count is reported.
 pub fn grf_storage(c: &C3d, threshold_n: f64) -> Result<(Storage, Vec<usize>)> {
     let pfs = c.force_platforms()?;
-    if !(!pfs.is_empty()) {
+    if pfs.is_empty() {
         bail!("{}: the file has no force platform", c.source.display());
     }
     let opts = PlatformOptions { threshold_n, offset_window_s: None };

@@ -366,7 +366,7 @@ fn real_jump_meets_the_issue_figures() {
     assert!(r.states.contains(&FrameState::Support(ContactMode::Toes)) && r.states.contains(&FrameState::Support(ContactMode::FlatFoot)));
     // the outputs
     let dir = tempfile::tempdir().unwrap();
-    let files = write(&r, dir.path(), &study);
+    let files = write(r, dir.path(), &study);
     for f in ["joint_moments.csv", "ground_reaction.csv", "flight_residuals.csv", "joint_moments_per_kg.csv", "com.csv", "summary.json", "ground_reaction.svg"] {
         assert!(files.iter().any(|p| p.ends_with(f)), "{f} missing");
     }
@@ -523,12 +523,12 @@ fn real_jump_hybrid_actuation() {
     for f in 0..nf {
         let mf = &mr.frames[f];
         let w = myodyn_analysis::muscles::status_word(mf);
-        *counts.entry((jump::jump_phase(&r, f), w)).or_insert(0) += 1;
+        *counts.entry((jump::jump_phase(r, f), w)).or_insert(0) += 1;
         if mf.is_solved() {
             let e = joint_equation_error(mf, &p.loads[f]);
             assert!(e < 1e-6, "frame {f}: R F − τ = {e} N·m");
             assert!(mf.reactions[1][0].is_finite());
-            if jump::jump_phase(&r, f) == "push_off" {
+            if jump::jump_phase(r, f) == "push_off" {
                 det_knee = det_knee.max(p.loads[f].reaction[2][0].hypot(p.loads[f].reaction[2][1]));
                 mus_knee = mus_knee.max(mf.reactions[1][0].hypot(mf.reactions[1][1]));
             }
@@ -554,7 +554,7 @@ fn real_jump_hybrid_actuation() {
     assert!(mus_knee < 2.0 * 15.0 * bw, "{mus_knee} N");
     // outputs
     let dir = tempfile::tempdir().unwrap();
-    let files = write(&r, dir.path(), &study);
+    let files = write(r, dir.path(), &study);
     for f in ["muscle_forces.csv", "joint_reactions_muscles.csv", "muscle_status.csv", "muscle_forces.svg", "joint_reactions_muscles_knee.svg", "joint_reactions.csv"] {
         assert!(files.iter().any(|p| p.ends_with(f)), "{f} missing");
     }

@@ -6,6 +6,7 @@ use myodyn_dynamics::planar::{natural, power_terms, projection, JointLoads, Poin
 use myodyn_model::planar::{InertiaSpec, MassSpec, PlanarSpec, RootMode, SegmentSpec};
 use myodyn_model::PlanarModel;
 
+#[allow(clippy::too_many_arguments, reason = "one argument per column of a segment table")]
 fn seg(name: &str, joint: &str, prox: &str, dist: &str, parent: Option<&str>, m: f64, c: f64, j: f64, l: f64) -> SegmentSpec {
     SegmentSpec {
         name: name.into(),
@@ -122,7 +123,7 @@ fn static_leg_with_known_load_balances() {
     let a = pk.r[2];
     let cf = b.sk.p[2];
     let cross = |r: [f64; 2], f: [f64; 2]| r[0] * f[1] - r[1] * f[0];
-    let tau_a = -(cross([cf[0] - a[0], cf[1] - a[1]], [0.0, -1.0 * g]) + cross([cop[0] - a[0], cop[1] - a[1]], load.force) + load.moment);
+    let tau_a = -(cross([cf[0] - a[0], cf[1] - a[1]], [0.0, -g]) + cross([cop[0] - a[0], cop[1] - a[1]], load.force) + load.moment);
     let r_a = [-load.force[0], 1.0 * g - load.force[1]];
     for out in [&b.nat, &b.proj] {
         assert!(close(out.torque[2], tau_a, 1e-10), "{} vs {tau_a}", out.torque[2]);

@@ -24,7 +24,7 @@ fn chain(q: &[f64; 5]) -> [[f64; 2]; 4] {
 /// Planar leg (hip, knee, ankle, toe) walking, with 5 mm white noise.
 fn noisy_leg(nf: usize, seed: u64) -> Vec<Vec<[f64; 2]>> {
     let mut rng = Rng(seed);
-    let mut pts = vec![Vec::with_capacity(nf); 4];
+    let mut pts: Vec<Vec<_>> = (0..4).map(|_| Vec::with_capacity(nf)).collect();
     for f in 0..nf {
         let t = f as f64 / 100.0;
         let w = 2.0 * std::f64::consts::PI * t;

@@ -258,7 +258,7 @@ pub fn body44_with_geometry(mass_kg: f64, g: &Body44Geometry) -> Result<Model> {
                 .iter(),
         )
         .all(|v| v.is_finite() && *v > 0.0);
-    if !(m > 0.0 && m.is_finite()) || !lens_ok {
+    if !(m > 0.0 && m.is_finite() && lens_ok) {
         return Err(Natural3dError::Model {
             body: "body44".into(),
             reason: format!("mass {m} kg and every segment length must be positive and finite"),
@@ -924,7 +924,7 @@ pub fn run_legs(
     };
     let foot_frame =
         |ajc: Vector3<f64>, heel: Vector3<f64>, toe: Vector3<f64>| frame_xz(heel, toe, ajc);
-    let mut frames: Vec<Vec<Matrix3<f64>>> = vec![Vec::with_capacity(nf); 7];
+    let mut frames: Vec<Vec<Matrix3<f64>>> = (0..7).map(|_| Vec::with_capacity(nf)).collect();
     let mut pel_origin = Vec::with_capacity(nf);
     for f in 0..nf {
         let (rp, o, _) = pelvis_frame(p(0, f), p(1, f), p(2, f));
@@ -1139,7 +1139,7 @@ pub fn run_legs(
     let mut angles = vec![vec![0.0; nf]; angle_columns.len()];
     let mut reactions = vec![vec![0.0; nf]; reaction_columns.len()];
     let mut loads: Vec<ExternalLoad> = Vec::with_capacity(2);
-    let mut model_pts: Vec<Vec<Vector3<f64>>> = vec![Vec::with_capacity(nf); 8];
+    let mut model_pts: Vec<Vec<Vector3<f64>>> = (0..8).map(|_| Vec::with_capacity(nf)).collect();
     let mut rms_acc = 0.0;
     for f in 0..nf {
         kin.natural_at(&model, f);

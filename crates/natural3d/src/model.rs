@@ -223,6 +223,7 @@ impl Model {
             };
             match (b, spec.joint.parent) {
                 (0, None) => {
+                    #[allow(clippy::collapsible_match, reason = "a guard would send a valid root to the `(_, None)` arm")]
                     if spec.joint.driven != [true; 3] {
                         return Err(err("the root's three rotations must all be driven".into()));
                     }

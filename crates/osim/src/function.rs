@@ -289,6 +289,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant, reason = "the knots of gait2392's knee spline as written in the .osim file, not π/3, π/6")]
     fn simm_spline_interpolates_and_derivatives_match_fd() {
         let x = vec![
             -2.0944, -1.22173, -0.523599, -0.349066, -0.174533, 0.159149, 2.0944,

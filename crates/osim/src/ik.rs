@@ -248,7 +248,7 @@ pub fn run_ik(
         source_name: src.clone(),
         message: m,
     };
-    markers.check_shapes().map_err(|m| data_err(m))?;
+    markers.check_shapes().map_err(&data_err)?;
     let nc = model.coordinates.len();
     // Usable marker tasks: (model marker index, file marker index, weight).
     let mut used: Vec<(usize, usize, f64)> = Vec::new();

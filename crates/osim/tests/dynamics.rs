@@ -188,8 +188,8 @@ fn velocities_accelerations_and_partials_match_finite_differences() {
     }
 }
 
-/// Kane's equations with analytic partial velocities: τ_c = Σ_b (∂v_b/∂q̇_c)·m_b(a_b − g)
-/// + (∂ω_b/∂q̇_c)·(I_b α_b + ω_b × I_b ω_b) − Σ_loads (∂v_p/∂q̇_c)·f + (∂ω/∂q̇_c)·t.
+/// Kane's equations with analytic partial velocities: τ_c = Σ_b (∂v_b/∂q̇_c)·m_b(a_b − g) +
+/// (∂ω_b/∂q̇_c)·(I_b α_b + ω_b × I_b ω_b) − Σ_loads (∂v_p/∂q̇_c)·f + (∂ω/∂q̇_c)·t.
 /// This sums over bodies directly (no inward recursion), so it checks the RNEA's inward pass.
 fn kane(m: &OsimModel, d: &Dynamics, loads: &[AppliedLoad], c: usize) -> f64 {
     let ji = m.coordinates[c].joint;

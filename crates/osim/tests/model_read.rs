@@ -37,6 +37,7 @@ fn gait_model_contents() {
         MotionType::Translational
     );
     // translation2 of the knee = 1.14724 × SimmSpline; at knot x=-0.523599, y=-0.399.
+    #[allow(clippy::approx_constant, reason = "a knot of the .osim file as written, not π/6")]
     let v = knee.axes[4].function.value(-0.523599);
     assert!((v - 1.14724 * -0.399).abs() < 1e-12, "{v}");
     let rf = m.muscles.iter().find(|x| x.name == "rect_fem_r").unwrap();

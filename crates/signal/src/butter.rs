@@ -208,7 +208,7 @@ fn zpk2sos_nearest(poles: &[C64], n_zeros: usize, k: f64) -> Vec<[f64; 6]> {
     complex.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     real.sort_by(f64::total_cmp);
     zeros.sort_by(f64::total_cmp);
-    let n_sections = (poles.len() + 1) / 2;
+    let n_sections = poles.len().div_ceil(2);
     let mut items: Vec<PoleItem> = complex.into_iter().map(PoleItem::Complex).collect();
     items.extend(real.into_iter().map(PoleItem::Real));
 

@@ -249,13 +249,11 @@ fn linear_resampling() {
         assert!((v - (2.0 * t - 1.0)).abs() < 1e-14);
     }
     let r = resample_cubic(&ts, &xs, &ts).unwrap();
-    assert_eq!(
+    assert!(
         r.iter()
             .zip(&xs)
             .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
-            < 1e-14,
-        true
+            .fold(0.0, f64::max) < 1e-14
     );
 }
 
