@@ -62,6 +62,26 @@ enum Cmd {
         /// Vertical force (N) below which a plate's centre of pressure is undefined and no load is written.
         #[arg(long, default_value_t = 20.0)]
         threshold: f64,
+        /// Write OpenSim-ready files into this folder (all or none): <trial>.trc (mm), <trial>_grf.mot
+        /// (per foot, ground_force_r_v*/p*, ground_torque_r_*, and _l_) and <trial>_grf.xml
+        /// (ExternalLoads), in OpenSim's axes (X progression, Y up, Z right). Not with --trc/--mot.
+        #[arg(long, value_name = "DIR")]
+        opensim: Option<PathBuf>,
+        /// With --opensim: the lab's vertical axis (+x, -x, ..., +z, or auto = from the data).
+        #[arg(long)]
+        vertical: Option<String>,
+        /// With --opensim: the lab's direction of progression (+x, ..., or auto).
+        #[arg(long)]
+        forward: Option<String>,
+        /// With --opensim: the body the right foot's load is applied to.
+        #[arg(long, default_value = "calcn_r")]
+        right_body: String,
+        /// With --opensim: the body the left foot's load is applied to.
+        #[arg(long, default_value = "calcn_l")]
+        left_body: String,
+        /// With --opensim: print a JSON summary (frame, contacts, files, each foot's reaction as written) instead of the text report.
+        #[arg(long)]
+        json: bool,
     },
     /// The embedded default: a generated leg-raising trial (seed 003) analysed with both
     /// formulations; prints a comparison table.
@@ -113,9 +133,25 @@ fn real_main(cli: Cli) -> Result<()> {
             emit(&format!("{}: a valid {} study; it reads {} file(s)\n", study.display(), s.family.name(), s.input_files().len()));
         }
         Cmd::C3d { file, json } => emit(&cmd_c3d::c3d_info(&file, json)?),
-        Cmd::Convert { file, trc, mot, threshold } => {
+        Cmd::Convert { file, trc, mot, threshold, opensim, vertical, forward, right_body, left_body, json } => {
+            if let Some(dir) = opensim {
+                if trc.is_some() || mot.is_some() {
+                    anyhow::bail!("convert: give either --opensim DIR or --trc/--mot, not both");
+                }
+                let o = cmd_c3d::OpenSimOptions { threshold_n: threshold, vertical, forward, right_body, left_body };
+                let r = cmd_c3d::convert_opensim(&file, &dir, &o)?;
+                if json {
+                    emit(&(r.summary.to_string() + "\n"));
+                } else {
+                    emit(&r.report);
+                }
+                return Ok(());
+            }
+            if vertical.is_some() || forward.is_some() || json || right_body != "calcn_r" || left_body != "calcn_l" {
+                anyhow::bail!("convert: --vertical, --forward, --right-body, --left-body and --json apply to --opensim DIR only");
+            }
             if trc.is_none() && mot.is_none() {
-                anyhow::bail!("convert: nothing to write; give --trc OUT.trc and/or --mot OUT.mot");
+                anyhow::bail!("convert: nothing to write; give --trc OUT.trc and/or --mot OUT.mot, or --opensim DIR");
             }
             emit(&cmd_c3d::convert(&file, trc.as_deref(), mot.as_deref(), threshold)?)
         }
