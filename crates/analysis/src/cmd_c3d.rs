@@ -251,7 +251,8 @@ fn xml_escape(s: &str) -> String {
 }
 
 /// `(trial name, mot file name, bodies) => (OpenSim ExternalLoads XML)` with ExternalForces
-/// `right` and `left` reading the columns of [`opensim_foot_columns`].
+/// `right` and `left` reading the columns of [`opensim_foot_columns`]; the data source name is
+/// the .mot's name line (`<trial>_grf`), which is what OpenSim names the storage it reads.
 fn external_loads_xml(trial: &str, mot_name: &str, right_body: &str, left_body: &str) -> String {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n");
     s += &format!("\t<ExternalLoads name=\"{}\">\n\t\t<objects>\n", xml_escape(trial));
@@ -259,7 +260,7 @@ fn external_loads_xml(trial: &str, mot_name: &str, right_body: &str, left_body: 
         s += &format!(
             "\t\t\t<ExternalForce name=\"{name}\">\n\t\t\t\t<applied_to_body>{}</applied_to_body>\n\t\t\t\t<force_expressed_in_body>ground</force_expressed_in_body>\n\t\t\t\t<point_expressed_in_body>ground</point_expressed_in_body>\n\t\t\t\t<force_identifier>ground_force_{side}_v</force_identifier>\n\t\t\t\t<point_identifier>ground_force_{side}_p</point_identifier>\n\t\t\t\t<torque_identifier>ground_torque_{side}_</torque_identifier>\n\t\t\t\t<data_source_name>{}</data_source_name>\n\t\t\t</ExternalForce>\n",
             xml_escape(body),
-            xml_escape(mot_name)
+            xml_escape(&format!("{trial}_grf"))
         );
     }
     s += &format!("\t\t</objects>\n\t\t<groups />\n\t\t<datafile>{}</datafile>\n\t</ExternalLoads>\n</OpenSimDocument>\n", xml_escape(mot_name));
