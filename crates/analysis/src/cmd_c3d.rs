@@ -1,9 +1,12 @@
-//! `myodyn c3d FILE [--json]` and `myodyn convert FILE.c3d --trc OUT.trc --mot OUT.mot`.
+//! `myodyn c3d FILE [--json]`, `myodyn convert FILE.c3d --trc OUT.trc --mot OUT.mot` and
+//! `myodyn convert FILE.c3d --opensim DIR`.
 //!
-//! Axes: everything is written in the **lab axes of the C3D file** (no rotation). C3D labs
-//! are usually Z-up while OpenSim models are Y-up: rotate in the OpenSim setup (or the
-//! pipeline) if the file is Z-up; `c3d_info` prints the file's axes-related facts (plate
-//! corners) to help decide.
+//! Axes: `--trc`/`--mot` write in the **lab axes of the C3D file** (no rotation; per plate).
+//! C3D labs are usually Z-up while OpenSim models are Y-up: `--opensim DIR`
+//! ([`convert_opensim`]) resolves the lab frame from the data (myodyn-lab), rotates markers and
+//! per-foot reactions into OpenSim's axes (X progression, Y up, Z right) and writes a TRC, a
+//! per-foot GRF .mot and an ExternalLoads .xml that OpenSim's ID tool takes as they are.
+//! `c3d_info` prints the file's axes-related facts (plate corners).
 
 use crate::{Context, Result};
 use myodyn_mocap::c3d::{self, platform::PlatformOptions, C3d, EventSource};
@@ -113,7 +116,7 @@ pub fn c3d_info(path: &Path, json: bool) -> Result<String> {
 /// load is applied (a zero force has no moment about any point); the count is reported.
 pub fn grf_storage(c: &C3d, threshold_n: f64) -> Result<(Storage, Vec<usize>)> {
     let pfs = c.force_platforms()?;
-    if !(!pfs.is_empty()) {
+    if pfs.is_empty() {
         bail!("{}: the file has no force platform", c.source.display());
     }
     let opts = PlatformOptions { threshold_n, offset_window_s: None };
