@@ -11,7 +11,8 @@ For each C3D, in a temporary folder:
    the markers with the C3D's points read by ezc3d, rotated by the JSON's rotation (mm);
 3. loads DIR/<trial>_grf.xml with opensim.ExternalLoads(xml, True), its data file as an
    opensim.Storage, connects each ExternalForce (`right`, `left`) to a copy of
-   subject01.osim (bodies calcn_r, calcn_l) and evaluates getForceAtTime, getPointAtTime and
+   subject01.osim (bodies calcn_r, calcn_l) -- and, as the ID tool does, adds the ExternalLoads
+   to a second copy and calls initSystem (it then reads its datafile itself) -- and evaluates getForceAtTime, getPointAtTime and
    getTorqueAtTime at every 5th sample time and at every sample time within 20 ms of a contact
    edge; compares with myodyn's reaction (max abs difference must be <= tol; where myodyn's CoP
    is undefined the written load must be 0);
@@ -113,9 +114,15 @@ def check_trial(exe, c3d, tol, work):
             ef.finalizeFromProperties()
             ef.connectToModel(model)
             forces[ef.getName()] = ef
+        # as the ID tool does: the ExternalLoads reads its own datafile when the model connects
+        model2 = osim.Model(model_copy)
+        loads2 = osim.ExternalLoads(trial + "_grf.xml", True)
+        model2.addModelComponent(loads2)
+        model2.initSystem()
+        forces2 = {loads2.get(i).getName(): loads2.get(i) for i in range(loads2.getSize())}
     finally:
         os.chdir(cwd)
-    if sorted(forces) != ["left", "right"]:
+    if sorted(forces) != ["left", "right"] or sorted(forces2) != ["left", "right"]:
         print(f"FAIL {trial}: ExternalForces {sorted(forces)}, expected left and right")
         return False
     for name, body in [("right", "calcn_r"), ("left", "calcn_l")]:
@@ -136,10 +143,11 @@ def check_trial(exe, c3d, tol, work):
         d = {"force": 0.0, "point": 0.0, "torque": 0.0}
         for k in sorted(idx):
             tk = float(t[k])
-            for key, fn, want in [("force", ef.getForceAtTime, F[k]), ("point", ef.getPointAtTime, P[k]), ("torque", ef.getTorqueAtTime, T[k])]:
-                v = fn(tk)
-                got = np.array([v.get(0), v.get(1), v.get(2)])
-                d[key] = max(d[key], np.abs(got - want).max())
+            for e in (ef, forces2[name]):
+                for key, fn, want in [("force", e.getForceAtTime, F[k]), ("point", e.getPointAtTime, P[k]), ("torque", e.getTorqueAtTime, T[k])]:
+                    v = fn(tk)
+                    got = np.array([v.get(0), v.get(1), v.get(2)])
+                    d[key] = max(d[key], np.abs(got - want).max())
         n_loaded = int(loaded.sum())
         fy = F[loaded, 1] if n_loaded else np.array([0.0])
         up_ok = n_loaded == 0 or np.percentile(fy, 5) > 0
