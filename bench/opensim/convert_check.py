@@ -170,12 +170,16 @@ def main():
         args = args[2:]
     files = args or DEFAULT
     ok = True
+    files = [os.path.abspath(f) for f in files]
+    cwd = os.getcwd()
     with tempfile.TemporaryDirectory(prefix="myodyn-convert-check-") as work:
+        os.chdir(work)  # opensim writes opensim.log into the working directory
         for f in files:
             if not os.path.exists(f):
                 print(f"SKIPPED (data absent): {f}")
                 continue
-            ok &= check_trial(exe, os.path.abspath(f), tol, work)
+            ok &= check_trial(exe, f, tol, work)
+        os.chdir(cwd)
     print("OK" if ok else "FAILED")
     return 0 if ok else 1
 
