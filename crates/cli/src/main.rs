@@ -63,6 +63,45 @@ enum Cmd {
         #[arg(long, default_value_t = 20.0)]
         threshold: f64,
     },
+    /// Run a template study over the trials of a manifest (or of files matching --glob), in
+    /// parallel, each trial isolated: a failed trial is reported and the batch goes on; a
+    /// re-run skips finished trials. Writes DIR/trials/<id>/, DIR/dataset/ (long tables, CSV
+    /// and Parquet) and DIR/batch_report.json. See docs/BATCH.md.
+    Batch {
+        /// The manifest (TOML): `template = "study.toml"` and `[[trial]]` entries.
+        manifest: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Trials run at once (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run part I of N (0-based; trial k is in part k mod N). Default: from
+        /// SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX/MYODYN_SHARDS.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Build the manifest from the files matching this pattern (with --template).
+        #[arg(long, requires = "template")]
+        glob: Option<String>,
+        /// The template study for --glob.
+        #[arg(long)]
+        template: Option<PathBuf>,
+        /// List the trials that would run, and stop.
+        #[arg(long)]
+        dry_run: bool,
+        /// A trial fails when static optimization fails in more than this fraction of frames.
+        #[arg(long, default_value_t = 0.5)]
+        max_failed_frames: f64,
+        /// Per-trial time limit, s.
+        #[arg(long)]
+        timeout_s: Option<f64>,
+        /// Re-run the trials that failed before with the same inputs.
+        #[arg(long)]
+        retry_failed: bool,
+        /// Combine DIR/shards/*.json into DIR/dataset and DIR/batch_report.json.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["manifest", "glob"])]
+        merge: Option<PathBuf>,
+    },
     /// The embedded default: a generated leg-raising trial (seed 003) analysed with both
     /// formulations; prints a comparison table.
     Demo {
@@ -120,7 +159,66 @@ fn real_main(cli: Cli) -> Result<()> {
             emit(&cmd_c3d::convert(&file, trc.as_deref(), mot.as_deref(), threshold)?)
         }
         Cmd::Demo { out } => emit(&demo::run(&out)?),
+        Cmd::Batch { manifest, out, jobs, shard, glob, template, dry_run, max_failed_frames, timeout_s, retry_failed, merge } => {
+            if let Some(dir) = merge {
+                let r = myodyn_batch::merge(&dir).map_err(anyhow::Error::msg)?;
+                return batch_summary(&dir, &r);
+            }
+            let m = match (&manifest, &glob, &template) {
+                (Some(p), None, _) => myodyn_batch::Manifest::load(p)?,
+                (None, Some(g), Some(t)) => myodyn_batch::Manifest::from_glob(g, t)?,
+                _ => anyhow::bail!("batch: give a MANIFEST, or --glob PATTERN --template STUDY, or --merge DIR"),
+            };
+            let shard = match shard {
+                Some(s) => myodyn_batch::Shard::parse(&s).map_err(anyhow::Error::msg)?,
+                None => myodyn_batch::Shard::from_env(&|v| std::env::var(v).ok()).map_err(anyhow::Error::msg)?.unwrap_or(myodyn_batch::Shard { index: 0, count: 1 }),
+            };
+            if dry_run {
+                let mut text = String::new();
+                for t in m.trials.iter().filter(|t| shard.owns(t.index)) {
+                    let what = match &t.study {
+                        Ok(s) => s.input_files().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" "),
+                        Err(e) => format!("ERROR {e}"),
+                    };
+                    text.push_str(&format!("{}\t{}\t{what}\n", t.id, t.subject));
+                }
+                emit(&text);
+                return Ok(());
+            }
+            let out = out.ok_or_else(|| anyhow::anyhow!("batch: --out DIR is required"))?;
+            let mut opts = myodyn_batch::Options { shard, max_failed_frames, retry_failed, ..Default::default() };
+            if let Some(j) = jobs {
+                opts.jobs = j.max(1);
+            }
+            if let Some(t) = timeout_s {
+                anyhow::ensure!(t > 0.0 && t.is_finite(), "--timeout-s {t}: expected a positive number of seconds");
+                opts.timeout = Some(std::time::Duration::from_secs_f64(t));
+            }
+            let total = m.trials.iter().filter(|t| shard.owns(t.index)).count() as u64;
+            let bar = indicatif::ProgressBar::new(total);
+            bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {msg}  ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+            let progress = |p: myodyn_batch::Progress, r: &myodyn_batch::TrialRecord| {
+                if let Some(e) = &r.error {
+                    bar.suspend(|| eprintln!("failed: {}: {e}", r.id));
+                }
+                bar.set_position(p.done as u64);
+                bar.set_message(format!("done {} (reused {}), failed {}, remaining {}", p.done - p.failed, p.reused, p.failed, p.total - p.done));
+            };
+            let report = myodyn_batch::run_batch(&m, &out, &opts, &progress).map_err(anyhow::Error::msg)?;
+            bar.finish();
+            if shard.count == 1 {
+                let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("batch_report.json"))?)?;
+                return batch_summary(&out, &r);
+            }
+            let failed = report.trials.iter().filter(|t| t.error.is_some()).count();
+            emit(&format!("shard {}/{}: {} trials, {failed} failed; wrote {}\n", shard.index, shard.count, report.trials.len(), out.join("shards").join(format!("{}.json", shard.name())).display()));
+        }
     }
+    Ok(())
+}
+
+fn batch_summary(dir: &std::path::Path, r: &serde_json::Value) -> Result<()> {
+    emit(&format!("{} trials: {} succeeded, {} failed; wrote {}\n", r["trials"], r["succeeded"], r["failed"].as_array().map_or(0, |a| a.len()), dir.join("batch_report.json").display()));
     Ok(())
 }
 

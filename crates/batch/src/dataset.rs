@@ -1,0 +1,367 @@
+//! Dataset tables: every per-trial CSV table gathered into one long table.
+//!
+//! `(DIR/trials/<id>/<table>.csv for the succeeded trials, in manifest order) =>
+//! (DIR/dataset/<table>.csv, DIR/dataset/<table>.parquet)`: columns `trial`, `subject`, then the
+//! union of the trials' columns in first-seen order (absent → empty / null); rows in manifest
+//! order, then the trial's own row order (time). The CSV fields are the trials' bytes; a
+//! Parquet column is DOUBLE when every non-empty field of it parses as a number, else UTF-8.
+//! Two passes over the files (columns and types, then rows), rows written in groups of
+//! [`ROW_GROUP`], so memory does not grow with the number of trials.
+//!
+//! `gait_cycles_mean.csv` of the trials (if any) is also averaged: per subject and over all
+//! trials, at each key (its text columns and `percent`), each quantity's mean, SD (n − 1) and
+//! n over the trials (a trial's `<q>_mean` is its value of `q`; its `_sd` / `_n` are not used).
+//! The whole folder is written beside `DIR/dataset` and renamed into place.
+
+use parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::types::Type;
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Rows per Parquet row group.
+pub const ROW_GROUP: usize = 8192;
+
+fn io(p: &Path) -> impl Fn(std::io::Error) -> String + '_ {
+    move |e| format!("{}: {e}", p.display())
+}
+
+/// The CSV tables a trial's summary.json lists.
+fn trial_tables(dir: &Path) -> Result<Vec<String>, String> {
+    let p = dir.join("summary.json");
+    let text = std::fs::read_to_string(&p).map_err(io(&p))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+    Ok(v["files"].as_array().map(|a| a.iter().filter_map(|f| f.as_str()).filter(|f| f.ends_with(".csv") && !f.contains('/')).map(String::from).collect()).unwrap_or_default())
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Write `DIR/dataset/` for `trials` (`(id, subject)`, manifest order); returns the tables.
+pub fn write_dataset(out: &Path, trials: &[(&str, &str)]) -> Result<Vec<String>, String> {
+    let tmp = out.join(".dataset.tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+    }
+    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let mut names: Vec<String> = Vec::new();
+    let mut per_trial: Vec<Vec<String>> = Vec::with_capacity(trials.len());
+    for (id, _) in trials {
+        let t = trial_tables(&out.join("trials").join(id))?;
+        for n in &t {
+            if !names.contains(n) {
+                names.push(n.clone());
+            }
+        }
+        per_trial.push(t);
+    }
+    let mut written = Vec::new();
+    for name in &names {
+        let files: Vec<(usize, PathBuf)> = per_trial.iter().enumerate().filter(|(_, t)| t.contains(name)).map(|(k, _)| (k, out.join("trials").join(trials[k].0).join(name))).collect();
+        gather(&tmp, name, trials, &files)?;
+        written.push(name.clone());
+        if name == "gait_cycles_mean.csv" {
+            gait_means(&tmp, trials, &files)?;
+            written.push("gait_cycles_mean_by_subject.csv".into());
+            written.push("gait_cycles_mean_all.csv".into());
+        }
+    }
+    let dst = out.join("dataset");
+    if dst.exists() {
+        std::fs::remove_dir_all(&dst).map_err(io(&dst))?;
+    }
+    std::fs::rename(&tmp, &dst).map_err(io(&dst))?;
+    Ok(written)
+}
+
+/// Header and rows of a per-trial CSV (each row checked to have the header's width).
+fn read_csv(p: &Path) -> Result<(Vec<String>, String), String> {
+    let text = std::fs::read_to_string(p).map_err(io(p))?;
+    let header: Vec<String> = text.lines().next().unwrap_or("").split(',').map(String::from).collect();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let w = line.split(',').count();
+        if w != header.len() {
+            return Err(format!("{}, line {}: {w} fields, expected {} as in its header", p.display(), k + 1, header.len()));
+        }
+    }
+    Ok((header, text))
+}
+
+enum Col {
+    Num(Vec<f64>, Vec<i16>),
+    Text(Vec<ByteArray>, Vec<i16>),
+}
+
+fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -> Result<(), String> {
+    // Pass 1: columns and types.
+    let mut cols: Vec<String> = Vec::new();
+    let mut numeric: Vec<bool> = Vec::new();
+    for (_, p) in files {
+        let (header, text) = read_csv(p)?;
+        let idx: Vec<usize> = header
+            .iter()
+            .map(|h| {
+                cols.iter().position(|c| c == h).unwrap_or_else(|| {
+                    cols.push(h.clone());
+                    numeric.push(true);
+                    cols.len() - 1
+                })
+            })
+            .collect();
+        for line in text.lines().skip(1) {
+            for (j, f) in line.split(',').enumerate() {
+                if numeric[idx[j]] && !f.is_empty() && f.parse::<f64>().is_err() {
+                    numeric[idx[j]] = false;
+                }
+            }
+        }
+    }
+    let stem = name.trim_end_matches(".csv");
+    // Parquet schema: trial, subject (required text), then the columns (optional).
+    let text_type = |n: &str, rep: Repetition| Type::primitive_type_builder(n, PhysicalType::BYTE_ARRAY).with_repetition(rep).with_logical_type(Some(LogicalType::String)).build();
+    let mut fields = vec![Arc::new(text_type("trial", Repetition::REQUIRED).map_err(|e| e.to_string())?), Arc::new(text_type("subject", Repetition::REQUIRED).map_err(|e| e.to_string())?)];
+    for (c, &num) in cols.iter().zip(&numeric) {
+        let t = if num { Type::primitive_type_builder(c, PhysicalType::DOUBLE).with_repetition(Repetition::OPTIONAL).build() } else { text_type(c, Repetition::OPTIONAL) };
+        fields.push(Arc::new(t.map_err(|e| format!("{name}, column '{c}': {e}"))?));
+    }
+    let schema = Arc::new(Type::group_type_builder("schema").with_fields(fields).build().map_err(|e| e.to_string())?);
+    let pq_path = dir.join(format!("{stem}.parquet"));
+    let pq_file = std::fs::File::create(&pq_path).map_err(io(&pq_path))?;
+    let props = Arc::new(WriterProperties::builder().set_created_by(format!("myodyn {}", env!("CARGO_PKG_VERSION"))).build());
+    let mut pq = SerializedFileWriter::new(std::io::BufWriter::new(pq_file), schema, props).map_err(|e| format!("{}: {e}", pq_path.display()))?;
+    let csv_path = dir.join(name);
+    let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path).map_err(io(&csv_path))?);
+    let mut head = String::from("trial,subject");
+    for c in &cols {
+        head.push(',');
+        head.push_str(c);
+    }
+    head.push('\n');
+    csv.write_all(head.as_bytes()).map_err(io(&csv_path))?;
+    let new_cols = || -> Vec<Col> { numeric.iter().map(|&n| if n { Col::Num(Vec::new(), Vec::new()) } else { Col::Text(Vec::new(), Vec::new()) }).collect() };
+    let mut trial_col: Vec<ByteArray> = Vec::new();
+    let mut subject_col: Vec<ByteArray> = Vec::new();
+    let mut buf = new_cols();
+    // Pass 2: rows.
+    for (k, p) in files {
+        let (id, subject) = trials[*k];
+        let (header, text) = read_csv(p)?;
+        let idx: Vec<usize> = header.iter().map(|h| cols.iter().position(|c| c == h).expect("pass 1 saw this column")).collect();
+        let prefix = format!("{},{}", csv_field(id), csv_field(subject));
+        let mut fields_of_row: Vec<Option<&str>> = vec![None; cols.len()];
+        for line in text.lines().skip(1) {
+            fields_of_row.iter_mut().for_each(|f| *f = None);
+            for (j, f) in line.split(',').enumerate() {
+                fields_of_row[idx[j]] = Some(f);
+            }
+            let mut row = prefix.clone();
+            for f in &fields_of_row {
+                row.push(',');
+                row.push_str(f.unwrap_or(""));
+            }
+            row.push('\n');
+            csv.write_all(row.as_bytes()).map_err(io(&csv_path))?;
+            trial_col.push(ByteArray::from(id));
+            subject_col.push(ByteArray::from(subject));
+            for (c, f) in buf.iter_mut().zip(&fields_of_row) {
+                let f = f.filter(|s| !s.is_empty());
+                match (c, f) {
+                    (Col::Num(v, d), Some(s)) => {
+                        v.push(s.parse().expect("pass 1 found this column numeric"));
+                        d.push(1);
+                    }
+                    (Col::Text(v, d), Some(s)) => {
+                        v.push(ByteArray::from(s));
+                        d.push(1);
+                    }
+                    (Col::Num(_, d), None) | (Col::Text(_, d), None) => d.push(0),
+                }
+            }
+            if trial_col.len() >= ROW_GROUP {
+                flush(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
+            }
+        }
+    }
+    if !trial_col.is_empty() {
+        flush(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
+    }
+    pq.close().map_err(|e| format!("{}: {e}", pq_path.display()))?;
+    csv.flush().map_err(io(&csv_path))?;
+    Ok(())
+}
+
+fn flush<W: Write + Send>(pq: &mut SerializedFileWriter<W>, trial: &mut Vec<ByteArray>, subject: &mut Vec<ByteArray>, cols: &mut [Col]) -> parquet::errors::Result<()> {
+    let mut rg = pq.next_row_group()?;
+    let mut k = 0;
+    while let Some(mut w) = rg.next_column()? {
+        match k {
+            0 => {
+                w.typed::<ByteArrayType>().write_batch(trial, None, None)?;
+            }
+            1 => {
+                w.typed::<ByteArrayType>().write_batch(subject, None, None)?;
+            }
+            _ => match &cols[k - 2] {
+                Col::Num(v, d) => {
+                    w.typed::<DoubleType>().write_batch(v, Some(d), None)?;
+                }
+                Col::Text(v, d) => {
+                    w.typed::<ByteArrayType>().write_batch(v, Some(d), None)?;
+                }
+            },
+        }
+        w.close()?;
+        k += 1;
+    }
+    rg.close()?;
+    trial.clear();
+    subject.clear();
+    for c in cols {
+        match c {
+            Col::Num(v, d) => {
+                v.clear();
+                d.clear();
+            }
+            Col::Text(v, d) => {
+                v.clear();
+                d.clear();
+            }
+        }
+    }
+    Ok(())
+}
+
+#[derive(Default, Clone, Copy)]
+struct Acc {
+    n: u64,
+    mean: f64,
+    m2: f64,
+}
+
+impl Acc {
+    /// Welford's update.
+    fn add(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
+    }
+}
+
+/// `(gait_cycles_mean.csv of the trials) => (…_by_subject.csv, …_all.csv)`.
+fn gait_means(dir: &Path, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -> Result<(), String> {
+    // Keys: text columns and `percent`; quantities: `<q>_mean` (or any other numeric column
+    // that is not a `_sd` / `_n` of a `_mean`).
+    let mut quantities: Vec<String> = Vec::new();
+    let mut key_names: Vec<String> = Vec::new();
+    let mut keys: Vec<Vec<String>> = Vec::new();
+    let mut key_index: HashMap<Vec<String>, usize> = HashMap::new();
+    let mut groups: Vec<String> = Vec::new();
+    // (group, key, quantity) → accumulator; group 0 is "all".
+    let mut acc: HashMap<(usize, usize, usize), Acc> = HashMap::new();
+    for (k, p) in files {
+        let subject = trials[*k].1;
+        let (header, text) = read_csv(p)?;
+        let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+        let is_num = |j: usize| rows.iter().all(|r| r[j].is_empty() || r[j].parse::<f64>().is_ok());
+        let mut key_cols = Vec::new();
+        let mut q_cols = Vec::new();
+        for (j, h) in header.iter().enumerate() {
+            if h == "percent" || !is_num(j) {
+                key_cols.push(j);
+            } else if let Some(base) = h.strip_suffix("_mean") {
+                q_cols.push((j, base.to_string()));
+            } else if [("_sd", 3), ("_n", 2)].iter().any(|(s, l)| h.ends_with(s) && header.contains(&format!("{}_mean", &h[..h.len() - l]))) {
+            } else {
+                q_cols.push((j, h.clone()));
+            }
+        }
+        let kn: Vec<String> = key_cols.iter().map(|&j| header[j].clone()).collect();
+        if key_names.is_empty() {
+            key_names = kn;
+        } else if kn != key_names {
+            return Err(format!("{}: key columns {:?}, expected {:?} as in the first trial's", p.display(), kn, key_names));
+        }
+        let g = match groups.iter().position(|s| s == subject) {
+            Some(g) => g + 1,
+            None => {
+                groups.push(subject.to_string());
+                groups.len()
+            }
+        };
+        for r in &rows {
+            let key: Vec<String> = key_cols.iter().map(|&j| r[j].to_string()).collect();
+            let ki = *key_index.entry(key.clone()).or_insert_with(|| {
+                keys.push(key);
+                keys.len() - 1
+            });
+            for (j, q) in &q_cols {
+                let qi = match quantities.iter().position(|x| x == q) {
+                    Some(i) => i,
+                    None => {
+                        quantities.push(q.clone());
+                        quantities.len() - 1
+                    }
+                };
+                let Ok(x) = r[*j].parse::<f64>() else { continue };
+                if x.is_finite() {
+                    acc.entry((0, ki, qi)).or_default().add(x);
+                    acc.entry((g, ki, qi)).or_default().add(x);
+                }
+            }
+        }
+    }
+    let fmt = |a: Option<&Acc>| -> String {
+        match a {
+            None => ",,0".into(),
+            Some(a) => {
+                let sd = if a.n > 1 { format!("{}", (a.m2 / (a.n - 1) as f64).sqrt()) } else { String::new() };
+                format!("{},{sd},{}", a.mean, a.n)
+            }
+        }
+    };
+    let mut head = key_names.join(",");
+    for q in &quantities {
+        head.push_str(&format!(",{q}_mean,{q}_sd,{q}_n"));
+    }
+    let mut by_subject = format!("subject,{head}\n");
+    for (gi, s) in groups.iter().enumerate() {
+        for (ki, key) in keys.iter().enumerate() {
+            let mut line = csv_field(s);
+            for k in key {
+                line.push(',');
+                line.push_str(k);
+            }
+            for qi in 0..quantities.len() {
+                line.push(',');
+                line.push_str(&fmt(acc.get(&(gi + 1, ki, qi))));
+            }
+            by_subject.push_str(&line);
+            by_subject.push('\n');
+        }
+    }
+    let mut all = format!("{head}\n");
+    for (ki, key) in keys.iter().enumerate() {
+        let mut line = key.join(",");
+        for qi in 0..quantities.len() {
+            line.push(',');
+            line.push_str(&fmt(acc.get(&(0, ki, qi))));
+        }
+        all.push_str(&line);
+        all.push('\n');
+    }
+    let p = dir.join("gait_cycles_mean_by_subject.csv");
+    std::fs::write(&p, by_subject).map_err(io(&p))?;
+    let p = dir.join("gait_cycles_mean_all.csv");
+    std::fs::write(&p, all).map_err(io(&p))?;
+    Ok(())
+}

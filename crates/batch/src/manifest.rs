@@ -1,0 +1,300 @@
+//! The batch manifest: a template study and the trials, each a few keys that fill or override
+//! the template.
+//!
+//! `(manifest TOML, template study TOML) => (one checked Study per trial)`: the template's TOML
+//! tree gets its relative paths made absolute (they are relative to the template), then the
+//! trial's `markers`, `forces`, `mass_kg` and `[trial.set]` keys are written into the tree
+//! (their relative paths stay relative and are resolved against the manifest's folder by
+//! `Study::from_str`, which checks every key).
+
+use myodyn_analysis::study::Study;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// An error of the manifest itself (not of one trial): the batch does not start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManifestError(pub String);
+
+impl std::fmt::Display for ManifestError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for ManifestError {}
+
+macro_rules! merr {
+    ($($t:tt)*) => { ManifestError(format!($($t)*)) };
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManifest {
+    template: PathBuf,
+    #[serde(default, rename = "trial")]
+    trials: Vec<RawTrial>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTrial {
+    id: String,
+    markers: Option<String>,
+    forces: Option<String>,
+    mass_kg: Option<f64>,
+    subject: Option<String>,
+    #[serde(default)]
+    set: toml::Table,
+}
+
+/// One trial of the manifest.
+#[derive(Debug, Clone)]
+pub struct Trial {
+    /// Position in the manifest (0-based).
+    pub index: usize,
+    /// Unique id; the trial's folder is `DIR/trials/<id>/`.
+    pub id: String,
+    /// Grouping key for the dataset tables (empty when not given).
+    pub subject: String,
+    /// The trial's study, or why it could not be made (a failure of this trial only).
+    pub study: Result<Study, String>,
+    /// The name the study's errors use (`manifest.toml[trial <id>]`, in the manifest's folder).
+    pub study_path: PathBuf,
+}
+
+/// A manifest: the template and the trials, in order.
+#[derive(Debug, Clone)]
+pub struct Manifest {
+    /// The manifest file (or `<glob>` for one built from files).
+    pub path: PathBuf,
+    /// The template study file.
+    pub template: PathBuf,
+    /// The trials in manifest order.
+    pub trials: Vec<Trial>,
+    /// XXH3-128 of the manifest text, hex.
+    pub hash: String,
+    /// The manifest text (for a glob: the text generated).
+    pub text: String,
+}
+
+/// Keys of the study schema that hold paths (what `Study::resolve_paths` resolves). A test
+/// checks that every example study's input files come out the same through the batch route.
+const PATH_KEYS: &[&[&str]] = &[
+    &["markers", "file"],
+    &["markers", "ik_tasks"],
+    &["markers", "static_file"],
+    &["forces", "file"],
+    &["forces", "loads"],
+    &["model", "osim"],
+    &["coordinates", "file"],
+    &["muscles", "actuators"],
+];
+
+fn valid_id(id: &str) -> bool {
+    !id.is_empty() && id != "." && id != ".." && id.len() <= 200 && id.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.'))
+}
+
+impl Manifest {
+    /// Read a manifest file.
+    pub fn load(path: &Path) -> Result<Self, ManifestError> {
+        let text = std::fs::read_to_string(path).map_err(|e| merr!("cannot read manifest {}: {e}", path.display()))?;
+        Self::from_str(&text, path)
+    }
+
+    /// Parse manifest text; `path` names it in errors and anchors its relative paths.
+    pub fn from_str(text: &str, path: &Path) -> Result<Self, ManifestError> {
+        let raw: RawManifest = toml::from_str(text).map_err(|e| merr!("{}: {e}", path.display()))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let template = base.join(&raw.template);
+        let template_abs = std::path::absolute(&template).map_err(|e| merr!("{}: template {}: {e}", path.display(), template.display()))?;
+        let ttext = std::fs::read_to_string(&template_abs).map_err(|e| merr!("{}: cannot read the template study {}: {e}", path.display(), template.display()))?;
+        let mut tree: toml::Table = toml::from_str(&ttext).map_err(|e| merr!("{}: {e}", template.display()))?;
+        // The template itself must be a valid study (else every trial would fail alike).
+        Study::from_str(&ttext, &template_abs).map_err(|e| merr!("{}: the template is not a valid study: {e}", path.display()))?;
+        let tdir = template_abs.parent().unwrap_or(Path::new("/"));
+        for key in PATH_KEYS {
+            if let Some(toml::Value::String(s)) = get_mut(&mut tree, key) {
+                let p = Path::new(s.as_str());
+                if !s.is_empty() && p.is_relative() {
+                    *s = tdir.join(p).display().to_string();
+                }
+            }
+        }
+        let fname = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "manifest".into());
+        let mut trials = Vec::with_capacity(raw.trials.len());
+        let mut seen = std::collections::HashSet::new();
+        for (index, t) in raw.trials.into_iter().enumerate() {
+            if !valid_id(&t.id) {
+                return Err(merr!("{}: trial {} has id '{}': expected letters, digits, '_', '-' or '.' (it names a folder)", path.display(), index + 1, t.id));
+            }
+            if !seen.insert(t.id.clone()) {
+                return Err(merr!("{}: trial id '{}' appears more than once (ids must be unique)", path.display(), t.id));
+            }
+            let study_path = base.join(format!("{fname}[trial {}]", t.id));
+            let study = trial_study(&tree, &t, &study_path);
+            trials.push(Trial { index, id: t.id, subject: t.subject.unwrap_or_default(), study, study_path });
+        }
+        if trials.is_empty() {
+            return Err(merr!("{}: no [[trial]] entries", path.display()));
+        }
+        let hash = format!("{:032x}", xxhash_rust::xxh3::xxh3_128(text.as_bytes()));
+        Ok(Manifest { path: path.to_path_buf(), template, trials, hash, text: text.to_string() })
+    }
+
+    /// Build a manifest from the files matching `pattern` (`*` and `?` within one path
+    /// component; relative to the current folder): one trial per file, in sorted order, its
+    /// id the path without extension with `/` as `_`, its subject the file's folder name; a
+    /// `.c3d` fills `markers` and `forces`, any other file `markers`.
+    pub fn from_glob(pattern: &str, template: &Path) -> Result<Self, ManifestError> {
+        let files = glob(pattern).map_err(|e| merr!("--glob '{pattern}': {e}"))?;
+        if files.is_empty() {
+            return Err(merr!("--glob '{pattern}': no file matches"));
+        }
+        let text = glob_manifest_text(&files, template);
+        Self::from_str(&text, Path::new("./<glob>"))
+    }
+}
+
+/// The manifest text `from_glob` generates (paths relative to the current folder).
+pub fn glob_manifest_text(files: &[PathBuf], template: &Path) -> String {
+    let q = |s: &str| toml::Value::String(s.to_string()).to_string();
+    let mut text = format!("template = {}\n", q(&template.display().to_string()));
+    for f in files {
+        let stem = f.with_extension("");
+        let id: String = stem.display().to_string().trim_start_matches("./").chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' }).collect();
+        let subject = f.parent().and_then(|p| p.file_name()).map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let fs = f.display().to_string();
+        text.push_str(&format!("\n[[trial]]\nid = {}\nmarkers = {}\n", q(&id), q(&fs)));
+        if f.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")) {
+            text.push_str(&format!("forces = {}\n", q(&fs)));
+        }
+        if !subject.is_empty() {
+            text.push_str(&format!("subject = {}\n", q(&subject)));
+        }
+    }
+    text
+}
+
+fn get_mut<'a>(tree: &'a mut toml::Table, key: &[&str]) -> Option<&'a mut toml::Value> {
+    let (last, head) = key.split_last()?;
+    let mut t = tree;
+    for k in head {
+        t = t.get_mut(*k)?.as_table_mut()?;
+    }
+    t.get_mut(*last)
+}
+
+/// Write `value` at the dotted `key`, creating tables; a table value given where the template
+/// has a table is merged key by key.
+fn set_key(tree: &mut toml::Table, key: &[&str], value: toml::Value) -> Result<(), String> {
+    let (last, head) = key.split_last().ok_or("an empty key")?;
+    let mut t = &mut *tree;
+    for k in head {
+        let e = t.entry(k.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = e.as_table_mut().ok_or_else(|| format!("'{}': '{k}' is not a table in the template", key.join(".")))?;
+    }
+    match value {
+        toml::Value::Table(sub) if t.get(*last).is_some_and(|v| v.is_table()) => {
+            for (k, v) in sub {
+                let mut full: Vec<&str> = key.to_vec();
+                full.push(&k);
+                set_key(tree, &full, v)?;
+            }
+        }
+        v => {
+            t.insert(last.to_string(), v);
+        }
+    }
+    Ok(())
+}
+
+fn trial_study(template: &toml::Table, t: &RawTrial, study_path: &Path) -> Result<Study, String> {
+    let mut tree = template.clone();
+    let mut put = |key: &str, v: toml::Value| -> Result<(), String> {
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(format!("[trial.set] key '{key}': expected dotted study keys such as \"markers.cutoff_hz\""));
+        }
+        set_key(&mut tree, &parts, v)
+    };
+    if let Some(m) = &t.markers {
+        put("markers.file", toml::Value::String(m.clone()))?;
+    }
+    if let Some(f) = &t.forces {
+        put("forces.file", toml::Value::String(f.clone()))?;
+    }
+    if let Some(m) = t.mass_kg {
+        put("subject.mass_kg", toml::Value::Float(m))?;
+    }
+    for (k, v) in &t.set {
+        put(k, v.clone())?;
+    }
+    let text = toml::to_string(&tree).map_err(|e| format!("{}: {e}", study_path.display()))?;
+    Study::from_str(&text, study_path).map_err(|e| e.to_string())
+}
+
+/// Files matching `pattern`: `*` / `?` inside components, literal components otherwise.
+fn glob(pattern: &str) -> Result<Vec<PathBuf>, String> {
+    let absolute = pattern.starts_with('/');
+    let comps: Vec<&str> = pattern.split('/').filter(|c| !c.is_empty() && *c != ".").collect();
+    let mut cur: Vec<PathBuf> = vec![if absolute { PathBuf::from("/") } else { PathBuf::new() }];
+    for (i, c) in comps.iter().enumerate() {
+        let last = i + 1 == comps.len();
+        let mut next = Vec::new();
+        for dir in &cur {
+            if !c.contains(['*', '?']) {
+                let p = dir.join(c);
+                if (last && p.is_file()) || (!last && p.is_dir()) {
+                    next.push(p);
+                }
+                continue;
+            }
+            let rd = if dir.as_os_str().is_empty() { Path::new(".") } else { dir.as_path() };
+            let Ok(entries) = std::fs::read_dir(rd) else { continue };
+            let mut names: Vec<String> = entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+            names.sort();
+            for n in names {
+                if n.starts_with('.') || !wild(c.as_bytes(), n.as_bytes()) {
+                    continue;
+                }
+                let p = dir.join(&n);
+                if (last && p.is_file()) || (!last && p.is_dir()) {
+                    next.push(p);
+                }
+            }
+        }
+        cur = next;
+    }
+    cur.sort();
+    Ok(cur)
+}
+
+fn wild(p: &[u8], s: &[u8]) -> bool {
+    match (p.first(), s.first()) {
+        (None, None) => true,
+        (Some(b'*'), _) => wild(&p[1..], s) || (!s.is_empty() && wild(p, &s[1..])),
+        (Some(b'?'), Some(_)) => wild(&p[1..], &s[1..]),
+        (Some(a), Some(b)) if a == b => wild(&p[1..], &s[1..]),
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wildcards() {
+        assert!(wild(b"*.c3d", b"walk1.c3d"));
+        assert!(!wild(b"*.c3d", b"walk1.trc"));
+        assert!(wild(b"s?_*", b"s1_x"));
+        assert!(!wild(b"s?_*", b"s12_x"));
+    }
+
+    #[test]
+    fn ids_are_folder_names() {
+        assert!(valid_id("s01_walk1"));
+        assert!(!valid_id("../x"));
+        assert!(!valid_id("a/b"));
+        assert!(!valid_id(""));
+    }
+}
