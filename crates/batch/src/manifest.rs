@@ -81,7 +81,7 @@ pub struct Manifest {
 const PATH_KEYS: &[&[&str]] = &[
     &["markers", "file"],
     &["markers", "ik_tasks"],
-    &["markers", "static_file"],
+    &["markers", "static"],
     &["forces", "file"],
     &["forces", "loads"],
     &["model", "osim"],
