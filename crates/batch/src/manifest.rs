@@ -38,6 +38,7 @@ struct RawManifest {
 #[serde(deny_unknown_fields)]
 struct RawTrial {
     id: String,
+    template: Option<PathBuf>,
     markers: Option<String>,
     forces: Option<String>,
     mass_kg: Option<f64>,
@@ -105,20 +106,15 @@ impl Manifest {
         let raw: RawManifest = toml::from_str(text).map_err(|e| merr!("{}: {e}", path.display()))?;
         let base = path.parent().unwrap_or(Path::new("."));
         let template = base.join(&raw.template);
-        let template_abs = std::path::absolute(&template).map_err(|e| merr!("{}: template {}: {e}", path.display(), template.display()))?;
-        let ttext = std::fs::read_to_string(&template_abs).map_err(|e| merr!("{}: cannot read the template study {}: {e}", path.display(), template.display()))?;
-        let mut tree: toml::Table = toml::from_str(&ttext).map_err(|e| merr!("{}: {e}", template.display()))?;
-        // The template itself must be a valid study (else every trial would fail alike).
-        Study::from_str(&ttext, &template_abs).map_err(|e| merr!("{}: the template is not a valid study: {e}", path.display()))?;
-        let tdir = template_abs.parent().unwrap_or(Path::new("/"));
-        for key in PATH_KEYS {
-            if let Some(toml::Value::String(s)) = get_mut(&mut tree, key) {
-                let p = Path::new(s.as_str());
-                if !s.is_empty() && p.is_relative() {
-                    *s = tdir.join(p).display().to_string();
-                }
+        let mut templates: Vec<(PathBuf, toml::Table)> = Vec::new();
+        let tree_index = |templates: &mut Vec<(PathBuf, toml::Table)>, t: &Path| -> Result<usize, ManifestError> {
+            if let Some(k) = templates.iter().position(|(p, _)| p == t) {
+                return Ok(k);
             }
-        }
+            templates.push((t.to_path_buf(), template_tree(t, path)?));
+            Ok(templates.len() - 1)
+        };
+        tree_index(&mut templates, &template)?;
         let fname = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| "manifest".into());
         let mut trials = Vec::with_capacity(raw.trials.len());
         let mut seen = std::collections::HashSet::new();
@@ -130,7 +126,11 @@ impl Manifest {
                 return Err(merr!("{}: trial id '{}' appears more than once (ids must be unique)", path.display(), t.id));
             }
             let study_path = base.join(format!("{fname}[trial {}]", t.id));
-            let study = trial_study(&tree, &t, &study_path);
+            let ti = match &t.template {
+                Some(p) => tree_index(&mut templates, &base.join(p))?,
+                None => 0,
+            };
+            let study = trial_study(&templates[ti].1, &t, &study_path);
             trials.push(Trial { index, id: t.id, subject: t.subject.unwrap_or_default(), study, study_path });
         }
         if trials.is_empty() {
@@ -152,6 +152,25 @@ impl Manifest {
         let text = glob_manifest_text(&files, template);
         Self::from_str(&text, Path::new("./<glob>"))
     }
+}
+
+/// `(template study file) => (its TOML tree, relative paths made absolute)`; the template must
+/// itself be a valid study.
+fn template_tree(template: &Path, manifest: &Path) -> Result<toml::Table, ManifestError> {
+    let template_abs = std::path::absolute(template).map_err(|e| merr!("{}: template {}: {e}", manifest.display(), template.display()))?;
+    let ttext = std::fs::read_to_string(&template_abs).map_err(|e| merr!("{}: cannot read the template study {}: {e}", manifest.display(), template.display()))?;
+    let mut tree: toml::Table = toml::from_str(&ttext).map_err(|e| merr!("{}: {e}", template.display()))?;
+    Study::from_str(&ttext, &template_abs).map_err(|e| merr!("{}: the template is not a valid study: {e}", manifest.display()))?;
+    let tdir = template_abs.parent().unwrap_or(Path::new("/"));
+    for key in PATH_KEYS {
+        if let Some(toml::Value::String(s)) = get_mut(&mut tree, key) {
+            let p = Path::new(s.as_str());
+            if !s.is_empty() && p.is_relative() {
+                *s = tdir.join(p).display().to_string();
+            }
+        }
+    }
+    Ok(tree)
 }
 
 /// The manifest text `from_glob` generates (paths relative to the current folder).

@@ -20,7 +20,7 @@ fn data_present() -> bool {
 /// A 12-trial manifest in `dir`: 6 leg3 + 4 OpenSim trials with varied mass, cut-off and time
 /// window, and 2 broken ones (a missing file, a misspelt key); plus one whose static
 /// optimization fails in every frame (reserves too weak), written by the test.
-fn manifest(dir: &Path, template: &str) -> PathBuf {
+fn manifest(dir: &Path) -> PathBuf {
     let weak = std::fs::read_to_string(Path::new(DATA).join("opensim-gait10dof18musc/gait10dof_Reserve_Actuators.xml")).unwrap();
     let mut out = String::new();
     let mut rest = weak.as_str();
@@ -33,7 +33,6 @@ fn manifest(dir: &Path, template: &str) -> PathBuf {
     out.push_str(rest);
     let weak = out.replace("<min_control>-Inf</min_control>", "<min_control>-1</min_control>").replace("<max_control>Inf</max_control>", "<max_control>1</max_control>");
     std::fs::write(dir.join("weak_reserves.xml"), weak).unwrap();
-    let _ = template;
     let mut m = format!("template = \"{EX}/winter/study.toml\"\n");
     for k in 0..6 {
         m.push_str(&format!("[[trial]]\nid = \"w{k}\"\nsubject = \"s{}\"\nmass_kg = {}\n[trial.set]\n\"markers.cutoff_hz\" = {}\n", k % 2, 50.0 + 3.0 * k as f64, 4.0 + k as f64));
@@ -96,7 +95,7 @@ fn shards_merged_equal_the_unsharded_run_and_failures_stay_with_their_trial() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    let mpath = manifest(tmp.path(), "");
+    let mpath = manifest(tmp.path());
     let m = Manifest::load(&mpath).unwrap();
     let whole = tmp.path().join("whole");
     run_batch(&m, &whole, &opts(2, Shard { index: 0, count: 1 }), &quiet).unwrap();
@@ -144,7 +143,7 @@ fn opensim_trials_time_windows_static_optimization_failure_and_timeout() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    manifest(tmp.path(), "");
+    manifest(tmp.path());
     let m = Manifest::load(&tmp.path().join("osim.toml")).unwrap();
     let out = tmp.path().join("o");
     run_batch(&m, &out, &opts(2, Shard { index: 0, count: 1 }), &quiet).unwrap();
@@ -192,7 +191,7 @@ fn a_batch_killed_part_way_finishes_as_an_uninterrupted_one() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    let mpath = manifest(tmp.path(), "");
+    let mpath = manifest(tmp.path());
     let m = Manifest::load(&mpath).unwrap();
     let clean = tmp.path().join("clean");
     run_batch(&m, &clean, &opts(2, Shard { index: 0, count: 1 }), &quiet).unwrap();
@@ -215,7 +214,7 @@ fn a_batch_killed_part_way_finishes_as_an_uninterrupted_one() {
     child.kill().unwrap();
     child.wait().unwrap();
     let done_at_kill = std::fs::read_dir(&trials).unwrap().count();
-    assert!(done_at_kill >= 2 && done_at_kill < 6, "{done_at_kill} trials were done when the batch was killed");
+    assert!((2..6).contains(&done_at_kill), "{done_at_kill} trials were done when the batch was killed");
     assert!(!tmp.path().join("out/batch_report.json").exists());
     let out = tmp.path().join("out");
     let rep = run_batch(&m, &out, &opts(2, Shard { index: 0, count: 1 }), &quiet).unwrap();
@@ -234,7 +233,7 @@ fn parquet_tables_read_back_with_their_columns_and_rows() {
     }
     use parquet::file::reader::{FileReader, SerializedFileReader};
     let tmp = tempfile::tempdir().unwrap();
-    let mpath = manifest(tmp.path(), "");
+    let mpath = manifest(tmp.path());
     let m = Manifest::load(&mpath).unwrap();
     let out = tmp.path().join("p");
     run_batch(&m, &out, &opts(2, Shard { index: 0, count: 1 }), &quiet).unwrap();
