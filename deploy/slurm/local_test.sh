@@ -31,7 +31,7 @@ MpiDefault=none
 NodeName=$H NodeAddr=127.0.0.1 CPUs=$CPUS RealMemory=1000 State=UNKNOWN
 PartitionName=debug Nodes=$H Default=YES MaxTime=INFINITE State=UP
 CONF
-echo "CgroupPlugin=disabled" > /etc/slurm/cgroup.conf
+rm -f /etc/slurm/cgroup.conf   # Slurm 22.05 (Debian 12) has no CgroupPlugin=disabled: autodetect
 pgrep -x slurmctld >/dev/null || slurmctld
 pgrep -x slurmd >/dev/null || slurmd
 echo "munged $(pgrep -x munged) slurmctld $(pgrep -x slurmctld) slurmd $(pgrep -x slurmd)"
