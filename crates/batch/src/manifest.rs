@@ -34,7 +34,7 @@ struct RawManifest {
     trials: Vec<RawTrial>,
 }
 
-#[derive(Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawTrial {
     id: String,
@@ -56,8 +56,11 @@ pub struct Trial {
     pub id: String,
     /// Grouping key for the dataset tables (empty when not given).
     pub subject: String,
-    /// The trial's study, or why it could not be made (a failure of this trial only).
-    pub study: Result<Study, String>,
+    /// The trial's keys (its study is made when it runs: [`Manifest::study`], so a large
+    /// manifest holds no studies).
+    keys: RawTrial,
+    /// Which of the manifest's templates.
+    template: usize,
     /// The name the study's errors use (`manifest.toml[trial <id>]`, in the manifest's folder).
     pub study_path: PathBuf,
 }
@@ -75,6 +78,8 @@ pub struct Manifest {
     pub hash: String,
     /// The manifest text (for a glob: the text generated).
     pub text: String,
+    /// The templates' TOML trees (paths made absolute).
+    templates: Vec<toml::Table>,
 }
 
 /// Keys of the study schema that hold paths (what `Study::resolve_paths` resolves). A test
@@ -130,14 +135,18 @@ impl Manifest {
                 Some(p) => tree_index(&mut templates, &base.join(p))?,
                 None => 0,
             };
-            let study = trial_study(&templates[ti].1, &t, &study_path);
-            trials.push(Trial { index, id: t.id, subject: t.subject.unwrap_or_default(), study, study_path });
+            trials.push(Trial { index, id: t.id.clone(), subject: t.subject.clone().unwrap_or_default(), keys: t, template: ti, study_path });
         }
         if trials.is_empty() {
             return Err(merr!("{}: no [[trial]] entries", path.display()));
         }
         let hash = format!("{:032x}", xxhash_rust::xxh3::xxh3_128(text.as_bytes()));
-        Ok(Manifest { path: path.to_path_buf(), template, trials, hash, text: text.to_string() })
+        Ok(Manifest { path: path.to_path_buf(), template, trials, hash, text: text.to_string(), templates: templates.into_iter().map(|(_, t)| t).collect() })
+    }
+
+    /// `(trial) => (its checked study)`, or why it cannot be made (a failure of this trial).
+    pub fn study(&self, trial: &Trial) -> Result<Study, String> {
+        trial_study(&self.templates[trial.template], &trial.keys, &trial.study_path)
     }
 
     /// Build a manifest from the files matching `pattern` (`*` and `?` within one path

@@ -80,7 +80,7 @@ pub fn run_shard(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
             s.spawn(|| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(trial) = mine.get(k) else { break };
-                let rec = run_trial(trial, out, &staging, opts);
+                let rec = run_trial(manifest, trial, out, &staging, opts);
                 let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
                 st.done += 1;
                 match rec.status {
@@ -102,12 +102,12 @@ fn record(trial: &Trial, status: TrialStatus, error: Option<String>, warnings: V
     TrialRecord { index: trial.index, id: trial.id.clone(), subject: trial.subject.clone(), status, error, warnings, elapsed_s: t0.elapsed().as_secs_f64() }
 }
 
-fn run_trial(trial: &Trial, out: &Path, staging_root: &Path, opts: &Options) -> TrialRecord {
+fn run_trial(manifest: &Manifest, trial: &Trial, out: &Path, staging_root: &Path, opts: &Options) -> TrialRecord {
     let t0 = Instant::now();
     let fail = |e: String| record(trial, TrialStatus::Failed, Some(e), Vec::new(), t0);
-    let study = match &trial.study {
-        Ok(s) => s.clone(),
-        Err(e) => return fail(e.clone()),
+    let study = match manifest.study(trial) {
+        Ok(s) => s,
+        Err(e) => return fail(e),
     };
     // 1. The hash.
     let hash = match input_hash(&study) {

@@ -271,7 +271,7 @@ fn trial_studies_read_the_same_files_as_the_examples() {
             let m = format!("template = \"{}\"\n[[trial]]\nid = \"t\"\n", f.display());
             std::fs::write(tmp.path().join("m.toml"), m).unwrap();
             let man = Manifest::load(&tmp.path().join("m.toml")).unwrap();
-            let s = man.trials[0].study.as_ref().unwrap();
+            let s = man.study(&man.trials[0]).unwrap();
             let a: Vec<PathBuf> = direct.input_files().iter().map(|p| std::path::absolute(p).unwrap()).collect();
             assert_eq!(s.input_files(), a, "{}", f.display());
         }

@@ -176,7 +176,7 @@ fn real_main(cli: Cli) -> Result<()> {
             if dry_run {
                 let mut text = String::new();
                 for t in m.trials.iter().filter(|t| shard.owns(t.index)) {
-                    let what = match &t.study {
+                    let what = match m.study(t) {
                         Ok(s) => s.input_files().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" "),
                         Err(e) => format!("ERROR {e}"),
                     };
