@@ -257,7 +257,12 @@ fn trial_study(template: &toml::Table, t: &RawTrial, study_path: &Path) -> Resul
         put(k, v.clone())?;
     }
     let text = toml::to_string(&tree).map_err(|e| format!("{}: {e}", study_path.display()))?;
-    Study::from_str(&text, study_path).map_err(|e| e.to_string())
+    Study::from_str(&text, study_path).map_err(|e| {
+        let mut given: Vec<String> = [("markers", t.markers.is_some()), ("forces", t.forces.is_some()), ("mass_kg", t.mass_kg.is_some())].iter().filter(|(_, g)| *g).map(|(k, _)| k.to_string()).collect();
+        given.extend(t.set.keys().map(|k| format!("set \"{k}\"")));
+        let given = if given.is_empty() { "none".to_string() } else { given.join(", ") };
+        format!("{} (the trial's study is its template with the trial's keys: {given})", e.to_string().trim_end())
+    })
 }
 
 /// Files matching `pattern`: `*` / `?` inside components, literal components otherwise.

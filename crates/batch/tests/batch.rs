@@ -105,7 +105,7 @@ fn shards_merged_equal_the_unsharded_run_and_failures_stay_with_their_trial() {
     let failed: Vec<&str> = r["failed"].as_array().unwrap().iter().map(|f| f["id"].as_str().unwrap()).collect();
     assert_eq!(failed, ["broken_file", "broken_key"]);
     assert!(r["failed"][0]["error"].as_str().unwrap().contains("no/such/walk.trc"), "{}", r["failed"][0]);
-    assert!(r["failed"][1]["error"].as_str().unwrap().contains("cutof_hz"), "{}", r["failed"][1]);
+    assert!(r["failed"][1]["error"].as_str().unwrap().contains("set \"markers.cutof_hz\""), "{}", r["failed"][1]);
     // The long table holds every trial's rows, in manifest order, with trial and subject first.
     let jm = String::from_utf8(std::fs::read(whole.join("dataset/joint_moments.csv")).unwrap()).unwrap();
     let per: usize = (0..6).map(|k| std::fs::read_to_string(whole.join(format!("trials/w{k}/joint_moments.csv"))).unwrap().lines().count() - 1).sum();
