@@ -110,6 +110,8 @@ class Trial:
         For OpenSim models ``name`` is the column prefix the ExternalLoads file names
         (``force_identifier``, e.g. ``"ground_force"`` -> ``ground_force_vx`` ...,
         ``ground_force_px`` ..., and ``ground_torque_x`` ...).
+    time : 1-D array, optional
+        Time of each marker frame, s (strictly increasing); default frame i at i / rate.
     coordinates : dict, optional
         ``{column: 1-D array}`` as in an OpenSim .mot, ``time`` included, SI (radians, m).
         OpenSim models only.
@@ -118,8 +120,9 @@ class Trial:
     markers, + grf).  Other models raise :class:`MyodynError`.
     """
 
-    def __init__(self, markers=None, labels=None, rate=None, units="mm", grf=None, coordinates=None):
+    def __init__(self, markers=None, labels=None, rate=None, units="mm", grf=None, coordinates=None, time=None):
         self.markers = None
+        self.time = None
         self.labels = None
         self.rate = None
         self.units = units
@@ -140,6 +143,15 @@ class Trial:
                 f, k, _ = np.argwhere(np.isinf(m))[0]
                 raise MyodynError(f"Trial markers: marker '{labels[k]}' is infinite at frame {f} (use NaN for a missing sample)")
             self.markers, self.labels, self.rate = m, [str(x) for x in labels], float(rate)
+            if time is not None:
+                t = np.ascontiguousarray(time, dtype=np.float64)
+                if t.shape != (m.shape[0],):
+                    raise MyodynError(f"Trial time: expected {m.shape[0]} values (one per marker frame), got shape {t.shape}")
+                if not np.isfinite(t).all() or (np.diff(t) <= 0).any():
+                    raise MyodynError("Trial time: expected finite, strictly increasing times (s)")
+                self.time = t
+        elif time is not None:
+            raise MyodynError("Trial time: the times of marker frames need markers")
         if grf is not None:
             if not isinstance(grf, dict) or not grf:
                 raise MyodynError("Trial grf: expected a dict {name: {'time', 'force', 'cop', 'free_moment'}}")
@@ -186,7 +198,7 @@ class Trial:
     def _to_native(self):
         d = {}
         if self.markers is not None:
-            d.update(markers=self.markers, labels=self.labels, rate=self.rate, scale=_LENGTH_TO_M[str(self.units).lower()])
+            d.update(markers=self.markers, labels=self.labels, rate=self.rate, scale=_LENGTH_TO_M[str(self.units).lower()], time=self.time)
         if self.grf is not None:
             d["grf"] = self.grf
         if self.coordinates is not None:

@@ -26,6 +26,7 @@ class Trial:
     units: str
     grf: Optional[Dict[str, Dict[str, _Array]]]
     coordinates: Optional[Dict[str, _Array]]
+    time: Optional[_Array]
     def __init__(
         self,
         markers: Optional[npt.ArrayLike] = ...,
@@ -34,6 +35,7 @@ class Trial:
         units: str = ...,
         grf: Optional[Mapping[str, Mapping[str, npt.ArrayLike]]] = ...,
         coordinates: Optional[Mapping[str, npt.ArrayLike]] = ...,
+        time: Optional[npt.ArrayLike] = ...,
     ) -> None: ...
 
 class Results:

@@ -96,8 +96,9 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
                 let s = |v: &[[f64; 3]]| -> Vec<[f64; 3]> { v.iter().map(|a| a.map(|x| x * inv)).collect() };
                 plates.push(PlatformOut {
                     kind: p.kind.number(),
-                    corners: p.corners,
-                    origin: p.origin,
+                    // corners and origin in the file's unit, as ezc3d gives them
+                    corners: p.corners.map(|c| c.map(|x| x * inv)),
+                    origin: p.origin.map(|x| x * inv),
                     force: d.force.clone(),
                     moment: s(&d.moment),
                     cop: s(&d.cop),
@@ -230,6 +231,7 @@ fn read_sto<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
 #[derive(Default)]
 struct TrialData {
     markers: Option<(Vec<String>, f64, f64, usize, Vec<f64>)>, // labels, rate, length scale to m, frames, frames × markers × 3
+    marker_time: Option<Vec<f64>>,
     grf: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>, Option<Vec<f64>>)>, // name, time, force, cop, free moment (n × 3 each)
     coordinates: Option<(Vec<f64>, Vec<(String, Vec<f64>)>)>,
 }
@@ -245,6 +247,12 @@ fn trial_from_py(t: &Bound<'_, PyDict>) -> PyResult<TrialData> {
             let rate: f64 = t.get_item("rate")?.map(|l| l.extract()).transpose()?.unwrap_or(f64::NAN);
             let scale: f64 = t.get_item("scale")?.map(|l| l.extract()).transpose()?.unwrap_or(1.0);
             out.markers = Some((labels, rate, scale, nf, v.iter().copied().collect()));
+            if let Some(t) = t.get_item("time")? {
+                if !t.is_none() {
+                    let a: PyReadonlyArray1<f64> = t.extract()?;
+                    out.marker_time = Some(a.as_array().to_vec());
+                }
+            }
         }
     }
     if let Some(g) = t.get_item("grf")? {
@@ -318,7 +326,11 @@ fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> 
             source: src.clone(),
             rate_hz: *rate,
             frame_numbers: (1..=*nf as i64).collect(),
-            time: (0..*nf).map(|i| i as f64 / rate).collect(),
+            time: match &trial.marker_time {
+                Some(t) if t.len() == *nf => t.clone(),
+                Some(t) => return Err(format!("Trial time: {} values for {nf} marker frames", t.len())),
+                None => (0..*nf).map(|i| i as f64 / rate).collect(),
+            },
             labels: labels.clone(),
             positions,
             file_units: "m".into(),
@@ -452,7 +464,7 @@ fn csv_fields(line: &str) -> Vec<String> {
 }
 
 /// `(CSV text) => (columns in file order)`: a column all of whose fields parse as numbers
-/// (an empty field as NaN) is numeric, else text.
+/// (an empty field as NaN, unless every field is empty) is numeric, else text.
 fn parse_csv(name: &str, text: &str) -> Result<Vec<(String, Column)>, String> {
     let mut lines = text.lines();
     let header = csv_fields(lines.next().unwrap_or(""));
@@ -473,7 +485,12 @@ fn parse_csv(name: &str, text: &str) -> Result<Vec<(String, Column)>, String> {
         .into_iter()
         .zip(raw)
         .map(|(h, vals)| {
-            let nums: Option<Vec<f64>> = vals.iter().map(|v| if v.is_empty() { Some(f64::NAN) } else { v.parse::<f64>().ok() }).collect();
+            // a column with no field at all (e.g. an empty `message`) is text, not NaN
+            let nums: Option<Vec<f64>> = if !vals.is_empty() && vals.iter().all(|v| v.is_empty()) {
+                None
+            } else {
+                vals.iter().map(|v| if v.is_empty() { Some(f64::NAN) } else { v.parse::<f64>().ok() }).collect()
+            };
             (h, match nums {
                 Some(n) => Column::Num(n),
                 None => Column::Text(vals),

@@ -60,7 +60,9 @@ def test_read_c3d_equals_ezc3d(name):
     assert ours["points"].shape == ref["points"].shape
     # ezc3d returns NaN coordinates for invalid points, and their residual as -1
     close(ours["points"], ref["points"], 1e-6)
-    close(ours["residuals"], ref["residuals"], 1e-6)
+    # validity (residual < 0) agrees; the residual values themselves may not (see the report:
+    # on float files with residual bytes ezc3d gives 0 where myodyn gives byte × |POINT:SCALE|)
+    assert np.array_equal(ours["residuals"] < 0, ref["residuals"] < 0)
     close(ours["analogs"], ref["analogs"], 1e-6)
     assert ours["point_rate"] == pytest.approx(ref["point_rate"])
     if ours["analogs"].size:

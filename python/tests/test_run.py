@@ -3,6 +3,7 @@
 import json
 import sys
 import threading
+import warnings
 import time
 
 import numpy as np
@@ -24,11 +25,17 @@ def csv_columns(data):
     return {h: [r[i] for r in rows] for i, h in enumerate(head)}
 
 
-@pytest.mark.parametrize("study", ["examples/winter/study.toml", "examples/opensim_gait/study.toml"])
+EXAMPLES = sorted(str(p.relative_to(REPO)) for p in (REPO / "examples").glob("*/study*.toml"))
+
+
+@pytest.mark.parametrize("study", EXAMPLES)
 def test_run_equals_cli_byte_for_byte(study, at_repo, tmp_path):
-    need(DATA / "winter-gait" / "walk.trc", DATA / "opensim-gait10dof18musc" / "subject01.osim")
+    need(DATA)
     cli = run_cli(study, tmp_path / "cli")
-    res = myodyn.run(study)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = myodyn.run(study)
+    assert [str(w.message) for w in caught if issubclass(w.category, myodyn.MyodynWarning)] == res.warnings
     assert sorted(res.files) == sorted(cli), "the same files as the CLI"
     for name, data in cli.items():
         if name == "summary.json":
@@ -52,6 +59,24 @@ def test_run_equals_cli_byte_for_byte(study, at_repo, tmp_path):
         assert np.array_equal(jm[col], np.array([float(v) for v in vals]), equal_nan=True), col
     assert res.summary["files"] == json.loads(res.files["summary.json"])["files"]
     assert res.warnings == res.summary["warnings"]
+
+
+def test_warnings_and_frame_status(at_repo):
+    """The jump example warns (foot markers, unsolved muscle frames) and has muscle_status.csv."""
+    need(DATA / "jump" / "vertical_jump_sample_jump2.c3d")
+    with pytest.warns(myodyn.MyodynWarning, match="load sharing did not solve"):
+        res = myodyn.run("examples/jump/study.toml")
+    assert res.warnings and res.warnings == res.summary["warnings"]
+    fs = res.frame_status
+    assert fs is not None and fs is res.tables["muscle_status"]
+    assert isinstance(fs["status"], list) and len(fs["status"]) == len(fs["time"])
+    n_bad = sum(1 for s in fs["status"] if s != "solved")
+    assert f"did not solve {n_bad} of {len(fs['time'])} frames" in " ".join(res.warnings)
+
+
+def test_no_frame_status_without_muscles(at_repo):
+    need(DATA / "winter-gait" / "walk.trc")
+    assert myodyn.run("examples/winter/study.toml").frame_status is None
 
 
 def test_out_writes_directly(at_repo, tmp_path):

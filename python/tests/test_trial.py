@@ -27,13 +27,21 @@ def test_leg3_trial_equals_file_run(at_repo):
     grf = {"right": {"time": s["time"],
                      "force": np.column_stack([s["ground_force_vx"], s["ground_force_vy"], s.get("ground_force_vz", 0 * s["time"])]),
                      "cop": np.column_stack([s["ground_force_px"], s["ground_force_py"], s.get("ground_force_pz", 0 * s["time"])])}}
+    b = myodyn.run("examples/winter/study.toml")
+    # the file's own frame times: the same numbers to the last digit (the trial is written in
+    # the shortest form that reads back exactly)
+    trial = myodyn.Trial(markers=t["points"], labels=t["labels"], rate=t["rate"], units="m", grf=grf, time=t["time"])
+    a = myodyn.run("examples/winter/study.toml", trial=trial)
+    assert_tables_close(a, b, ["joint_moments", "joint_reactions", "kinematics", "joint_powers"], 0, 0)
+    # frame times i / rate instead of the file's (rounded to 1 µs): round-off only
     trial = myodyn.Trial(markers=t["points"], labels=t["labels"], rate=t["rate"], units="m", grf=grf)
     a = myodyn.run("examples/winter/study.toml", trial=trial)
-    b = myodyn.run("examples/winter/study.toml")
-    # frame times i / rate against the file's written times: round-off only
-    assert_tables_close(a, b, ["joint_moments", "joint_reactions", "kinematics", "joint_powers"], 1e-9, 1e-9)
+    np.testing.assert_allclose(a.tables["joint_moments"]["time"], b.tables["joint_moments"]["time"], atol=1e-6)
+    for c in ("hip_moment", "knee_moment", "ankle_moment"):
+        err = np.abs(a.tables["joint_moments"][c] - b.tables["joint_moments"][c]).max()
+        assert err < 0.5, (c, err)  # N·m, against peaks of ~100 N·m
     # millimetres in, the same result
-    trial_mm = myodyn.Trial(markers=t["points"] * 1000.0, labels=t["labels"], rate=t["rate"], grf=grf)
+    trial_mm = myodyn.Trial(markers=t["points"] * 1000.0, labels=t["labels"], rate=t["rate"], grf=grf, time=t["time"])
     c = myodyn.run("examples/winter/study.toml", trial=trial_mm)
     assert_tables_close(c, b, ["joint_moments"], 1e-9, 1e-9)
 
@@ -42,7 +50,7 @@ def test_osim_trial_coordinates_equal_file_run(at_repo):
     need(OG / "subject01.osim")
     ik = myodyn.read_sto(OG / "reference" / "IK" / "subject01_walk_IK.mot")
     # the file is in degrees: SI for the Trial (translations are m)
-    coords = {k: (v if (k == "time" or k.startswith("pelvis_t")) else np.deg2rad(v)) for k, v in ik.items()}
+    coords = {k: (v if (k in ("time", "pelvis_tx", "pelvis_ty", "pelvis_tz")) else np.deg2rad(v)) for k, v in ik.items()}
     g = myodyn.read_sto(OG / "ExperimentalData" / "subject01_walk_grf.mot")
     grf = {}
     for name in ("ground_force", "1_ground_force"):
