@@ -28,9 +28,12 @@ if ! "$VENV/bin/python" -m pip install -q ezc3d; then
     echo "ci.sh: ezc3d could not be installed; the ezc3d comparison tests will be skipped" >&2
 fi
 
-# The CLI the tests compare against (release build of the workspace's default member).
+# The CLI the tests compare against: $MYODYN_CLI, else target/release/myodyn (it must be built
+# from the same commit), else a release build of it (fat LTO: slow; set MYODYN_CLI to skip).
 if [ -z "${MYODYN_CLI:-}" ]; then
-    (cd "$here/.." && cargo build --release -p myodyn --quiet)
+    if [ ! -x "$here/../target/release/myodyn" ]; then
+        (cd "$here/.." && cargo build --release -p myodyn --quiet)
+    fi
     export MYODYN_CLI="$here/../target/release/myodyn"
 fi
 

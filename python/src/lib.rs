@@ -17,10 +17,18 @@ use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 
 pyo3::create_exception!(myodyn, MyodynError, PyException, "An error of myodyn: the message names the file, line or frame, the marker or column, and what was expected.");
-pyo3::create_exception!(myodyn, MyodynWarning, PyUserWarning, "A warning of a myodyn run (also in summary.json → warnings).");
+pyo3::create_exception!(
+    myodyn,
+    MyodynWarning,
+    PyUserWarning,
+    "A warning of a myodyn run (also in summary.json → warnings)."
+);
 
 /// `(work) => (its result, or its error / panic as a message)`, with the GIL released.
-fn guarded<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, String> + Send) -> PyResult<T> {
+fn guarded<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> Result<T, String> + Send,
+) -> PyResult<T> {
     let r = py.allow_threads(|| std::panic::catch_unwind(AssertUnwindSafe(work)));
     match r {
         Ok(Ok(v)) => Ok(v),
@@ -31,7 +39,9 @@ fn guarded<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, String> + S
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(MyodynError::new_err(format!("internal error in myodyn (a bug; please report it with the input): {what}")))
+            Err(MyodynError::new_err(format!(
+                "internal error in myodyn (a bug; please report it with the input): {what}"
+            )))
         }
     }
 }
@@ -41,19 +51,41 @@ fn guarded<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, String> + S
 
 /// `(ezc3d-style parameter value) => (Python object)`: numbers as lists (or a scalar when the
 /// parameter has no dimensions), characters as a list of strings.
-fn param_value<'py>(py: Python<'py>, p: &myodyn_mocap::c3d::Parameter) -> PyResult<Bound<'py, PyAny>> {
+fn param_value<'py>(
+    py: Python<'py>,
+    p: &myodyn_mocap::c3d::Parameter,
+) -> PyResult<Bound<'py, PyAny>> {
     use myodyn_mocap::c3d::ParamData;
     Ok(match &p.data {
         ParamData::Char(_) => PyList::new(py, p.as_strings())?.into_any(),
-        ParamData::Byte(v) => num_list(py, &v.iter().map(|&x| x as f64).collect::<Vec<_>>(), &p.dims, true)?,
-        ParamData::Int(v) => num_list(py, &v.iter().map(|&x| x as f64).collect::<Vec<_>>(), &p.dims, true)?,
+        ParamData::Byte(v) => num_list(
+            py,
+            &v.iter().map(|&x| x as f64).collect::<Vec<_>>(),
+            &p.dims,
+            true,
+        )?,
+        ParamData::Int(v) => num_list(
+            py,
+            &v.iter().map(|&x| x as f64).collect::<Vec<_>>(),
+            &p.dims,
+            true,
+        )?,
         ParamData::Float(v) => num_list(py, v, &p.dims, false)?,
     })
 }
 
-fn num_list<'py>(py: Python<'py>, v: &[f64], dims: &[usize], int: bool) -> PyResult<Bound<'py, PyAny>> {
+fn num_list<'py>(
+    py: Python<'py>,
+    v: &[f64],
+    dims: &[usize],
+    int: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     if dims.is_empty() && v.len() == 1 {
-        return Ok(if int { (v[0] as i64).into_pyobject(py)?.into_any() } else { v[0].into_pyobject(py)?.into_any() });
+        return Ok(if int {
+            (v[0] as i64).into_pyobject(py)?.into_any()
+        } else {
+            v[0].into_pyobject(py)?.into_any()
+        });
     }
     if int {
         Ok(PyList::new(py, v.iter().map(|&x| x as i64))?.into_any())
@@ -64,7 +96,9 @@ fn num_list<'py>(py: Python<'py>, v: &[f64], dims: &[usize], int: bool) -> PyRes
 
 fn rows3<'py>(py: Python<'py>, v: &[[f64; 3]], scale: f64) -> Bound<'py, numpy::PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flat_map(|p| p.map(|x| x * scale)).collect();
-    Array2::from_shape_vec((v.len(), 3), flat).expect("n × 3").into_pyarray(py)
+    Array2::from_shape_vec((v.len(), 3), flat)
+        .expect("n × 3")
+        .into_pyarray(py)
 }
 
 /// The platform values ezc3d 1.7.2 gives with `extract_forceplat_data=True`, computed in the
@@ -89,11 +123,16 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
         let mut plates = Vec::new();
         if c.parameters.has_group("FORCE_PLATFORM") {
             // threshold 0: the CoP is given wherever Fz ≠ 0, as ezc3d gives it
-            let opts = myodyn_mocap::c3d::platform::PlatformOptions { threshold_n: 0.0, offset_window_s: None };
+            let opts = myodyn_mocap::c3d::platform::PlatformOptions {
+                threshold_n: 0.0,
+                offset_window_s: None,
+            };
             for p in c.force_platforms().map_err(|e| e.to_string())? {
                 let d = p.data(&c, &opts).map_err(|e| e.to_string())?;
                 let inv = 1.0 / p.length_scale;
-                let s = |v: &[[f64; 3]]| -> Vec<[f64; 3]> { v.iter().map(|a| a.map(|x| x * inv)).collect() };
+                let s = |v: &[[f64; 3]]| -> Vec<[f64; 3]> {
+                    v.iter().map(|a| a.map(|x| x * inv)).collect()
+                };
                 plates.push(PlatformOut {
                     kind: p.kind.number(),
                     // corners and origin in the file's unit, as ezc3d gives them
@@ -120,8 +159,18 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
             res.push(c.residuals[m][f]);
         }
     }
-    d.set_item("points", Array3::from_shape_vec((nf, nm, 3), pts).expect("shape").into_pyarray(py))?;
-    d.set_item("residuals", Array2::from_shape_vec((nf, nm), res).expect("shape").into_pyarray(py))?;
+    d.set_item(
+        "points",
+        Array3::from_shape_vec((nf, nm, 3), pts)
+            .expect("shape")
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "residuals",
+        Array2::from_shape_vec((nf, nm), res)
+            .expect("shape")
+            .into_pyarray(py),
+    )?;
     d.set_item("labels", PyList::new(py, &c.point_labels)?)?;
     d.set_item("descriptions", PyList::new(py, &c.point_descriptions)?)?;
     d.set_item("point_rate", c.point_rate_hz)?;
@@ -135,7 +184,12 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
             an.push(ch[s]);
         }
     }
-    d.set_item("analogs", Array2::from_shape_vec((ns, nch), an).expect("shape").into_pyarray(py))?;
+    d.set_item(
+        "analogs",
+        Array2::from_shape_vec((ns, nch), an)
+            .expect("shape")
+            .into_pyarray(py),
+    )?;
     d.set_item("analog_labels", PyList::new(py, &c.analog.labels)?)?;
     d.set_item("analog_units", PyList::new(py, &c.analog.units)?)?;
     d.set_item("analog_rate", c.analog.rate_hz)?;
@@ -148,11 +202,24 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
         pd.set_item("moment", rows3(py, &p.moment, 1.0))?;
         pd.set_item("cop", rows3(py, &p.cop, 1.0))?;
         pd.set_item("free_moment", rows3(py, &p.free_moment, 1.0))?;
-        pd.set_item("corners", Array2::from_shape_vec((4, 3), p.corners.iter().flatten().copied().collect()).expect("4 × 3").into_pyarray(py))?;
+        pd.set_item(
+            "corners",
+            Array2::from_shape_vec((4, 3), p.corners.iter().flatten().copied().collect())
+                .expect("4 × 3")
+                .into_pyarray(py),
+        )?;
         pd.set_item("origin", PyArray1::from_vec(py, p.origin.to_vec()))?;
-        pd.set_item("channels", PyList::new(py, p.channels.iter().map(|c| c + 1))?)?;
+        pd.set_item(
+            "channels",
+            PyList::new(py, p.channels.iter().map(|c| c + 1))?,
+        )?;
         if let Some(m) = &p.cal_matrix {
-            pd.set_item("cal_matrix", Array2::from_shape_vec((6, 6), m.iter().flatten().copied().collect()).expect("6 × 6").into_pyarray(py))?;
+            pd.set_item(
+                "cal_matrix",
+                Array2::from_shape_vec((6, 6), m.iter().flatten().copied().collect())
+                    .expect("6 × 6")
+                    .into_pyarray(py),
+            )?;
         }
         pd.set_item("unit_force", "N")?;
         pd.set_item("unit_moment", format!("N{unit}"))?;
@@ -162,7 +229,14 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
     d.set_item("platforms", plist)?;
     let ev = PyList::empty(py);
     for e in &c.events {
-        ev.append(PyTuple::new(py, [e.time_s.into_pyobject(py)?.into_any(), e.context.clone().into_pyobject(py)?.into_any(), e.label.clone().into_pyobject(py)?.into_any()])?)?;
+        ev.append(PyTuple::new(
+            py,
+            [
+                e.time_s.into_pyobject(py)?.into_any(),
+                e.context.clone().into_pyobject(py)?.into_any(),
+                e.label.clone().into_pyobject(py)?.into_any(),
+            ],
+        )?)?;
     }
     d.set_item("events", ev)?;
     let params = PyDict::new(py);
@@ -193,7 +267,9 @@ fn read_c3d<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
 
 #[pyfunction]
 fn read_trc<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let m = guarded(py, || myodyn_mocap::trc::read(&path).map_err(|e| e.to_string()))?;
+    let m = guarded(py, || {
+        myodyn_mocap::trc::read(&path).map_err(|e| e.to_string())
+    })?;
     let d = PyDict::new(py);
     let (nm, nf) = (m.labels.len(), m.n_frames());
     let mut pts = Vec::with_capacity(nf * nm * 3);
@@ -202,10 +278,18 @@ fn read_trc<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
             pts.extend_from_slice(&mk[f]);
         }
     }
-    d.set_item("points", Array3::from_shape_vec((nf, nm, 3), pts).expect("shape").into_pyarray(py))?;
+    d.set_item(
+        "points",
+        Array3::from_shape_vec((nf, nm, 3), pts)
+            .expect("shape")
+            .into_pyarray(py),
+    )?;
     d.set_item("labels", PyList::new(py, &m.labels)?)?;
     d.set_item("time", PyArray1::from_vec(py, m.time.clone()))?;
-    d.set_item("frame_numbers", PyArray1::from_vec(py, m.frame_numbers.clone()))?;
+    d.set_item(
+        "frame_numbers",
+        PyArray1::from_vec(py, m.frame_numbers.clone()),
+    )?;
     d.set_item("rate", m.rate_hz)?;
     d.set_item("units", "m")?;
     d.set_item("file_units", &m.file_units)?;
@@ -214,7 +298,9 @@ fn read_trc<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
 
 #[pyfunction]
 fn read_sto<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let s = guarded(py, || myodyn_mocap::sto::read(&path).map_err(|e| e.to_string()))?;
+    let s = guarded(py, || {
+        myodyn_mocap::sto::read(&path).map_err(|e| e.to_string())
+    })?;
     let d = PyDict::new(py);
     d.set_item("time", PyArray1::from_vec(py, s.time))?;
     for (l, c) in s.labels.iter().zip(s.columns) {
@@ -230,11 +316,18 @@ fn read_sto<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>>
 /// writers check again).
 #[derive(Default)]
 struct TrialData {
-    markers: Option<(Vec<String>, f64, f64, usize, Vec<f64>)>, // labels, rate, length scale to m, frames, frames × markers × 3
+    /// labels, rate (Hz), length scale to m, frames, frames × markers × 3 (row-major)
+    markers: Option<MarkersIn>,
+    /// time of each marker frame, s
     marker_time: Option<Vec<f64>>,
-    grf: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>, Option<Vec<f64>>)>, // name, time, force, cop, free moment (n × 3 each)
-    coordinates: Option<(Vec<f64>, Vec<(String, Vec<f64>)>)>,
+    /// name, time, force, cop, free moment (samples × 3 each, row-major)
+    grf: Vec<GrfIn>,
+    /// time, (column, values)
+    coordinates: Option<CoordsIn>,
 }
+type MarkersIn = (Vec<String>, f64, f64, usize, Vec<f64>);
+type GrfIn = (String, Vec<f64>, Vec<f64>, Vec<f64>, Option<Vec<f64>>);
+type CoordsIn = (Vec<f64>, Vec<(String, Vec<f64>)>);
 
 fn trial_from_py(t: &Bound<'_, PyDict>) -> PyResult<TrialData> {
     let mut out = TrialData::default();
@@ -243,9 +336,21 @@ fn trial_from_py(t: &Bound<'_, PyDict>) -> PyResult<TrialData> {
             let a: PyReadonlyArray3<f64> = m.extract()?;
             let v = a.as_array();
             let nf = v.shape()[0];
-            let labels: Vec<String> = t.get_item("labels")?.map(|l| l.extract()).transpose()?.unwrap_or_default();
-            let rate: f64 = t.get_item("rate")?.map(|l| l.extract()).transpose()?.unwrap_or(f64::NAN);
-            let scale: f64 = t.get_item("scale")?.map(|l| l.extract()).transpose()?.unwrap_or(1.0);
+            let labels: Vec<String> = t
+                .get_item("labels")?
+                .map(|l| l.extract())
+                .transpose()?
+                .unwrap_or_default();
+            let rate: f64 = t
+                .get_item("rate")?
+                .map(|l| l.extract())
+                .transpose()?
+                .unwrap_or(f64::NAN);
+            let scale: f64 = t
+                .get_item("scale")?
+                .map(|l| l.extract())
+                .transpose()?
+                .unwrap_or(1.0);
             out.markers = Some((labels, rate, scale, nf, v.iter().copied().collect()));
             if let Some(t) = t.get_item("time")? {
                 if !t.is_none() {
@@ -270,10 +375,25 @@ fn trial_from_py(t: &Bound<'_, PyDict>) -> PyResult<TrialData> {
                         _ => Ok(None),
                     }
                 };
-                let time: PyReadonlyArray1<f64> = v.get_item("time")?.ok_or_else(|| MyodynError::new_err(format!("grf['{name}']: 'time' is missing")))?.extract()?;
-                let force = get2("force")?.ok_or_else(|| MyodynError::new_err(format!("grf['{name}']: 'force' is missing")))?;
-                let cop = get2("cop")?.ok_or_else(|| MyodynError::new_err(format!("grf['{name}']: 'cop' is missing")))?;
-                out.grf.push((name, time.as_array().to_vec(), force, cop, get2("free_moment")?));
+                let time: PyReadonlyArray1<f64> = v
+                    .get_item("time")?
+                    .ok_or_else(|| {
+                        MyodynError::new_err(format!("grf['{name}']: 'time' is missing"))
+                    })?
+                    .extract()?;
+                let force = get2("force")?.ok_or_else(|| {
+                    MyodynError::new_err(format!("grf['{name}']: 'force' is missing"))
+                })?;
+                let cop = get2("cop")?.ok_or_else(|| {
+                    MyodynError::new_err(format!("grf['{name}']: 'cop' is missing"))
+                })?;
+                out.grf.push((
+                    name,
+                    time.as_array().to_vec(),
+                    force,
+                    cop,
+                    get2("free_moment")?,
+                ));
             }
         }
     }
@@ -291,7 +411,9 @@ fn trial_from_py(t: &Bound<'_, PyDict>) -> PyResult<TrialData> {
                     cols.push((name, a.as_array().to_vec()));
                 }
             }
-            let time = time.ok_or_else(|| MyodynError::new_err("Trial coordinates: the 'time' column is missing (s)"))?;
+            let time = time.ok_or_else(|| {
+                MyodynError::new_err("Trial coordinates: the 'time' column is missing (s)")
+            })?;
             out.coordinates = Some((time, cols));
         }
     }
@@ -299,17 +421,30 @@ fn trial_from_py(t: &Bound<'_, PyDict>) -> PyResult<TrialData> {
 }
 
 fn table_mut<'a>(root: &'a mut toml::Table, key: &str) -> Result<&'a mut toml::Table, String> {
-    root.entry(key).or_insert_with(|| toml::Value::Table(toml::Table::new())).as_table_mut().ok_or_else(|| format!("study: '{key}' must be a table"))
+    root.entry(key)
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+        .as_table_mut()
+        .ok_or_else(|| format!("study: '{key}' must be a table"))
 }
 
 /// `(study TOML, in-memory trial, private folder) => (study TOML naming the trial's files)`:
 /// the trial is written there as a TRC (markers, m) and .mot files (ground reactions;
 /// coordinates, radians/SI), numbers in the shortest form that reads back exactly, and the
 /// study's `[markers] file`, `[forces] file`, `[coordinates] file` point at them.
-fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> Result<String, String> {
-    let mut root: toml::Table = toml::from_str(text).map_err(|e| format!("{}: {e}", study_name.display()))?;
+fn apply_trial(
+    text: &str,
+    study_name: &Path,
+    trial: &TrialData,
+    dir: &Path,
+) -> Result<String, String> {
+    let mut root: toml::Table =
+        toml::from_str(text).map_err(|e| format!("{}: {e}", study_name.display()))?;
     let model = root.get("model").and_then(|m| m.as_table());
-    let builtin = model.and_then(|m| m.get("builtin")).and_then(|b| b.as_str()).unwrap_or("").to_string();
+    let builtin = model
+        .and_then(|m| m.get("builtin"))
+        .and_then(|b| b.as_str())
+        .unwrap_or("")
+        .to_string();
     let osim = model.is_some_and(|m| m.contains_key("osim"));
     let family = if osim { "osim" } else { builtin.as_str() };
     if !(family == "leg3" || family == "osim") {
@@ -319,16 +454,30 @@ fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> 
     if let Some((labels, rate, scale, nf, flat)) = &trial.markers {
         let nm = labels.len();
         if flat.len() != nf * nm * 3 {
-            return Err(format!("Trial markers: {} values for {nf} frames × {nm} labels × 3", flat.len()));
+            return Err(format!(
+                "Trial markers: {} values for {nf} frames × {nm} labels × 3",
+                flat.len()
+            ));
         }
-        let positions: Vec<Vec<[f64; 3]>> = (0..nm).map(|m| (0..*nf).map(|f| std::array::from_fn(|c| flat[(f * nm + m) * 3 + c] * scale)).collect()).collect();
+        let positions: Vec<Vec<[f64; 3]>> = (0..nm)
+            .map(|m| {
+                (0..*nf)
+                    .map(|f| std::array::from_fn(|c| flat[(f * nm + m) * 3 + c] * scale))
+                    .collect()
+            })
+            .collect();
         let ms = myodyn_mocap::MarkerSet {
             source: src.clone(),
             rate_hz: *rate,
             frame_numbers: (1..=*nf as i64).collect(),
             time: match &trial.marker_time {
                 Some(t) if t.len() == *nf => t.clone(),
-                Some(t) => return Err(format!("Trial time: {} values for {nf} marker frames", t.len())),
+                Some(t) => {
+                    return Err(format!(
+                        "Trial time: {} values for {nf} marker frames",
+                        t.len()
+                    ))
+                }
                 None => (0..*nf).map(|i| i as f64 / rate).collect(),
             },
             labels: labels.clone(),
@@ -350,7 +499,10 @@ fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> 
             return Err(format!("Trial coordinates: only OpenSim models ([model] osim) take coordinates; this study's model is '{family}'"));
         }
         if trial.markers.is_some() {
-            return Err("Trial: give either markers (inverse kinematics first) or coordinates, not both".into());
+            return Err(
+                "Trial: give either markers (inverse kinematics first) or coordinates, not both"
+                    .into(),
+            );
         }
         let st = myodyn_mocap::Storage {
             source: src.clone(),
@@ -376,8 +528,17 @@ fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> 
         let mut labels = Vec::new();
         let mut columns = Vec::new();
         let plane_normal = {
-            let v = root.get("lab").and_then(|l| l.get("vertical")).and_then(|v| v.as_str()).unwrap_or("+y").to_ascii_lowercase();
-            if v.ends_with('z') { 1 } else { 2 }
+            let v = root
+                .get("lab")
+                .and_then(|l| l.get("vertical"))
+                .and_then(|v| v.as_str())
+                .unwrap_or("+y")
+                .to_ascii_lowercase();
+            if v.ends_with('z') {
+                1
+            } else {
+                2
+            }
         };
         let fs = table_mut(&mut root, "forces")?;
         if family == "leg3" && trial.grf.len() != 1 {
@@ -387,18 +548,33 @@ fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> 
             if t.len() != n || t.iter().zip(time).any(|(a, b)| a != b) {
                 return Err(format!("Trial grf['{name}']: its 'time' differs from that of grf['{}']: every ground reaction must be sampled at the same times", trial.grf[0].0));
             }
-            for (what, v) in [("force", Some(force)), ("cop", Some(cop)), ("free_moment", fm.as_ref())] {
+            for (what, v) in [
+                ("force", Some(force)),
+                ("cop", Some(cop)),
+                ("free_moment", fm.as_ref()),
+            ] {
                 if let Some(v) = v {
                     if v.len() != n * 3 {
-                        return Err(format!("Trial grf['{name}'] {what}: {} values for {n} samples × 3", v.len()));
+                        return Err(format!(
+                            "Trial grf['{name}'] {what}: {} values for {n} samples × 3",
+                            v.len()
+                        ));
                     }
                 }
             }
             let (fprefix, tprefix) = if family == "leg3" {
-                let p = fs.get("prefix").and_then(|p| p.as_str()).unwrap_or("ground_force").to_string();
+                let p = fs
+                    .get("prefix")
+                    .and_then(|p| p.as_str())
+                    .unwrap_or("ground_force")
+                    .to_string();
                 (p.clone(), format!("{p}_torque"))
             } else {
-                let t = if name.contains("force") { name.replace("force", "torque") } else { format!("{name}_torque") };
+                let t = if name.contains("force") {
+                    name.replace("force", "torque")
+                } else {
+                    format!("{name}_torque")
+                };
                 (name.clone(), t)
             };
             for (c, ax) in ["x", "y", "z"].iter().enumerate() {
@@ -426,7 +602,15 @@ fn apply_trial(text: &str, study_name: &Path, trial: &TrialData, dir: &Path) -> 
                 }
             }
         }
-        let st = myodyn_mocap::Storage { source: src, name: "ground reactions (in-memory trial)".into(), in_degrees: Some(false), header: Vec::new(), labels, time: time.clone(), columns };
+        let st = myodyn_mocap::Storage {
+            source: src,
+            name: "ground reactions (in-memory trial)".into(),
+            in_degrees: Some(false),
+            header: Vec::new(),
+            labels,
+            time: time.clone(),
+            columns,
+        };
         let p = dir.join("trial_grf.mot");
         myodyn_mocap::sto::write(&p, &st).map_err(|e| format!("Trial grf: {e}"))?;
         fs.insert("file".into(), toml::Value::String(p.display().to_string()));
@@ -475,7 +659,12 @@ fn parse_csv(name: &str, text: &str) -> Result<Vec<(String, Column)>, String> {
         }
         let f = csv_fields(line);
         if f.len() != header.len() {
-            return Err(format!("{name}: row {} has {} fields, the header {}", row + 2, f.len(), header.len()));
+            return Err(format!(
+                "{name}: row {} has {} fields, the header {}",
+                row + 2,
+                f.len(),
+                header.len()
+            ));
         }
         for (c, v) in f.into_iter().enumerate() {
             raw[c].push(v);
@@ -489,12 +678,23 @@ fn parse_csv(name: &str, text: &str) -> Result<Vec<(String, Column)>, String> {
             let nums: Option<Vec<f64>> = if !vals.is_empty() && vals.iter().all(|v| v.is_empty()) {
                 None
             } else {
-                vals.iter().map(|v| if v.is_empty() { Some(f64::NAN) } else { v.parse::<f64>().ok() }).collect()
+                vals.iter()
+                    .map(|v| {
+                        if v.is_empty() {
+                            Some(f64::NAN)
+                        } else {
+                            v.parse::<f64>().ok()
+                        }
+                    })
+                    .collect()
             };
-            (h, match nums {
-                Some(n) => Column::Num(n),
-                None => Column::Text(vals),
-            })
+            (
+                h,
+                match nums {
+                    Some(n) => Column::Num(n),
+                    None => Column::Text(vals),
+                },
+            )
         })
         .collect())
 }
@@ -507,14 +707,29 @@ struct RunData {
     family: &'static str,
 }
 
-fn do_run(study_path: Option<PathBuf>, study_json: Option<String>, out: Option<PathBuf>, trial: Option<TrialData>) -> Result<RunData, String> {
-    let tmp = tempfile::Builder::new().prefix("myodyn-run-").tempdir().map_err(|e| format!("cannot create a temporary folder: {e}"))?;
+fn do_run(
+    study_path: Option<PathBuf>,
+    study_json: Option<String>,
+    out: Option<PathBuf>,
+    trial: Option<TrialData>,
+) -> Result<RunData, String> {
+    let tmp = tempfile::Builder::new()
+        .prefix("myodyn-run-")
+        .tempdir()
+        .map_err(|e| format!("cannot create a temporary folder: {e}"))?;
     let (text, name) = match (&study_path, &study_json) {
-        (Some(p), _) => (std::fs::read_to_string(p).map_err(|e| format!("cannot read study file {}: {e}", p.display()))?, p.clone()),
+        (Some(p), _) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| format!("cannot read study file {}: {e}", p.display()))?,
+            p.clone(),
+        ),
         (None, Some(j)) => {
             let v: toml::Value = serde_json::from_str(j).map_err(|e| format!("study dict: not a valid study (TOML-like values only: tables, strings, numbers, booleans, lists; no None): {e}"))?;
             // Relative paths of a dict study are relative to the current directory.
-            (toml::to_string(&v).map_err(|e| format!("study dict: {e}"))?, PathBuf::from("<study dict>"))
+            (
+                toml::to_string(&v).map_err(|e| format!("study dict: {e}"))?,
+                PathBuf::from("<study dict>"),
+            )
         }
         (None, None) => return Err("run: no study given".into()),
     };
@@ -527,11 +742,16 @@ fn do_run(study_path: Option<PathBuf>, study_json: Option<String>, out: Option<P
         Some(o) => o.clone(),
         None => tmp.path().join("out"),
     };
-    let outcome = myodyn_analysis::runner::run(&study, &name, &dir, None).map_err(|e| e.to_string())?;
+    let outcome =
+        myodyn_analysis::runner::run(&study, &name, &dir, None).map_err(|e| e.to_string())?;
     let mut files = Vec::new();
     let mut tables = Vec::new();
     for f in &outcome.files {
-        let rel = f.strip_prefix(&dir).unwrap_or(f).to_string_lossy().replace('\\', "/");
+        let rel = f
+            .strip_prefix(&dir)
+            .unwrap_or(f)
+            .to_string_lossy()
+            .replace('\\', "/");
         let bytes = std::fs::read(f).map_err(|e| format!("reading back {}: {e}", f.display()))?;
         if let Some(stem) = rel.strip_suffix(".csv") {
             let text = std::str::from_utf8(&bytes).map_err(|e| format!("{rel}: {e}"))?;
@@ -539,12 +759,24 @@ fn do_run(study_path: Option<PathBuf>, study_json: Option<String>, out: Option<P
         }
         files.push((rel, bytes));
     }
-    Ok(RunData { files, tables, warnings: outcome.warnings, report: outcome.report, family: outcome.family.name() })
+    Ok(RunData {
+        files,
+        tables,
+        warnings: outcome.warnings,
+        report: outcome.report,
+        family: outcome.family.name(),
+    })
 }
 
 #[pyfunction]
 #[pyo3(signature = (study_path=None, study_json=None, out=None, trial=None))]
-fn _run<'py>(py: Python<'py>, study_path: Option<PathBuf>, study_json: Option<String>, out: Option<PathBuf>, trial: Option<Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
+fn _run<'py>(
+    py: Python<'py>,
+    study_path: Option<PathBuf>,
+    study_json: Option<String>,
+    out: Option<PathBuf>,
+    trial: Option<Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
     let trial = trial.map(|t| trial_from_py(&t)).transpose()?;
     let r = guarded(py, move || do_run(study_path, study_json, out, trial))?;
     let d = PyDict::new(py);
