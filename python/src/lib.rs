@@ -803,6 +803,15 @@ fn _run<'py>(
     Ok(d)
 }
 
+/// For the tests: a panic inside the boundary comes out as `MyodynError`, not a
+/// `PanicException`, and the interpreter carries on.
+#[pyfunction]
+fn _panic_for_test(py: Python<'_>) -> PyResult<()> {
+    guarded(py, || -> Result<(), String> {
+        panic!("deliberate panic (test of the boundary)")
+    })
+}
+
 #[pymodule]
 fn _myodyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MyodynError", m.py().get_type::<MyodynError>())?;
@@ -812,5 +821,6 @@ fn _myodyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_trc, m)?)?;
     m.add_function(wrap_pyfunction!(read_sto, m)?)?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }

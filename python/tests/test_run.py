@@ -162,3 +162,10 @@ def test_gil_released_during_run(at_repo):
 
 def test_version():
     assert isinstance(myodyn.__version__, str) and myodyn.__version__.count(".") == 2
+
+
+def test_panic_becomes_myodyn_error():
+    with pytest.raises(myodyn.MyodynError, match="internal error in myodyn.*deliberate panic"):
+        myodyn._myodyn._panic_for_test()
+    # the interpreter and the module carry on
+    assert myodyn.__version__
