@@ -152,10 +152,11 @@ fn opensim_trials_time_windows_static_optimization_failure_and_timeout() {
     assert_eq!(r["failed"][0]["id"], "so_fails");
     let e = r["failed"][0]["error"].as_str().unwrap();
     assert!(e.contains("static optimization failed in") && e.contains("--max-failed-frames 0.5"), "{e}");
-    // The window is the trial's: o0 covers 0.5–1.5 s.
+    // The window is the trial's: o0 covers 0.5–1.5 s (OpenSim stamps its frames up to 1e-6 s
+    // early; the window takes them, with half a sample's tolerance).
     let k = std::fs::read_to_string(out.join("trials/o0/kinematics.csv")).unwrap();
     let t: Vec<f64> = k.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
-    assert!(t[0] >= 0.5 - 1e-9 && *t.last().unwrap() <= 1.5 + 1e-9, "{} … {}", t[0], t.last().unwrap());
+    assert!(t[0] >= 0.5 - 1e-5 && t[0] < 0.5 + 1.0 / 120.0 && *t.last().unwrap() <= 1.5 + 1e-5, "{} … {}", t[0], t.last().unwrap());
     // A failure is remembered for the same inputs; --retry-failed runs it again, and a looser
     // threshold lets it through.
     let again = run_batch(&m, &out, &opts(2, Shard { index: 0, count: 1 }), &quiet).unwrap();
