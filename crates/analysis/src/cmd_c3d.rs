@@ -437,61 +437,6 @@ mod tests {
         }
     }
 
-    /// A minimal Intel float C3D with 2 markers x 3 frames and no FORCE_PLATFORM group.
-    fn no_plates_c3d() -> Vec<u8> {
-        let mut p: Vec<u8> = vec![1, 0x50, 1, 84];
-        let item = |p: &mut Vec<u8>, gid: i8, name: &str, body: &[u8]| {
-            p.push(name.len() as u8);
-            p.push(gid as u8);
-            p.extend(name.as_bytes());
-            p.extend(((2 + body.len()) as i16).to_le_bytes());
-            p.extend(body);
-        };
-        item(&mut p, -1, "POINT", &[0]);
-        item(&mut p, 1, "USED", &[2, 0, 2, 0, 0]);
-        item(&mut p, 1, "SCALE", &[4, 0, 0, 0, 0x80, 0xbf, 0]);
-        item(&mut p, 1, "RATE", &[4, 0, 0, 0, 0xc8, 0x42, 0]);
-        item(&mut p, 1, "LABELS", &[0xff, 2, 1, 2, b'A', b'B', 0]);
-        item(&mut p, 1, "UNITS", &[0xff, 1, 2, b'm', b'm', 0]);
-        item(&mut p, -2, "ANALOG", &[0]);
-        item(&mut p, 2, "USED", &[2, 0, 0, 0, 0]);
-        p.extend([0, 0]);
-        p.resize(512, 0);
-        let mut h = vec![0u8; 512];
-        h[0] = 2;
-        h[1] = 0x50;
-        h[2..4].copy_from_slice(&2u16.to_le_bytes());
-        h[6..8].copy_from_slice(&1u16.to_le_bytes());
-        h[8..10].copy_from_slice(&3u16.to_le_bytes());
-        h[12..16].copy_from_slice(&(-1.0f32).to_le_bytes());
-        h[16..18].copy_from_slice(&3u16.to_le_bytes());
-        h[20..24].copy_from_slice(&100f32.to_le_bytes());
-        h.extend(p);
-        for f in 0..3 {
-            for m in 0..2 {
-                for v in [f as f32, m as f32, 900.0, 0.0] {
-                    h.extend(v.to_le_bytes());
-                }
-            }
-        }
-        h
-    }
-
-    #[test]
-    fn convert_refuses_mot_without_plates_before_writing() {
-        let dir = tempfile::tempdir().unwrap();
-        let src = dir.path().join("noplates.c3d");
-        std::fs::write(&src, no_plates_c3d()).unwrap();
-        let (t, m) = (dir.path().join("a.trc"), dir.path().join("b.mot"));
-        let e = convert(&src, Some(&t), Some(&m), 20.0).unwrap_err().to_string();
-        assert!(e.contains("no force platforms") && e.contains("drop --mot"), "{e}");
-        assert!(!t.exists() && !m.exists(), "nothing may be written");
-        // without --mot the markers convert
-        let r = convert(&src, Some(&t), None, 20.0).unwrap();
-        assert!(r.contains("2 markers x 3 frames"), "{r}");
-        assert_eq!(trc::read(&t).unwrap().labels, ["A", "B"]);
-    }
-
     #[test]
     fn info_and_convert_the_jump() {
         let Some(p) = jump() else { return };

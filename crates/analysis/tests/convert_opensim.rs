@@ -3,7 +3,7 @@
 //! progressing along +X, its plate on the left foot, the vertical force along +Y, the per-foot
 //! columns and the ExternalLoads file as OpenSim's ID tool reads them, nothing written on error.
 //! The files are checked against OpenSim 4.6 itself by bench/opensim/convert_check.py.
-use myodyn_analysis::cmd_c3d::{convert_opensim, opensim_foot_columns, OpenSimOptions};
+use myodyn_analysis::cmd_c3d::{convert as convert_lab, convert_opensim, opensim_foot_columns, OpenSimOptions};
 use myodyn_mocap::{c3d, sto, trc};
 use std::path::{Path, PathBuf};
 
@@ -190,8 +190,7 @@ fn jump_to_opensim_with_named_bodies() {
     assert_eq!(o.rotation[1], [0.0, 0.0, 1.0]);
 }
 
-/// A minimal Intel float C3D with 2 markers x 3 frames and no FORCE_PLATFORM group (the same
-/// generator as crates/analysis/src/cmd_c3d.rs's unit tests).
+/// A minimal Intel float C3D with 2 markers x 3 frames and no FORCE_PLATFORM group.
 fn no_plates_c3d() -> Vec<u8> {
     let mut p: Vec<u8> = vec![1, 0x50, 1, 84];
     let item = |p: &mut Vec<u8>, gid: i8, name: &str, body: &[u8]| {
@@ -287,4 +286,19 @@ fn nothing_is_written_on_error() {
     let names: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, ["mine.txt"]);
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no staging folder left behind");
+}
+
+#[test]
+fn convert_refuses_mot_without_plates_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("noplates.c3d");
+    std::fs::write(&src, no_plates_c3d()).unwrap();
+    let (t, m) = (dir.path().join("a.trc"), dir.path().join("b.mot"));
+    let e = convert_lab(&src, Some(&t), Some(&m), 20.0).unwrap_err().to_string();
+    assert!(e.contains("no force platforms") && e.contains("drop --mot"), "{e}");
+    assert!(!t.exists() && !m.exists(), "nothing may be written");
+    // without --mot the markers convert
+    let r = convert_lab(&src, Some(&t), None, 20.0).unwrap();
+    assert!(r.contains("2 markers x 3 frames"), "{r}");
+    assert_eq!(trc::read(&t).unwrap().labels, ["A", "B"]);
 }
