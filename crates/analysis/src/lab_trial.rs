@@ -128,13 +128,20 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
             })).collect::<Vec<_>>());
             let mut r: FootReaction = if side == Side::Left { feet.left.clone() } else { feet.right.clone() };
             if !r.contact.iter().any(|&c| c) {
+                // the plates were struck, but not by this foot: a warning (not the "no contact at
+                // all" error of a [forces] table that never exceeds the threshold)
                 warnings.push(format!("forces: {}: no plate contact of the {} foot (the analysed side); the leg is analysed without a ground reaction", file.display(), if side == Side::Left { "left" } else { "right" }));
+                None
+            } else {
+                r.rotate(&frame);
+                Some(reaction_table(&r, file))
             }
-            r.rotate(&frame);
-            Some(reaction_table(&r, file))
         }
     };
     let mut s = study.clone();
+    if forces.is_none() {
+        s.forces = None;
+    }
     s.lab = LabSection { vertical: Some("+y".into()), forward: Some("+x".into()) };
     s.subject.mass_kg = Some(body_mass.0);
     if let Some(f) = s.forces.as_mut() {

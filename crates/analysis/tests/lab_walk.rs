@@ -92,6 +92,10 @@ fn vicon_walk_from_c3d_follows_plug_in_gait() {
     // the same with the mass given
     let (_d2, r2) = run(&study(&c3d, true));
     assert_eq!(r2.body_mass.unwrap().1, "study ([subject] mass_kg)");
+    // the right leg never stood on the plate: a warning that says so, no ground reaction
+    let right = study(&c3d, true).replace("side = \"left\"", "side = \"right\"").replace("= \"L", "= \"R");
+    let (_d3, r3) = run(&right);
+    assert!(r3.warnings.iter().any(|w| w.contains("no plate contact of the right foot")), "{:?}", r3.warnings);
 }
 
 /// Vertical force (N, +Z on the subject) of the file's one plate, at the marker times.
