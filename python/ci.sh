@@ -21,7 +21,7 @@ WHEELS="${MYODYN_WHEEL_DIR:-$here/target/wheels}"
 rm -rf "$VENV"
 "$PY" -m venv "$VENV"
 "$VENV/bin/python" -m pip install -q --upgrade pip
-"$VENV/bin/python" -m pip install -q "maturin>=1.5,<2" numpy pandas pytest matplotlib
+"$VENV/bin/python" -m pip install -q "maturin>=1.5,<2" numpy pandas pyarrow pytest matplotlib
 # ezc3d is only for the comparison tests (they skip without it): it has no wheel for every
 # platform, so a failed install is not a CI failure.
 if ! "$VENV/bin/python" -m pip install -q ezc3d; then

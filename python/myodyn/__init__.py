@@ -6,6 +6,8 @@ line runs); this package binds it.  Entry points:
 * :func:`run` -- run a study (a study file or a dict of the same schema), optionally on an
   in-memory :class:`Trial`; returns :class:`Results`.
 * :func:`read_c3d`, :func:`read_trc`, :func:`read_sto` -- read motion-capture files into numpy.
+* :func:`batch` -- one template study over the trials of a manifest, in parallel, each trial
+  isolated (``myodyn batch``); :func:`merge` combines the shards of a cluster run.
 * :class:`MyodynError` (an ``Exception``) carries the library's message; warnings of a run are
   issued as :class:`MyodynWarning` through :mod:`warnings`.
 
@@ -34,6 +36,8 @@ __all__ = [
     "read_c3d",
     "read_trc",
     "read_sto",
+    "batch",
+    "merge",
     "MyodynError",
     "MyodynWarning",
     "__version__",
@@ -329,3 +333,109 @@ def _json_default(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     raise TypeError(f"a value of type {type(o).__name__} cannot be part of a study")
+
+
+def batch(manifest, out, jobs=None, shard=None, *, max_failed_frames=0.5, timeout_s=None,
+          retry_failed=False):
+    """Run a batch, as ``myodyn batch MANIFEST --out OUT`` does (see docs/BATCH.md).
+
+    Parameters
+    ----------
+    manifest : str, os.PathLike or dict
+        A manifest file (TOML: ``template`` and ``[[trial]]`` entries; relative paths in it are
+        relative to its folder), or a dict of the same schema (relative paths relative to the
+        current directory).
+    out : str or os.PathLike
+        The batch folder: ``trials/<id>/``, ``dataset/`` (CSV and Parquet),
+        ``batch_report.json``, ``shards/``.
+    jobs : int, optional
+        Threads running trials; default all cores.
+    shard : str or (int, int), optional
+        ``"I/N"`` or ``(I, N)``: run the I-th (0-based) of N parts, trial k in part k mod N.
+        Default: from ``SLURM_ARRAY_TASK_ID``/``SLURM_ARRAY_TASK_COUNT`` or
+        ``JOB_COMPLETION_INDEX``/``MYODYN_SHARDS`` when set, else the whole manifest.
+    max_failed_frames : float
+        A trial whose static optimization fails in more than this fraction of its frames
+        fails (default 0.5).
+    timeout_s : float, optional
+        Per-trial time limit, s.
+    retry_failed : bool
+        Re-run trials that failed before with the same inputs (finished trials with the same
+        inputs are always reused).
+
+    Returns
+    -------
+    dict
+        The batch report (``batch_report.json``: ``trials``, ``succeeded``, ``failed`` as a
+        list of ``{id, error}``, ``warnings`` per trial, ``elapsed_s``, ``myodyn_version``,
+        ``manifest_hash``, ...).  With a shard of several parts, that shard's report
+        (``shards/<I>-of-<N>.json``); :func:`merge` then gives the batch report.
+
+    A failed trial does not raise: it is in ``failed`` and issued as a :class:`MyodynWarning`.
+    Raises :class:`MyodynError` when the batch as a whole cannot run (unreadable manifest,
+    bad arguments).  The GIL is released while the trials run.
+    """
+    outp = os.fspath(out)
+    if shard is not None and not isinstance(shard, str):
+        try:
+            i, n = shard
+            shard = f"{int(i)}/{int(n)}"
+        except (TypeError, ValueError) as e:
+            raise MyodynError(f"batch: shard must be 'I/N' or (I, N), got {shard!r}") from e
+    if jobs is not None:
+        if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
+            raise MyodynError(f"batch: jobs must be a whole number >= 1 (or None for all cores), got {jobs!r}")
+        jobs = int(jobs)
+    kw = dict(jobs=jobs, shard=shard, max_failed_frames=float(max_failed_frames),
+              timeout_s=None if timeout_s is None else float(timeout_s), retry_failed=bool(retry_failed))
+    if isinstance(manifest, dict):
+        text = _toml_text(manifest)
+        report, failed = _myodyn._batch(outp, None, text, **kw)
+    elif isinstance(manifest, (str, os.PathLike)):
+        report, failed = _myodyn._batch(outp, os.fspath(manifest), None, **kw)
+    else:
+        raise MyodynError(f"batch: manifest must be a path to a manifest file or a dict, got {type(manifest).__name__}")
+    for tid, err in failed:
+        _warnings.warn(f"trial {tid} failed: {err}", MyodynWarning, stacklevel=2)
+    return json.loads(report)
+
+
+def merge(out):
+    """Combine the shard reports of ``out/shards/`` into ``out/dataset/`` and
+    ``out/batch_report.json`` (``myodyn batch --merge OUT``); returns the batch report."""
+    return json.loads(_myodyn._merge(os.fspath(out)))
+
+
+def _toml_text(d):
+    """A manifest dict as TOML text (the library parses the same text a file would hold)."""
+    def key(k):
+        k = str(k)
+        return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
+
+    def value(v):
+        v = _json_default(v) if isinstance(v, (os.PathLike, np.generic, np.ndarray)) else v
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            if isinstance(v, float) and not np.isfinite(v):
+                raise MyodynError(f"batch: manifest dict: {v} is not a TOML value")
+            return repr(v)
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{key(k)} = {value(x)}" for k, x in v.items()) + "}"
+        raise MyodynError(f"batch: manifest dict: a value of type {type(v).__name__} cannot be part of a manifest")
+
+    lines = []
+    trials = d.get("trial", d.get("trials", []))
+    for k, v in d.items():
+        if k in ("trial", "trials"):
+            continue
+        lines.append(f"{key(k)} = {value(v)}")
+    for t in trials:
+        lines.append("[[trial]]")
+        for k, v in t.items():
+            lines.append(f"{key(k)} = {value(v)}")
+    return "\n".join(lines) + "\n"

@@ -51,3 +51,15 @@ class Results:
     def write(self, dir: _Path) -> List[Path]: ...
 
 def run(study: Union[_Path, Mapping[str, Any]], out: Optional[_Path] = ..., trial: Optional[Trial] = ...) -> Results: ...
+
+def batch(
+    manifest: Union[_Path, Mapping[str, Any]],
+    out: _Path,
+    jobs: Optional[int] = ...,
+    shard: Optional[Union[str, Tuple[int, int]]] = ...,
+    *,
+    max_failed_frames: float = ...,
+    timeout_s: Optional[float] = ...,
+    retry_failed: bool = ...,
+) -> Dict[str, Any]: ...
+def merge(out: _Path) -> Dict[str, Any]: ...

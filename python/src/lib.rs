@@ -803,6 +803,106 @@ fn _run<'py>(
     Ok(d)
 }
 
+// ---------------------------------------------------------------------------------------------
+// batch
+
+/// What `_batch` needs, all plain Rust values (converted while holding the GIL).
+struct BatchArgs {
+    manifest_path: Option<PathBuf>,
+    manifest_toml: Option<String>,
+    out: PathBuf,
+    jobs: Option<usize>,
+    shard: Option<String>,
+    max_failed_frames: f64,
+    timeout_s: Option<f64>,
+    retry_failed: bool,
+}
+
+/// `(manifest, DIR, options) => (the batch report as JSON text, the failed trials)`, as
+/// `myodyn batch MANIFEST --out DIR` does; with a shard of several, the shard's report.
+fn do_batch(a: BatchArgs) -> Result<(String, Vec<(String, String)>), String> {
+    let m = match (&a.manifest_path, &a.manifest_toml) {
+        (Some(p), _) => myodyn_batch::Manifest::load(p).map_err(|e| e.to_string())?,
+        (None, Some(text)) => {
+            // Relative paths of a dict manifest are relative to the current directory.
+            let here = std::env::current_dir()
+                .map_err(|e| format!("batch: the current directory: {e}"))?
+                .join("<manifest dict>");
+            myodyn_batch::Manifest::from_str(text, &here).map_err(|e| e.to_string())?
+        }
+        (None, None) => return Err("batch: no manifest given".into()),
+    };
+    let shard = match &a.shard {
+        Some(s) => myodyn_batch::Shard::parse(s)?,
+        None => myodyn_batch::Shard::from_env(&|v| std::env::var(v).ok())?
+            .unwrap_or(myodyn_batch::Shard { index: 0, count: 1 }),
+    };
+    let mut opts = myodyn_batch::Options {
+        shard,
+        max_failed_frames: a.max_failed_frames,
+        retry_failed: a.retry_failed,
+        ..Default::default()
+    };
+    if !(0.0..=1.0).contains(&a.max_failed_frames) {
+        return Err(format!(
+            "batch: max_failed_frames = {}: expected a fraction from 0 to 1",
+            a.max_failed_frames
+        ));
+    }
+    if let Some(j) = a.jobs {
+        if j == 0 {
+            return Err("batch: jobs = 0: expected at least 1 (None = all cores)".into());
+        }
+        opts.jobs = j;
+    }
+    if let Some(t) = a.timeout_s {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(format!("batch: timeout_s = {t}: expected a positive number of seconds"));
+        }
+        opts.timeout = Some(std::time::Duration::from_secs_f64(t));
+    }
+    let report = myodyn_batch::run_batch(&m, &a.out, &opts, &|_, _| {})?;
+    let failed: Vec<(String, String)> = report
+        .trials
+        .iter()
+        .filter_map(|t| t.error.as_ref().map(|e| (t.id.clone(), e.clone())))
+        .collect();
+    let text = if shard.count == 1 {
+        let p = a.out.join("batch_report.json");
+        std::fs::read_to_string(&p).map_err(|e| format!("reading back {}: {e}", p.display()))?
+    } else {
+        serde_json::to_string(&report).map_err(|e| e.to_string())?
+    };
+    Ok((text, failed))
+}
+
+#[pyfunction]
+#[pyo3(signature = (out, manifest_path=None, manifest_toml=None, jobs=None, shard=None, max_failed_frames=0.5, timeout_s=None, retry_failed=false))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of myodyn.batch, one to one
+fn _batch(
+    py: Python<'_>,
+    out: PathBuf,
+    manifest_path: Option<PathBuf>,
+    manifest_toml: Option<String>,
+    jobs: Option<usize>,
+    shard: Option<String>,
+    max_failed_frames: f64,
+    timeout_s: Option<f64>,
+    retry_failed: bool,
+) -> PyResult<(String, Vec<(String, String)>)> {
+    let a = BatchArgs { manifest_path, manifest_toml, out, jobs, shard, max_failed_frames, timeout_s, retry_failed };
+    guarded(py, move || do_batch(a))
+}
+
+/// `(DIR) => (batch report JSON text)`: `myodyn batch --merge DIR`.
+#[pyfunction]
+fn _merge(py: Python<'_>, out: PathBuf) -> PyResult<String> {
+    guarded(py, move || {
+        let r = myodyn_batch::merge(&out)?;
+        serde_json::to_string(&r).map_err(|e| e.to_string())
+    })
+}
+
 /// For the tests: a panic inside the boundary comes out as `MyodynError`, not a
 /// `PanicException`, and the interpreter carries on.
 #[pyfunction]
@@ -821,6 +921,8 @@ fn _myodyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_trc, m)?)?;
     m.add_function(wrap_pyfunction!(read_sto, m)?)?;
     m.add_function(wrap_pyfunction!(_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(_merge, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }
