@@ -187,6 +187,32 @@ fn stats<const D: usize>(points: &[Vec<[f64; D]>], cons: &[(usize, usize, f64)])
         .collect()
 }
 
+/// The inputs of one [`make_consistent`] call, kept by the runs that make one (the 3D runs keep
+/// theirs in their results) so that the step can be re-run on the same real frames: benches,
+/// diagnostics, the comparison of solver routes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConsistencyProblem<const D: usize> {
+    /// `points[j][f]`, as [`make_consistent`] takes them (m).
+    pub points: Vec<Vec<[f64; D]>>,
+    /// Fixed distances.
+    pub links: Vec<Link>,
+    /// Rigid groups.
+    pub bodies: Vec<RigidBody>,
+    /// Options of the call.
+    pub options: ConsistencyOptions,
+}
+
+impl<const D: usize> ConsistencyProblem<D> {
+    /// `(the kept inputs) => (the same report the run got)`.
+    pub fn solve(&self) -> Result<ConsistencyReport<D>, KinError> {
+        make_consistent(&self.points, &self.links, &self.bodies, &self.options)
+    }
+    /// Frames of the problem.
+    pub fn frames(&self) -> usize {
+        self.points.first().map_or(0, |p| p.len())
+    }
+}
+
 /// Makes the landmark trajectories kinematically consistent.
 ///
 /// `points[j][f]` is the measured position of point `j` at frame `f` (`D` = 2 or 3 coordinates, m);

@@ -21,7 +21,8 @@ mod linalg;
 mod sagittal;
 
 pub use consistency::{
-    make_consistent, make_consistent_with_progress, ConsistencyOptions, ConsistencyReport,
+    make_consistent, make_consistent_with_progress, ConsistencyOptions, ConsistencyProblem,
+    ConsistencyReport,
     ConsistencySolver, Link, LinkStats, PointStats, RigidBody,
 };
 pub use dlt::{reconstruct, Dlt2, Dlt3, Reconstruction};

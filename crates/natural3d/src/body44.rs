@@ -660,6 +660,9 @@ pub struct LegsResult {
     pub consistent_landmarks: Vec<Vec<[f64; 3]>>,
     /// Frames where the consistency step fell back to the dense reference solver.
     pub consistency_fallback_frames: usize,
+    /// The consistency step's inputs (all landmarks, one problem), as solved: re-run with
+    /// [`myodyn_kinematics::ConsistencyProblem::solve`].
+    pub consistency_problem: myodyn_kinematics::ConsistencyProblem<3>,
 }
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
@@ -914,6 +917,7 @@ pub fn run_legs(
     };
     let rep = make_consistent(&lm, &links, &bodies, &copts)?;
     let before = rep.before.iter().map(|l| l.range).fold(0.0, f64::max);
+    let consistency_problem = myodyn_kinematics::ConsistencyProblem { points: lm, links, bodies, options: copts };
     let cl = &rep.points;
     let p = |i: usize, f: usize| v3(cl[i][f]);
     // ---- segment frames → minimal coordinates ----
@@ -1215,6 +1219,7 @@ pub fn run_legs(
         mass_kg: subject.mass_kg,
         consistent_landmarks: rep.points,
         consistency_fallback_frames: rep.fallback_frames,
+        consistency_problem,
     })
 }
 

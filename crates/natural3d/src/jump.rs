@@ -206,6 +206,9 @@ pub struct JumpResult {
     /// Frames (summed over the independent groups) where the consistency step fell back to the
     /// dense reference solver.
     pub consistency_fallback_frames: usize,
+    /// The consistency step's inputs, one problem per independent group (pelvis + legs, C7 +
+    /// head, each arm), as solved: re-run with [`myodyn_kinematics::ConsistencyProblem::solve`].
+    pub consistency_problems: Vec<myodyn_kinematics::ConsistencyProblem<3>>,
 }
 
 /// Whether one side's heel/toe markers can be on a foot (a marker that goes below the floor, or
@@ -508,6 +511,7 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
         ..ConsistencyOptions::default()
     };
     let mut fallback_frames = 0;
+    let mut problems = Vec::with_capacity(groups.len());
     let mut consistent = lm.clone();
     let mut before = 0.0f64;
     for (links, bodies) in &groups {
@@ -531,6 +535,7 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
             })
             .collect();
         let rep = make_consistent(&sub, &l2, &b2, &copts)?;
+        problems.push(myodyn_kinematics::ConsistencyProblem { points: sub, links: l2, bodies: b2, options: copts });
         before = rep.before.iter().map(|l| l.range).fold(before, f64::max);
         fallback_frames += rep.fallback_frames;
         for (k, &g) in pts.iter().enumerate() {
@@ -916,6 +921,7 @@ pub fn run_jump(c3d_path: &Path, opts: &JumpOptions) -> Result<JumpResult> {
         foot_checks,
         consistent_landmarks: consistent,
         consistency_fallback_frames: fallback_frames,
+        consistency_problems: problems,
     })
 }
 

@@ -76,6 +76,13 @@ fn jump_fast_consistency_equals_reference() {
     );
     assert_eq!(fast.consistency_fallback_frames, 0);
     assert!(d <= 1e-10, "{d:e} m");
+    // the problems the run keeps (what benches/consistency_real.rs times) are the ones it
+    // solved: four groups over every frame, re-solved without a fallback
+    assert_eq!(fast.consistency_problems.len(), 4);
+    for p in &fast.consistency_problems {
+        assert_eq!(p.frames(), fast.time.len());
+        assert_eq!(p.solve().unwrap().fallback_frames, 0);
+    }
     assert!(table_ratio("jump moments", &fast.moments, &reference.moments) <= 1.0);
     assert!(table_ratio("jump reactions", &fast.reactions, &reference.reactions) <= 1.0);
     assert!(table_ratio("jump angles", &fast.angles, &reference.angles) <= 1.0);
@@ -127,6 +134,8 @@ fn walk_fast_consistency_equals_reference() {
     );
     assert_eq!(fast.consistency_fallback_frames, 0);
     assert!(d <= 1e-10, "{d:e} m");
+    // the problem the run keeps (what benches/consistency_real.rs times) is the one it solved
+    assert_eq!(fast.consistency_problem.solve().unwrap().points, fast.consistent_landmarks);
     assert!(table_ratio("walk moments", &fast.moments, &reference.moments) <= 1.0);
     assert!(table_ratio("walk reactions", &fast.reactions, &reference.reactions) <= 1.0);
     assert!(table_ratio("walk angles", &fast.angles, &reference.angles) <= 1.0);
