@@ -5,8 +5,11 @@
 //! union of the trials' columns in first-seen order (absent → empty / null); rows in manifest
 //! order, then the trial's own row order (time). The CSV fields are the trials' bytes; a
 //! Parquet column is DOUBLE when every non-empty field of it parses as a number, else UTF-8.
-//! Two passes over the files (columns and types, then rows), rows written in groups of
-//! [`ROW_GROUP`], so memory does not grow with the number of trials.
+//! Two passes over the files (columns and types, then rows), rows written in row groups of
+//! [`ROW_GROUP_VALUES`] values (rows × columns), so memory grows neither with the number of
+//! trials nor with the width of a table; dictionary encoding only for the `trial` and `subject`
+//! columns (a dictionary of the measured numbers would be as large as the numbers, and is
+//! held in memory while a column chunk is written).
 //!
 //! `gait_cycles_mean.csv` of the trials (if any) is also averaged: per subject and over all
 //! trials, at each key (its text columns and `percent`), each quantity's mean, SD (n − 1) and
@@ -23,8 +26,16 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Rows per Parquet row group.
-pub const ROW_GROUP: usize = 8192;
+/// Values (rows × columns, `trial` and `subject` included) per Parquet row group, at most:
+/// 512 Ki values, about 5 MB of column buffers (doubles and definition levels), reserved once
+/// per table and reused. With [`ROW_GROUP_ROWS`] this is the fixed memory budget of the dataset
+/// pass. The writer keeps every row group's metadata (about 270 bytes per column chunk) until
+/// the file closes, so small row groups made the memory grow with the number of trials
+/// (bench/batch/README.md has the measurements behind these two numbers).
+pub const ROW_GROUP_VALUES: usize = 1 << 19;
+/// Rows per row group, at most: a narrow table (six columns) would otherwise buffer 65 Ki rows
+/// of `trial` and `subject` text (32 bytes a row each).
+pub const ROW_GROUP_ROWS: usize = 4096;
 
 fn io(p: &Path) -> impl Fn(std::io::Error) -> String + '_ {
     move |e| format!("{}: {e}", p.display())
@@ -53,20 +64,26 @@ pub fn write_dataset(out: &Path, trials: &[(&str, &str)]) -> Result<Vec<String>,
         std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
     }
     std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    // The tables' names, and per trial which of them it wrote (indices: a batch's trials write
+    // the same dozen names, which are not copied per trial).
     let mut names: Vec<String> = Vec::new();
-    let mut per_trial: Vec<Vec<String>> = Vec::with_capacity(trials.len());
+    let mut per_trial: Vec<Vec<u16>> = Vec::with_capacity(trials.len());
     for (id, _) in trials {
         let t = trial_tables(&out.join("trials").join(id))?;
-        for n in &t {
-            if !names.contains(n) {
-                names.push(n.clone());
-            }
+        let mut has = Vec::with_capacity(t.len());
+        for n in t {
+            let k = names.iter().position(|m| *m == n).unwrap_or_else(|| {
+                names.push(n);
+                names.len() - 1
+            });
+            has.push(u16::try_from(k).map_err(|_| format!("{}: more than 65,535 different tables", out.display()))?);
         }
-        per_trial.push(t);
+        per_trial.push(has);
     }
     let mut written = Vec::new();
-    for name in &names {
-        let files: Vec<(usize, PathBuf)> = per_trial.iter().enumerate().filter(|(_, t)| t.contains(name)).map(|(k, _)| (k, out.join("trials").join(trials[k].0).join(name))).collect();
+    for (j, name) in names.iter().enumerate() {
+        let j = j as u16;
+        let files: Vec<(usize, PathBuf)> = per_trial.iter().enumerate().filter(|(_, t)| t.contains(&j)).map(|(k, _)| (k, out.join("trials").join(trials[k].0).join(name))).collect();
         gather(&tmp, name, trials, &files)?;
         written.push(name.clone());
         if name == "gait_cycles_mean.csv" {
@@ -136,7 +153,23 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
     let schema = Arc::new(Type::group_type_builder("schema").with_fields(fields).build().map_err(|e| e.to_string())?);
     let pq_path = dir.join(format!("{stem}.parquet"));
     let pq_file = std::fs::File::create(&pq_path).map_err(io(&pq_path))?;
-    let props = Arc::new(WriterProperties::builder().set_created_by(format!("myodyn {}", env!("CARGO_PKG_VERSION"))).build());
+    let props = Arc::new(
+        WriterProperties::builder()
+            .set_created_by(format!("myodyn {}", env!("CARGO_PKG_VERSION")))
+            .set_dictionary_enabled(false)
+            // Chunk statistics (min/max: what readers' row-group filters use) for `trial` and
+            // `subject` only, and no page index: the writer holds every row group's metadata
+            // until the file closes, and statistics, level histograms and page indexes of all
+            // measured columns made it grow with the number of trials (bench/batch/README.md).
+            .set_statistics_enabled(parquet::file::properties::EnabledStatistics::None)
+            .set_column_statistics_enabled(parquet::schema::types::ColumnPath::from("trial"), parquet::file::properties::EnabledStatistics::Chunk)
+            .set_column_statistics_enabled(parquet::schema::types::ColumnPath::from("subject"), parquet::file::properties::EnabledStatistics::Chunk)
+            .set_offset_index_disabled(true)
+            .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("trial"), true)
+            .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("subject"), true)
+            .build(),
+    );
+    let rows_per_group = (ROW_GROUP_VALUES / (cols.len() + 2)).clamp(1, ROW_GROUP_ROWS);
     let mut pq = SerializedFileWriter::new(std::io::BufWriter::new(pq_file), schema, props).map_err(|e| format!("{}: {e}", pq_path.display()))?;
     let csv_path = dir.join(name);
     let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path).map_err(io(&csv_path))?);
@@ -147,31 +180,36 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
     }
     head.push('\n');
     csv.write_all(head.as_bytes()).map_err(io(&csv_path))?;
-    let new_cols = || -> Vec<Col> { numeric.iter().map(|&n| if n { Col::Num(Vec::new(), Vec::new()) } else { Col::Text(Vec::new(), Vec::new()) }).collect() };
-    let mut trial_col: Vec<ByteArray> = Vec::new();
-    let mut subject_col: Vec<ByteArray> = Vec::new();
-    let mut buf = new_cols();
+    // The row group's buffers, reserved once (cleared, never shrunk, by `flush`).
+    let cap = rows_per_group;
+    let mut buf: Vec<Col> = numeric.iter().map(|&n| if n { Col::Num(Vec::with_capacity(cap), Vec::with_capacity(cap)) } else { Col::Text(Vec::with_capacity(cap), Vec::with_capacity(cap)) }).collect();
+    let mut trial_col: Vec<ByteArray> = Vec::with_capacity(cap);
+    let mut subject_col: Vec<ByteArray> = Vec::with_capacity(cap);
     // Pass 2: rows.
     for (k, p) in files {
         let (id, subject) = trials[*k];
         let (header, text) = read_csv(p)?;
         let idx: Vec<usize> = header.iter().map(|h| cols.iter().position(|c| c == h).expect("pass 1 saw this column")).collect();
         let prefix = format!("{},{}", csv_field(id), csv_field(subject));
+        // One buffer per trial, shared by its rows (a ByteArray clone is a reference count).
+        let (id_bytes, subject_bytes) = (ByteArray::from(id), ByteArray::from(subject));
+        let mut row = String::new();
         let mut fields_of_row: Vec<Option<&str>> = vec![None; cols.len()];
         for line in text.lines().skip(1) {
             fields_of_row.iter_mut().for_each(|f| *f = None);
             for (j, f) in line.split(',').enumerate() {
                 fields_of_row[idx[j]] = Some(f);
             }
-            let mut row = prefix.clone();
+            row.clear();
+            row.push_str(&prefix);
             for f in &fields_of_row {
                 row.push(',');
                 row.push_str(f.unwrap_or(""));
             }
             row.push('\n');
             csv.write_all(row.as_bytes()).map_err(io(&csv_path))?;
-            trial_col.push(ByteArray::from(id));
-            subject_col.push(ByteArray::from(subject));
+            trial_col.push(id_bytes.clone());
+            subject_col.push(subject_bytes.clone());
             for (c, f) in buf.iter_mut().zip(&fields_of_row) {
                 let f = f.filter(|s| !s.is_empty());
                 match (c, f) {
@@ -186,7 +224,7 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
                     (Col::Num(_, d), None) | (Col::Text(_, d), None) => d.push(0),
                 }
             }
-            if trial_col.len() >= ROW_GROUP {
+            if trial_col.len() >= rows_per_group {
                 flush(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
             }
         }

@@ -22,6 +22,7 @@ pub mod manifest;
 pub mod run;
 
 use serde::{Deserialize, Serialize};
+use std::io::Write;
 use std::path::Path;
 
 pub use manifest::{Manifest, ManifestError, Trial};
@@ -150,18 +151,25 @@ pub fn run_batch(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
         trials,
     };
     let path = out.join("shards").join(format!("{}.json", opts.shard.name()));
-    write_json(&path, &serde_json::to_value(&report).map_err(|e| e.to_string())?)?;
+    write_json(&path, &report)?;
     if opts.shard.count == 1 {
         finish(out, std::slice::from_ref(&report))?;
     }
     Ok(report)
 }
 
-fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), BatchError> {
+/// `value` as pretty JSON at `path`, by one rename; serialized straight to the file (the shard
+/// report of a large batch is not built as a JSON tree or a string first).
+fn write_json<T: serde::Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), BatchError> {
     let tmp = path.with_extension("json.tmp");
-    let mut text = serde_json::to_string_pretty(v).map_err(|e| e.to_string())?;
-    text.push('\n');
-    std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path)).map_err(|e| format!("writing {}: {e}", path.display()))
+    let write = || -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        serde_json::to_writer_pretty(&mut w, value).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")?;
+        w.flush()?;
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| format!("writing {}: {e}", path.display()))
 }
 
 /// `(DIR/shards/*.json) => (DIR/dataset, DIR/batch_report.json)`: the shard reports of one

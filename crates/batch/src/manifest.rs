@@ -43,8 +43,66 @@ struct RawTrial {
     forces: Option<String>,
     mass_kg: Option<f64>,
     subject: Option<String>,
-    #[serde(default)]
-    set: toml::Table,
+    /// `[trial.set]`: kept as pairs in file order (a `toml::Table` per trial is a B-tree node of
+    /// about 650 bytes even for one key).
+    #[serde(default, deserialize_with = "set_pairs")]
+    set: Vec<(String, toml::Value)>,
+}
+
+fn set_pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<(String, toml::Value)>, D::Error> {
+    let t: toml::Table = Deserialize::deserialize(d)?;
+    let mut v: Vec<(String, toml::Value)> = t.into_iter().collect();
+    v.shrink_to_fit();
+    Ok(v)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHead {
+    template: PathBuf,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawChunk {
+    #[serde(rename = "trial")]
+    trials: Vec<RawTrial>,
+}
+
+/// Whether `line` is a `[[trial]]` header (spaces and a trailing comment allowed).
+fn is_trial_header(line: &str) -> bool {
+    let l = line.trim_start();
+    let Some(rest) = l.strip_prefix("[[") else { return false };
+    let Some(end) = rest.find("]]") else { return false };
+    rest[..end].trim() == "trial" && { let after = rest[end + 2..].trim_start(); after.is_empty() || after.starts_with('#') }
+}
+
+/// The manifest parsed one `[[trial]]` at a time: a TOML parser holds the whole document's
+/// tree (about 35 bytes per byte of text: 6 MB for a 1,000-trial manifest), so a large
+/// manifest would set the batch's peak memory. `None` when the text does not split cleanly
+/// (a header inside a multi-line string, keys after the trials, any error): the caller then
+/// parses the whole text, which gives TOML's own error with its line.
+fn parse_by_trial(text: &str) -> Option<RawManifest> {
+    let mut starts: Vec<usize> = Vec::new();
+    let mut off = 0;
+    for line in text.split_inclusive('\n') {
+        if is_trial_header(line) {
+            starts.push(off);
+        }
+        off += line.len();
+    }
+    let head_end = *starts.first()?;
+    let head: RawHead = toml::from_str(&text[..head_end]).ok()?;
+    let mut trials = Vec::with_capacity(starts.len());
+    for (k, &a) in starts.iter().enumerate() {
+        let b = starts.get(k + 1).copied().unwrap_or(text.len());
+        let chunk: RawChunk = toml::from_str(&text[a..b]).ok()?;
+        if chunk.trials.len() != 1 {
+            return None;
+        }
+        trials.extend(chunk.trials);
+    }
+    Some(RawManifest { template: head.template, trials })
 }
 
 /// One trial of the manifest.
@@ -108,7 +166,10 @@ impl Manifest {
 
     /// Parse manifest text; `path` names it in errors and anchors its relative paths.
     pub fn from_str(text: &str, path: &Path) -> Result<Self, ManifestError> {
-        let raw: RawManifest = toml::from_str(text).map_err(|e| merr!("{}: {e}", path.display()))?;
+        let raw: RawManifest = match parse_by_trial(text) {
+            Some(r) => r,
+            None => toml::from_str(text).map_err(|e| merr!("{}: {e}", path.display()))?,
+        };
         let base = path.parent().unwrap_or(Path::new("."));
         let template = base.join(&raw.template);
         let mut templates: Vec<(PathBuf, toml::Table)> = Vec::new();
@@ -259,7 +320,7 @@ fn trial_study(template: &toml::Table, t: &RawTrial, study_path: &Path) -> Resul
     let text = toml::to_string(&tree).map_err(|e| format!("{}: {e}", study_path.display()))?;
     Study::from_str(&text, study_path).map_err(|e| {
         let mut given: Vec<String> = [("markers", t.markers.is_some()), ("forces", t.forces.is_some()), ("mass_kg", t.mass_kg.is_some())].iter().filter(|(_, g)| *g).map(|(k, _)| k.to_string()).collect();
-        given.extend(t.set.keys().map(|k| format!("set \"{k}\"")));
+        given.extend(t.set.iter().map(|(k, _)| format!("set \"{k}\"")));
         let given = if given.is_empty() { "none".to_string() } else { given.join(", ") };
         format!("{} (the trial's study is its template with the trial's keys: {given})", e.to_string().trim_end())
     })
@@ -329,5 +390,34 @@ mod tests {
         assert!(!valid_id("../x"));
         assert!(!valid_id("a/b"));
         assert!(!valid_id(""));
+    }
+
+    fn pairs(m: &RawManifest) -> Vec<(String, Option<String>, Option<f64>, Vec<(String, toml::Value)>)> {
+        m.trials.iter().map(|t| (t.id.clone(), t.markers.clone(), t.mass_kg, t.set.clone())).collect()
+    }
+
+    #[test]
+    fn trial_by_trial_parse_equals_the_whole_document() {
+        let text = "# a manifest\ntemplate = \"study.toml\"\n\n[[trial]]\nid = \"a\"\nmarkers = \"a.trc\"\nmass_kg = 70.5\n[trial.set]\n\"markers.cutoff_hz\" = 8.0\n\"subject.name\" = \"x\"\n\n  [[ trial ]]  # the second\nid = \"b\"\nset = { \"forces.threshold_n\" = 30.0 }\n[[trial]]\nid = \"c\"\n";
+        let whole: RawManifest = toml::from_str(text).unwrap();
+        let split = parse_by_trial(text).expect("splits");
+        assert_eq!(split.template, whole.template);
+        assert_eq!(pairs(&split), pairs(&whole));
+        assert_eq!(split.trials.len(), 3);
+        assert_eq!(split.trials[0].set.len(), 2);
+    }
+
+    #[test]
+    fn a_manifest_that_does_not_split_is_parsed_whole() {
+        // A header line inside a multi-line string: splitting would cut the string.
+        let text = "template = \"s.toml\"\n[[trial]]\nid = \"a\"\n[trial.set]\n\"subject.note\" = \"\"\"\n[[trial]]\n\"\"\"\n";
+        assert!(parse_by_trial(text).is_none());
+        let whole: RawManifest = toml::from_str(text).unwrap();
+        assert_eq!(whole.trials.len(), 1);
+        // An error is TOML's own, with the line of the whole text.
+        let bad = "template = \"s.toml\"\n[[trial]]\nid = \"a\"\n[[trial]]\nid = 3\n";
+        assert!(parse_by_trial(bad).is_none());
+        let e = Manifest::from_str(bad, Path::new("/nowhere/m.toml")).unwrap_err().0;
+        assert!(e.contains("line 5"), "{e}");
     }
 }

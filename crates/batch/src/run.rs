@@ -17,7 +17,6 @@ use crate::{Shard, TrialRecord, TrialStatus};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// How a batch runs.
@@ -72,30 +71,58 @@ pub fn run_shard(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
     std::fs::create_dir_all(out.join("trials"))?;
     std::fs::create_dir_all(out.join("failed"))?;
     let next = AtomicUsize::new(0);
-    let records: Mutex<Vec<Option<TrialRecord>>> = Mutex::new(vec![None; mine.len()]);
-    let state = Mutex::new(Progress { total: mine.len(), ..Default::default() });
+    let mut records: Vec<Option<TrialRecord>> = vec![None; mine.len()];
+    let mut st = Progress { total: mine.len(), ..Default::default() };
     let jobs = opts.jobs.max(1).min(mine.len().max(1));
+    // Workers run trials and send their records here; this thread keeps a copy made by itself.
+    // A record is the one allocation that outlives a trial: made on a worker, its few hundred
+    // bytes would sit among that trial's freed megabytes in the worker's malloc arena and keep
+    // them from being reused (with two workers the peak memory then grew with the number of
+    // trials: bench/batch/README.md).
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, TrialRecord)>();
     std::thread::scope(|s| {
         for _ in 0..jobs {
-            s.spawn(|| loop {
+            let tx = tx.clone();
+            let next = &next;
+            let mine = &mine;
+            let staging = &staging;
+            s.spawn(move || loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(trial) = mine.get(k) else { break };
-                let rec = run_trial(manifest, trial, out, &staging, opts);
-                let mut st = state.lock().unwrap_or_else(|e| e.into_inner());
-                st.done += 1;
-                match rec.status {
-                    TrialStatus::Failed => st.failed += 1,
-                    TrialStatus::Reused => st.reused += 1,
-                    TrialStatus::Ran => {}
+                let rec = run_trial(manifest, trial, out, staging, opts);
+                release_freed_memory();
+                if tx.send((k, rec)).is_err() {
+                    break;
                 }
-                progress(*st, &rec);
-                drop(st);
-                records.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(rec);
             });
+        }
+        drop(tx);
+        for (k, rec) in rx {
+            st.done += 1;
+            match rec.status {
+                TrialStatus::Failed => st.failed += 1,
+                TrialStatus::Reused => st.reused += 1,
+                TrialStatus::Ran => {}
+            }
+            progress(st, &rec);
+            records[k] = Some(rec.clone());
         }
     });
     let _ = std::fs::remove_dir(&staging);
-    Ok(records.into_inner().unwrap_or_else(|e| e.into_inner()).into_iter().map(|r| r.expect("every trial of the shard was run")).collect())
+    Ok(records.into_iter().map(|r| r.expect("every trial of the shard was run")).collect())
+}
+
+/// Give the memory a finished trial freed back to the system (glibc keeps freed memory in each
+/// thread's arena; a trial's megabytes of transient buffers land at different places in it, so
+/// without this the resident memory of a long batch crept up with the number of trials).
+/// Costs well under a millisecond a trial; elsewhere a no-op.
+fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free pages of malloc's own arenas to the kernel; it
+    // touches no memory in use and is thread-safe (it takes each arena's lock).
+    unsafe {
+        libc::malloc_trim(0);
+    }
 }
 
 fn record(trial: &Trial, status: TrialStatus, error: Option<String>, warnings: Vec<String>, t0: Instant) -> TrialRecord {
