@@ -62,7 +62,17 @@ pub fn parse(path: &Path, text: &str) -> Result<MarkerSet> {
     let (_, keys_line) = next_line("header keys line (DataRate, NumFrames, ...)")?;
     let (nv, vals_line) = next_line("header values line")?;
     let keys: Vec<&str> = keys_line.split('\t').map(str::trim).collect();
-    let vals: Vec<&str> = split_fields(vals_line).collect();
+    let mut vals: Vec<&str> = split_fields(vals_line).collect();
+    // Some writers pad the values line with doubled tabs (opensim-models' Rajagopal
+    // motion_capture_walk.trc: "100.0\t\t  100.0\t\t    238…"); OpenSim reads those files.
+    // When the tab fields do not line up with the keys but the whitespace-separated ones do,
+    // use the latter.
+    if vals.len() != keys.len() {
+        let ws: Vec<&str> = vals_line.split_whitespace().collect();
+        if ws.len() == keys.len() {
+            vals = ws;
+        }
+    }
     let value = |key: &str| -> Result<&str> {
         let i = keys
             .iter()

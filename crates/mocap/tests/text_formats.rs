@@ -441,3 +441,26 @@ fn writers_are_atomic_and_validate() {
     assert!(trc::write(&dir.path().join("x.trc"), &m, "furlong").is_err());
     assert!(!dir.path().join("x.trc").exists());
 }
+
+/// A header values line padded with doubled tabs (opensim-models' Rajagopal
+/// motion_capture_walk.trc) reads as its whitespace-separated values; the tab-aligned reading
+/// still wins when it lines up with the keys.
+#[test]
+fn trc_header_values_with_doubled_tabs() {
+    let text = "PathFileType\t4\t(X/Y/Z)\tx.trc\n\
+DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n\
+  100.0\t\t  100.0\t\t    2\t\t     1\t\t mm\t  100.0\t      1\t    2\n\
+Frame#\tTime\tA\t\t\n\
+\t\tX1\tY1\tZ1\n\
+\n\
+1\t0.00\t1\t2\t3\n\
+2\t0.01\t4\t5\t6\n";
+    let m = trc::parse(Path::new("doubled_tabs.trc"), text).unwrap();
+    assert_eq!(m.rate_hz, 100.0);
+    assert_eq!(m.n_frames(), 2);
+    assert_eq!(m.positions[0][1], [0.004, 0.005, 0.006]);
+    if let Some(p) = data("opensim-models/Pipelines/Rajagopal/ExpData/motion_capture_walk.trc") {
+        let m = trc::read(&p).unwrap();
+        assert_eq!((m.n_frames(), m.n_markers(), m.rate_hz), (238, 41, 100.0));
+    }
+}
