@@ -9,7 +9,9 @@
 //! `Σ_c w_c (q_c − q_c^ref)²` for `IKCoordinateTask`s with a manual or default value. Locked
 //! coordinates stay at their default value; clamped coordinates are kept inside their range
 //! (bound-projected steps), as OpenSim's assembler does. Unclamped ranges are not enforced
-//! (OpenSim does not either).
+//! (OpenSim does not either). Enforced `CoordinateCouplerConstraint`s hold exactly (OpenSim's
+//! IK `constraint_weight` defaults to infinity): the dependent coordinate is no unknown, it is
+//! `q_d = s·f(q_i)` and its Jacobian column enters the independent one times `s·f'(q_i)`.
 //!
 //! The solver is Levenberg–Marquardt (Marquardt 1963) on the stacked residual
 //! `r = √w (x^exp − x(q))` with the analytic marker Jacobian
@@ -280,8 +282,16 @@ pub fn run_ik(
                 .map(|c| (c, t.weight, t.value))
         })
         .collect();
-    // Free coordinates (locked ones stay at their default).
-    let free: Vec<usize> = (0..nc).filter(|&c| !model.coordinates[c].locked).collect();
+    // Free coordinates: locked ones stay at their default, the dependent coordinate of a
+    // coupler follows its independent one (`q_d = s·f(q_i)`, OpenSim's constraint_weight =
+    // infinity: enforced exactly).
+    let mut dependent_of: Vec<Option<usize>> = vec![None; nc];
+    for (k, cp) in model.couplers.iter().enumerate() {
+        dependent_of[cp.dependent] = Some(k);
+    }
+    let free: Vec<usize> = (0..nc)
+        .filter(|&c| !model.coordinates[c].locked && dependent_of[c].is_none())
+        .collect();
     let nfree = free.len();
     // Joint chain (ancestor joints) of each body.
     let mut inboard = vec![usize::MAX; model.bodies.len()];
@@ -343,6 +353,47 @@ pub fn run_ik(
     let mut dynm = Dynamics::new(model);
     let zeros = vec![0.0; nc];
     let mut q = model.default_q();
+    // First frame: the default pose may face another way than the subject (the Rajagopal
+    // static trial is rotated ~90° about the vertical): fit the joints attached to ground
+    // alone first (the rest at default), then everything from there; a full solve from the
+    // default pose can end in a poorer local minimum (limbs against their bounds).
+    let root: Vec<usize> = free
+        .iter()
+        .copied()
+        .filter(|&c| model.joints[model.coordinates[c].joint].parent_body == 0)
+        .collect();
+    if !root.is_empty() && root.len() < nfree {
+        let mut rigid = model.clone();
+        for (c, co) in rigid.coordinates.iter_mut().enumerate() {
+            if !root.contains(&c) && dependent_of[c].is_none() {
+                co.locked = true;
+            }
+        }
+        let f0 = frames[0];
+        let one = MarkerSet {
+            source: markers.source.clone(),
+            rate_hz: markers.rate_hz,
+            frame_numbers: vec![markers.frame_numbers[f0]],
+            time: vec![markers.time[f0]],
+            labels: markers.labels.clone(),
+            positions: markers.positions.iter().map(|p| vec![p[f0]]).collect(),
+            file_units: markers.file_units.clone(),
+        };
+        let o = IkOptions {
+            time_range: None,
+            max_iterations: opts.max_iterations.max(1000),
+            ..*opts
+        };
+        let no_window = IkTasks {
+            time_range: None,
+            ..tasks.clone()
+        };
+        if let Ok(r) = run_ik(&rigid, &one, &no_window, &o) {
+            for &c in &root {
+                q[c] = r.q[c][0];
+            }
+        }
+    }
     let mut q_try = q.clone();
     let mut jac = DMatrix::<f64>::zeros(nr, nfree);
     let mut res = DVector::<f64>::zeros(nr);
@@ -364,6 +415,22 @@ pub fn run_ik(
         skipped,
     };
     let mut mask = vec![false; nm];
+    let mut frozen = vec![false; nfree];
+    // Per coordinate: the free column it moves and ∂q/∂q_column (1 for a free coordinate,
+    // s·f'(q_i) for a coupler's dependent coordinate, none for a locked one).
+    let mut link: Vec<Option<(usize, f64)>> = vec![None; nc];
+    let update_links = |q: &[f64], link: &mut [Option<(usize, f64)>]| {
+        for c in 0..nc {
+            link[c] = if col[c] != usize::MAX {
+                Some((col[c], 1.0))
+            } else if let Some(k) = dependent_of[c] {
+                let cp = &model.couplers[k];
+                (col[cp.independent] != usize::MAX).then(|| (col[cp.independent], cp.eval(q[cp.independent]).1))
+            } else {
+                None
+            };
+        }
+    };
 
     // Residual (and optionally Jacobian) at q; returns the cost.
     #[allow(clippy::too_many_arguments)]
@@ -377,7 +444,7 @@ pub fn run_ik(
         f: usize,
         ctasks: &[(usize, f64, f64)],
         chains: &[Vec<usize>],
-        col: &[usize],
+        link: &[Option<(usize, f64)>],
         res: &mut DVector<f64>,
         jac: Option<&mut DMatrix<f64>>,
     ) -> f64 {
@@ -406,14 +473,11 @@ pub fn run_ik(
                     let js = &dynm.joints[ji];
                     let rel: Vector3<f64> = x - js.origin;
                     for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
-                        let cc = col[c];
-                        if cc == usize::MAX {
-                            continue;
-                        }
+                        let Some((cc, dq)) = link[c] else { continue };
                         let d = js.jw[slot].cross(&rel) + js.jv[slot];
                         for a in 0..3 {
                             // r = √w (e − x): ∂r/∂q = −√w ∂x/∂q.
-                            jm[(3 * k + a, cc)] -= sw * d[a];
+                            jm[(3 * k + a, cc)] -= sw * dq * d[a];
                         }
                     }
                 }
@@ -424,8 +488,8 @@ pub fn run_ik(
             let sw = w.sqrt();
             res[base + i] = sw * (v - q[c]);
             if let Some(jm) = jac.as_deref_mut() {
-                if col[c] != usize::MAX {
-                    jm[(base + i, col[c])] = -sw;
+                if let Some((cc, dq)) = link[c] {
+                    jm[(base + i, cc)] -= sw * dq;
                 }
             }
         }
@@ -436,8 +500,16 @@ pub fn run_ik(
         for (c, co) in model.coordinates.iter().enumerate() {
             if co.locked {
                 q[c] = co.default_value;
-            } else if co.clamped {
+            } else if co.clamped && dependent_of[c].is_none() {
                 q[c] = q[c].clamp(co.range[0], co.range[1]);
+            }
+        }
+        // Couplers (twice, for a coupler whose independent coordinate is itself dependent).
+        for _ in 0..2 {
+            for cp in &model.couplers {
+                if !model.coordinates[cp.dependent].locked {
+                    q[cp.dependent] = cp.eval(q[cp.independent]).0;
+                }
             }
         }
     };
@@ -462,6 +534,7 @@ pub fn run_ik(
             )));
         }
         let mut lambda = 1e-3;
+        update_links(&q, &mut link);
         let mut cost = evaluate(
             &mut dynm,
             &q,
@@ -472,7 +545,7 @@ pub fn run_ik(
             f,
             &ctasks,
             &chains,
-            &col,
+            &link,
             &mut res,
             Some(&mut jac),
         );
@@ -482,14 +555,34 @@ pub fn run_ik(
             iters += 1;
             jac.tr_mul_to(&jac, &mut jtj);
             jac.tr_mul_to(&res, &mut jtr);
+            // Active bounds: a clamped coordinate at a bound whose descent direction points
+            // out of the range is held there this iteration (projected steps alone crawl).
+            for (k, &c) in free.iter().enumerate() {
+                let co = &model.coordinates[c];
+                let g = -jtr[k];
+                frozen[k] = co.clamped
+                    && ((q[c] <= co.range[0] + 1e-12 && g < 0.0)
+                        || (q[c] >= co.range[1] - 1e-12 && g > 0.0));
+            }
             // Gauss–Newton direction for min ‖r(q)‖²: (JᵀJ + λ diag) δ = −Jᵀr.
             let mut accepted = false;
             let mut step_norm = 0.0;
             for _ in 0..30 {
                 amat.copy_from(&jtj);
+                // Marquardt's scaling by diag(JᵀJ), floored so that directions the markers
+                // barely determine are damped too (else they take huge, rejected steps).
+                let floor = 1e-6 * (0..nfree).map(|i| jtj[(i, i)]).fold(1e-12, f64::max);
                 for i in 0..nfree {
-                    amat[(i, i)] += lambda * (jtj[(i, i)].max(1e-12));
+                    amat[(i, i)] += lambda * jtj[(i, i)].max(floor);
                     delta[i] = -jtr[i];
+                }
+                for i in (0..nfree).filter(|&i| frozen[i]) {
+                    for k in 0..nfree {
+                        amat[(i, k)] = 0.0;
+                        amat[(k, i)] = 0.0;
+                    }
+                    amat[(i, i)] = 1.0;
+                    delta[i] = 0.0;
                 }
                 if !cholesky_solve(&mut amat, &mut delta) {
                     lambda *= 10.0;
@@ -514,13 +607,14 @@ pub fn run_ik(
                     f,
                     &ctasks,
                     &chains,
-                    &col,
+                    &link,
                     &mut res_try,
                     None,
                 );
                 if c_try <= cost {
                     let rel = (cost - c_try) / cost.max(1e-300);
                     q.copy_from_slice(&q_try);
+                    update_links(&q, &mut link);
                     cost = evaluate(
                         &mut dynm,
                         &q,
@@ -531,7 +625,7 @@ pub fn run_ik(
                         f,
                         &ctasks,
                         &chains,
-                        &col,
+                        &link,
                         &mut res,
                         Some(&mut jac),
                     );

@@ -13,7 +13,10 @@
 //!   splines; see [`spline`]) or the project's own (zero-lag Butterworth + central
 //!   differences).
 //!
-//! * [`run_ik`] solves inverse kinematics from markers (weighted least squares, OpenSim IK tasks).
+//! * [`run_ik`] solves inverse kinematics from markers (weighted least squares, OpenSim IK tasks,
+//!   couplers and locked coordinates honoured).
+//! * [`scale_model`] scales a generic model to a subject as OpenSim's ScaleTool does
+//!   (measurements, manual scales, mass scaling, muscle lengths, marker placement; [`scale`]).
 //! * [`StaticOptimization`] computes muscle paths, OpenSim-style Static Optimization (Σaᵖ with
 //!   reserve/residual actuators) and JointReaction with the muscle forces.
 //! * [`PathGeometry`] computes muscle–tendon lengths, speeds and moment arms with wrapping over
@@ -34,6 +37,7 @@ pub mod joints;
 pub mod loads;
 pub mod model;
 pub mod muscle_analysis;
+pub mod scale;
 pub mod so;
 pub mod spline;
 pub mod wrap;
@@ -52,6 +56,10 @@ pub use model::{
 };
 pub use wrap::{PathWrap, WrapMethod, WrapObject, WrapShape};
 pub use muscle_analysis::MuscleAnalysis;
+pub use scale::{
+    apply_scale, compute_scale_factors, place_markers, scale_model, update_marker_set, ScaleFactors, ScaleResult,
+    ScaleSetup, ScalingStep,
+};
 pub use so::{
     active_multipliers, rigid_tendon_capacity, Actuator, ActuatorKind, ActuatorSet, MuscleModel, PathGeometry,
     SoOptions, SoResult, StaticOptimization,
