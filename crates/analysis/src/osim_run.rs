@@ -23,7 +23,7 @@ use crate::study::{Cutoff, Study};
 use crate::{Context, Result};
 use myodyn_osim::{
     process_coordinates, run_id_processed, run_ik, ActuatorSet, CoordinateTable, ExternalLoads, IdResult, IkOptions, IkTasks,
-    OsimModel, Processing, SoOptions, StaticOptimization,
+    OsimModel, Processing, ScaleSetup, SoOptions, StaticOptimization,
 };
 use myodyn_report::{OutputSet, Table};
 use serde_json::json;
@@ -70,6 +70,9 @@ pub fn validate(s: &Study, path: &Path) -> Result<()> {
             }
         }
     }
+    if let Some(sc) = &s.scale {
+        scale_setup(s, sc, path)?;
+    }
     if let Some(m) = &s.muscles {
         if m.criterion != "activation" {
             bail!("{p}: [muscles] criterion = \"{}\": with [model] osim only \"activation\" (OpenSim Static Optimization, Σ aᵖ) is available", m.criterion);
@@ -79,6 +82,177 @@ pub fn validate(s: &Study, path: &Path) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The scaling setup of `[scale]`: the OpenSim setup file (if any), then the keys over it.
+pub fn scale_setup(s: &Study, sc: &crate::study::ScaleSection, path: &Path) -> Result<ScaleSetup> {
+    use myodyn_osim::scale::{BodyScale, ManualScale, Measurement, PlacerSetup, ScalingStep};
+    let p = path.display();
+    let mut setup = match &sc.setup {
+        Some(f) => ScaleSetup::from_file(f).map_err(|e| err!(Study, "{p}: [scale] setup: {e}"))?,
+        None => {
+            if sc.static_file.is_none() {
+                bail!(Study, "{p}: [scale] needs setup = \"…xml\" (an OpenSim ScaleTool setup) or static = \"…trc\" (the static trial)");
+            }
+            ScaleSetup { name: "study".into(), scaling_order: Vec::new(), placer: Some(PlacerSetup { apply: true, marker_file: None, time_range: None, move_model_markers: true, tasks_xml: None }), ..Default::default() }
+        }
+    };
+    if let Some(m) = sc.mass_kg {
+        if !(m.is_finite() && m > 0.0) {
+            bail!(Study, "{p}: [scale] mass_kg = {m}: expected a positive mass in kg");
+        }
+        setup.mass_kg = Some(m);
+    } else if setup.mass_kg.is_none() {
+        setup.mass_kg = s.subject.mass_kg;
+    }
+    if let Some(f) = &sc.static_file {
+        setup.marker_file = Some(f.clone());
+        if let Some(pl) = setup.placer.as_mut() {
+            pl.marker_file = Some(f.clone());
+        }
+    }
+    if let Some([a, b]) = sc.time_range {
+        if !(a.is_finite() && b.is_finite() && a <= b) {
+            bail!(Study, "{p}: [scale] time_range = [{a}, {b}]: expected [start, end] in s with start ≤ end");
+        }
+        setup.time_range = Some([a, b]);
+        if let Some(pl) = setup.placer.as_mut() {
+            pl.time_range = Some([a, b]);
+        }
+    }
+    if let Some(ms) = &sc.measurements {
+        setup.measurements = Vec::new();
+        for m in ms {
+            let axes = myodyn_osim::scale::parse_axes(&m.axes).ok_or_else(|| err!(Study, "{p}: [[scale.measurements]] '{}': axes = \"{}\": expected some of \"X Y Z\"", m.name, m.axes))?;
+            if m.pairs.is_empty() || m.bodies.is_empty() {
+                bail!(Study, "{p}: [[scale.measurements]] '{}': needs pairs = [[\"A\", \"B\"], …] and bodies = [\"…\"]", m.name);
+            }
+            setup.measurements.push(Measurement {
+                name: m.name.clone(),
+                apply: true,
+                pairs: m.pairs.iter().map(|[a, b]| (a.clone(), b.clone())).collect(),
+                bodies: m.bodies.iter().map(|b| BodyScale { body: b.clone(), axes }).collect(),
+            });
+        }
+    }
+    if let Some(man) = &sc.manual {
+        setup.manual = Vec::new();
+        for (b, f) in man {
+            if f.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                bail!(Study, "{p}: [scale] manual {b} = {f:?}: expected three positive factors");
+            }
+            setup.manual.push(ManualScale { body: b.clone(), factors: *f, apply: true });
+        }
+    }
+    match &sc.scaling_order {
+        Some(o) => {
+            setup.scaling_order = Vec::new();
+            for w in o {
+                setup.scaling_order.push(match w.as_str() {
+                    "measurements" => ScalingStep::Measurements,
+                    "manualScale" => ScalingStep::ManualScale,
+                    x => bail!(Study, "{p}: [scale] scaling_order: '{x}': expected \"measurements\" or \"manualScale\""),
+                });
+            }
+        }
+        None if sc.setup.is_none() => {
+            if !setup.measurements.is_empty() {
+                setup.scaling_order.push(ScalingStep::Measurements);
+            }
+            if !setup.manual.is_empty() {
+                setup.scaling_order.push(ScalingStep::ManualScale);
+            }
+        }
+        None => {}
+    }
+    if let Some(v) = sc.preserve_mass_distribution {
+        setup.preserve_mass_distribution = v;
+    }
+    if let Some(f) = &sc.marker_set {
+        setup.marker_set_file = Some(f.clone());
+    }
+    if let Some(pm) = sc.place_markers {
+        match setup.placer.as_mut() {
+            Some(pl) => pl.apply = pm,
+            None if pm => setup.placer = Some(PlacerSetup { apply: true, marker_file: setup.marker_file.clone(), time_range: None, move_model_markers: true, tasks_xml: None }),
+            None => {}
+        }
+    }
+    if let Some(t) = &sc.ik_tasks {
+        let xml = std::fs::read_to_string(t).map_err(|e| err!(Input, "{p}: [scale] ik_tasks: cannot read {}: {e}", t.display()))?;
+        match setup.placer.as_mut() {
+            Some(pl) => pl.tasks_xml = Some((xml, t.display().to_string())),
+            None => bail!(Study, "{p}: [scale] ik_tasks is for the marker placement, which is off"),
+        }
+    }
+    let uses_static = setup.scaling_order.contains(&ScalingStep::Measurements) && setup.measurements.iter().any(|m| m.apply)
+        || setup.placer.as_ref().is_some_and(|pl| pl.apply);
+    if uses_static && setup.marker_file.is_none() && setup.placer.as_ref().and_then(|pl| pl.marker_file.as_ref()).is_none() {
+        bail!(Study, "{p}: [scale]: no static trial: give static = \"…trc\" (or the setup's marker_file)");
+    }
+    Ok(setup)
+}
+
+/// Static-trial window when neither the setup nor the keys give one: the whole trial.
+fn whole_trial(setup: &mut ScaleSetup, st: &myodyn_mocap::MarkerSet) {
+    if let (Some(&a), Some(&b)) = (st.time.first(), st.time.last()) {
+        if setup.time_range.is_none() {
+            setup.time_range = Some([a, b]);
+        }
+    }
+}
+
+/// `scale_factors.csv`, `scaled_markers.csv`, `scaled_bodies.csv`, `static_pose.csv` and the
+/// summary facts of a scaling.
+fn scale_outputs(model: &OsimModel, generic_mass: f64, r: &myodyn_osim::ScaleResult, setup: &ScaleSetup, outset: &mut OutputSet) -> Result<serde_json::Value> {
+    let mut buf = zmij::Buffer::new();
+    let mut f = |x: f64| buf.format(x).to_string();
+    let mut t = String::from("body,x,y,z\n");
+    for (b, body) in model.bodies.iter().enumerate().skip(1) {
+        let s = r.factors.factors[b];
+        t.push_str(&format!("{},{},{},{}\n", body.name, f(s[0]), f(s[1]), f(s[2])));
+    }
+    outset.write_text("scale_factors.csv", &t)?;
+    let moved: Vec<&str> = r.placement.as_ref().map(|p| p.moved.iter().map(String::as_str).collect()).unwrap_or_default();
+    let mut t = String::from("marker,body,x,y,z,fixed,moved\n");
+    for m in &model.markers {
+        t.push_str(&format!("{},{},{},{},{},{},{}\n", m.name, model.bodies[m.body].name, f(m.location[0]), f(m.location[1]), f(m.location[2]), m.fixed, moved.contains(&m.name.as_str())));
+    }
+    outset.write_text("scaled_markers.csv", &t)?;
+    let mut t = String::from("body,mass,com_x,com_y,com_z,ixx,iyy,izz,ixy,ixz,iyz\n");
+    for body in model.bodies.iter().skip(1) {
+        let (c, i) = (body.com, body.inertia);
+        t.push_str(&format!("{},{},{},{},{},{},{},{},{},{},{}\n", body.name, f(body.mass), f(c[0]), f(c[1]), f(c[2]), f(i[(0, 0)]), f(i[(1, 1)]), f(i[(2, 2)]), f(i[(0, 1)]), f(i[(0, 2)]), f(i[(1, 2)])));
+    }
+    outset.write_text("scaled_bodies.csv", &t)?;
+    let mut t = String::from("muscle,optimal_fiber_length,tendon_slack_length\n");
+    for m in &model.muscles {
+        t.push_str(&format!("{},{},{}\n", m.name, f(m.optimal_fiber_length), f(m.tendon_slack_length)));
+    }
+    outset.write_text("scaled_muscles.csv", &t)?;
+    if let Some(pl) = &r.placement {
+        let mut t = String::from("coordinate,value\n");
+        for (c, co) in model.coordinates.iter().enumerate() {
+            t.push_str(&format!("{},{}\n", co.name, f(pl.q[c])));
+        }
+        outset.write_text("static_pose.csv", &t)?;
+    }
+    Ok(json!({
+        "setup": setup.name,
+        "scaling_order": setup.scaling_order.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>(),
+        "static_trial": setup.marker_file.as_ref().map(|p| p.display().to_string()),
+        "time_range_s": setup.time_range,
+        "markers_from_marker_set": r.markers_from_set,
+        "measurements": r.factors.measurements.iter().map(|m| json!({"name": m.name, "factor": if m.factor.is_finite() { json!(m.factor) } else { json!(null) },
+            "pairs": m.pairs.iter().map(|p| json!({"markers": [p.0, p.1], "model_m": p.2, "experimental_m": p.3})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
+        "mass_kg": {"generic": generic_mass, "subject": setup.mass_kg, "scaled": model.total_mass()},
+        "preserve_mass_distribution": setup.preserve_mass_distribution,
+        "muscles_rescaled": r.report.muscle_lengths.len(),
+        "marker_placement": r.placement.as_ref().map(|p| json!({"weighted_rms_error_m": p.rms_error, "max_error_m": p.max_error.0, "max_error_marker": p.max_error.1,
+            "iterations": p.iterations, "markers_used": p.markers_used, "moved": p.moved, "deleted_not_in_static_trial": p.deleted})),
+        "warnings": r.warnings(),
+        "files": ["scale_factors.csv", "scaled_markers.csv", "scaled_bodies.csv", "scaled_muscles.csv", "static_pose.csv"],
+    }))
 }
 
 /// What [`run`] did.
@@ -194,7 +368,25 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
         || OsimModel::from_file(osim),
         || (coord_file.as_deref().map(myodyn_mocap::sto::read), grf_file.as_deref().map(myodyn_mocap::sto::read)),
     );
-    let model = model.map_err(|e| err!("{e}"))?;
+    let mut model = model.map_err(|e| err!("{e}"))?;
+    let generic_mass = model.total_mass();
+    let mut scale_facts = None;
+    let mut scale_warnings = Vec::new();
+    if let Some(sc) = &study.scale {
+        let mut setup = scale_setup(study, sc, study_path)?;
+        let static_file = setup.marker_file.clone().or_else(|| setup.placer.as_ref().and_then(|p| p.marker_file.clone()));
+        let st = match &static_file {
+            Some(f) => Some(myodyn_mocap::trc::read(f).map_err(|e| err!("[scale] static: {e}"))?),
+            None => None,
+        };
+        if let Some(st) = &st {
+            whole_trial(&mut setup, st);
+        }
+        let r = myodyn_osim::scale_model(&mut model, &setup, st.as_ref()).map_err(|e| err!("scaling: {e}"))?;
+        scale_warnings = r.warnings().into_iter().map(|w| format!("scale: {w}")).collect();
+        scale_facts = Some(scale_outputs(&model, generic_mass, &r, &setup, outset)?);
+    }
+    let model = model;
     let mut timings = serde_json::Map::new();
     let mut lap = std::time::Instant::now();
     let mut mark = |name: &str, timings: &mut serde_json::Map<String, serde_json::Value>| {
@@ -213,7 +405,11 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     if let Some(m) = study.subject.mass_kg {
         facts["subject_mass_kg"] = json!(m);
     }
-    let mut warnings: Vec<String> = Vec::new();
+    if let Some(f) = scale_facts {
+        facts["scale"] = f;
+        facts["generic_model_mass_kg"] = json!(generic_mass);
+    }
+    let mut warnings: Vec<String> = scale_warnings;
     // Coordinates: from a file or from IK.
     let mut ik_tables: Option<(Table, Table)> = None;
     let (coords, processing) = if let Some(c) = &study.coordinates {

@@ -112,6 +112,9 @@ pub struct Study {
     pub time: Option<TimeSection>,
     /// `[forward]` (leg3): its presence runs the inverse → forward round trip.
     pub forward: Option<crate::forward::ForwardSection>,
+    /// `[scale]` (OpenSim models): scale the generic `[model] osim` to the subject first, as
+    /// OpenSim's Scale tool does.
+    pub scale: Option<ScaleSection>,
     /// The model family (resolved from `[model]`; not a key).
     #[serde(skip, default = "default_family")]
     pub family: Family,
@@ -241,6 +244,61 @@ impl Default for MarkersSection {
     fn default() -> Self {
         Self { file: PathBuf::new(), landmarks: BTreeMap::new(), ik_tasks: None, static_file: None, cutoff_hz: default_cutoff_markers(), order: default_order(), max_gap: None, columns: None, rate_hz: None }
     }
+}
+
+/// `[scale]` (OpenSim studies): OpenSim Scale tool on the generic `[model] osim`. Either an
+/// OpenSim `ScaleTool` setup (`setup`) or the keys alone; a key given beside `setup`
+/// replaces the setup's value. The setup's `GenericModelMaker/model_file` is not read: the
+/// generic model is `[model] osim`.
+#[derive(Debug, Clone, Default, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaleSection {
+    /// OpenSim `ScaleTool` setup file (.xml).
+    pub setup: Option<PathBuf>,
+    /// Static trial (.trc) for the measurements and the marker placement.
+    #[serde(rename = "static")]
+    pub static_file: Option<PathBuf>,
+    /// Subject mass, kg (default: the setup's `<mass>`, else `[subject] mass_kg`; none: the
+    /// masses as scaled).
+    pub mass_kg: Option<f64>,
+    /// Static-trial window `[start, end]`, s, for the measurements and the placement
+    /// (default: the setup's, else the whole trial).
+    pub time_range: Option<[f64; 2]>,
+    /// `"measurements"` / `"manualScale"` in order (default with keys: measurements, then
+    /// manualScale when `manual` is given).
+    pub scaling_order: Option<Vec<String>>,
+    /// Measurements (replace the setup's): marker pairs and the bodies they scale.
+    pub measurements: Option<Vec<MeasurementKey>>,
+    /// Manual scale factors per body, `body = [sx, sy, sz]` (replace the setup's).
+    pub manual: Option<BTreeMap<String, [f64; 3]>>,
+    /// OpenSim `preserve_mass_distribution` (default: the setup's, else false as in OpenSim).
+    pub preserve_mass_distribution: Option<bool>,
+    /// A `<MarkerSet>` file replacing / adding model markers before scaling.
+    pub marker_set: Option<PathBuf>,
+    /// Marker placement on the static trial (default: the setup's MarkerPlacer `apply`, else true).
+    pub place_markers: Option<bool>,
+    /// IK tasks (an OpenSim IK setup or IKTaskSet file) for the marker placement (default:
+    /// the setup's MarkerPlacer tasks, else every marker with weight 1).
+    pub ik_tasks: Option<PathBuf>,
+}
+
+/// One `[[scale.measurements]]` entry (OpenSim `Measurement`).
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementKey {
+    /// Name (in messages and summary.json).
+    pub name: String,
+    /// Marker pairs `[["A", "B"], …]`: the factor is the mean of experimental / model distance.
+    pub pairs: Vec<[String; 2]>,
+    /// Bodies the factor scales.
+    pub bodies: Vec<String>,
+    /// Axes, e.g. `"X Y Z"` (default) or `"Y"`.
+    #[serde(default = "default_axes")]
+    pub axes: String,
+}
+
+fn default_axes() -> String {
+    "X Y Z".into()
 }
 
 /// `[coordinates]` (OpenSim studies): generalized coordinates from a .mot/.sto file.
@@ -487,6 +545,11 @@ impl Study {
         if let Some(p) = self.muscles.as_mut().and_then(|m| m.actuators.as_mut()) {
             fix(p);
         }
+        if let Some(sc) = self.scale.as_mut() {
+            for p in [&mut sc.setup, &mut sc.static_file, &mut sc.marker_set, &mut sc.ik_tasks].into_iter().flatten() {
+                fix(p);
+            }
+        }
     }
 
     /// The input files the study reads (for provenance hashes), in a fixed order.
@@ -515,6 +578,11 @@ impl Study {
         }
         if let Some(p) = self.muscles.as_ref().and_then(|m| m.actuators.as_ref()) {
             add(p);
+        }
+        if let Some(sc) = &self.scale {
+            for p in [&sc.setup, &sc.static_file, &sc.marker_set, &sc.ik_tasks].into_iter().flatten() {
+                add(p);
+            }
         }
         v
     }
@@ -569,6 +637,9 @@ impl Study {
             }
             Ok(())
         };
+        if family != Family::Osim {
+            not_for("[scale]", self.scale.is_some(), "it scales an OpenSim model, as OpenSim's Scale tool")?;
+        }
         let pos = |what: &str, v: Option<f64>| -> Result<()> {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
@@ -820,7 +891,7 @@ impl Study {
                 not_for("[model] segments / gravity", !self.model.segments.is_empty() || self.model.gravity.is_some(), "an .osim model has its own")?;
                 not_for("[model] side", self.model.side.is_some(), "the ExternalLoads file names the bodies")?;
                 not_for("[markers] landmarks", !self.markers.landmarks.is_empty(), "the model's markers are matched by name")?;
-                not_for("[markers] static", self.markers.static_file.is_some(), "scaling is not run; give a scaled model")?;
+                not_for("[markers] static", self.markers.static_file.is_some(), "the static trial of an OpenSim model is [scale] static")?;
                 not_for("[lab]", self.lab.vertical.is_some() || self.lab.forward.is_some(), "OpenSim files are in the model's ground frame")?;
                 not_for("[inverse_dynamics]", self.inverse_dynamics.is_some(), "OpenSim's ID has one formulation")?;
                 not_for("[contact]", self.contact.is_some(), "it is for body12")?;

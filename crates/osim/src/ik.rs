@@ -197,7 +197,7 @@ pub struct IkOptions {
     /// Convergence: largest coordinate step, rad or m (OpenSim's `accuracy`, default 1e-5;
     /// this solver iterates to 1e-10 by default, far below it).
     pub tolerance: f64,
-    /// Iteration limit per frame (the first frame, from the default pose, may need more).
+    /// Iteration limit per frame (the first frame, from the default pose, gets ten times it).
     pub max_iterations: usize,
     /// Time window, s (`None`: every frame).
     pub time_range: Option<[f64; 2]>,
@@ -551,7 +551,9 @@ pub fn run_ik(
         );
         let mut iters = 0;
         let mut converged = false;
-        while iters < opts.max_iterations {
+        // The first frame starts from the default pose, the others from the previous frame.
+        let cap = if f == frames[0] { opts.max_iterations.saturating_mul(10) } else { opts.max_iterations };
+        while iters < cap {
             iters += 1;
             jac.tr_mul_to(&jac, &mut jtj);
             jac.tr_mul_to(&res, &mut jtr);
@@ -650,7 +652,7 @@ pub fn run_ik(
         if !converged {
             return Err(data_err(format!(
                 "frame {} (t = {} s): IK did not converge in {} iterations (cost {cost:e} m²)",
-                markers.frame_numbers[f], markers.time[f], opts.max_iterations
+                markers.frame_numbers[f], markers.time[f], cap
             )));
         }
         // Errors.
