@@ -122,7 +122,7 @@ pub fn scale_setup(s: &Study, sc: &crate::study::ScaleSection, path: &Path) -> R
     }
     if let Some(ms) = &sc.measurements {
         setup.measurements = Vec::new();
-        for m in ms {
+        for (k, m) in ms.iter().enumerate() {
             let axes = myodyn_osim::scale::parse_axes(&m.axes).ok_or_else(|| err!(Study, "{p}: [[scale.measurements]] '{}': axes = \"{}\": expected some of \"X Y Z\"", m.name, m.axes))?;
             if m.pairs.is_empty() || m.bodies.is_empty() {
                 bail!(Study, "{p}: [[scale.measurements]] '{}': needs pairs = [[\"A\", \"B\"], …] and bodies = [\"…\"]", m.name);
@@ -132,6 +132,7 @@ pub fn scale_setup(s: &Study, sc: &crate::study::ScaleSection, path: &Path) -> R
                 apply: true,
                 pairs: m.pairs.iter().map(|[a, b]| (a.clone(), b.clone())).collect(),
                 bodies: m.bodies.iter().map(|b| BodyScale { body: b.clone(), axes }).collect(),
+                origin: format!("{p}: [[scale.measurements]] {} ('{}')", k + 1, m.name),
             });
         }
     }

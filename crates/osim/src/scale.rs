@@ -11,8 +11,9 @@
 //!    pair's distance in the model's default pose and `d_exp` the pair's distance averaged over
 //!    the frames of `time_range` (from the last frame at or before the start to the first at
 //!    or after the end, `MarkerData::findFrameRange`); the factor replaces the named axes of
-//!    each listed body. A measurement with a marker missing from the model or the file is not
-//!    used (a warning). `manualScale`: the given factors replace the body's three factors.
+//!    each listed body. A measurement naming a marker missing from the model or the static
+//!    trial is an error (OpenSim warns and leaves its bodies unscaled). `manualScale`: the
+//!    given factors replace the body's three factors.
 //! 3. **Applying them** ([`apply_scale`], `Model::scale`): with `s` the factors of the body a
 //!    component is attached to, elementwise: joint frame offsets (parent frame by the parent
 //!    body's `s`, child frame by the child's), marker and path point locations, wrap object
@@ -42,7 +43,10 @@
 //! default accuracy (1e-4), so the pose and the placed marker locations differ by what that
 //! accuracy leaves (see the tests for the measured size). Joint frames, markers and path
 //! points attached to a chain of offset frames are scaled as one offset (exact for the usual
-//! single offset). Geometry (display meshes) and contact geometry are not modelled.
+//! single offset). Geometry (display meshes) and contact geometry are not modelled. Where
+//! OpenSim passes silently over bad input that leaves a wrongly scaled model, this module
+//! refuses it naming it: a measurement marker absent from the model or the static trial, a
+//! `<mass>` ≤ 0 other than OpenSim's "not given" -1.
 //!
 //! Units: lengths in m (TRC files converted on reading), masses kg, inertia kg·m².
 
@@ -87,6 +91,8 @@ pub struct Measurement {
     pub pairs: Vec<(String, String)>,
     /// Bodies and axes it scales.
     pub bodies: Vec<BodyScale>,
+    /// Where it was defined (`file:line` of the setup, or the study key), for messages.
+    pub origin: String,
 }
 
 /// A manual scale (`<Scale>` of the `ScaleSet`).
@@ -250,9 +256,20 @@ impl ScaleSetup {
                 _ => Err(invalid(n, format!("<time_range> '{t}': expected two times in s, start ≤ end"))),
             }
         };
+        // `<mass>`: -1 is OpenSim's "not given" (no mass adjustment); any other value must be
+        // a positive mass (OpenSim silently skips the adjustment for any value ≤ 0; here a
+        // zero or negative mass is an error, not a silently unscaled total).
+        let mass_kg = match number(tool, "mass")? {
+            Some(m) if m == -1.0 => None,
+            Some(m) if m <= 0.0 => {
+                let n = elem(tool, "mass").unwrap_or(tool);
+                return Err(invalid(n, format!("{m}: expected the subject's mass in kg (> 0), or -1 for none")));
+            }
+            m => m,
+        };
         let mut s = ScaleSetup {
             name: tool.attribute("name").unwrap_or("").to_string(),
-            mass_kg: number(tool, "mass")?.filter(|m| *m > 0.0),
+            mass_kg,
             ..Default::default()
         };
         if let Some(g) = elem(tool, "GenericModelMaker") {
@@ -281,6 +298,7 @@ impl ScaleSetup {
                         apply: boolean(m, "apply", true)?,
                         pairs: Vec::new(),
                         bodies: Vec::new(),
+                        origin: format!("{file}:{}", line(m)),
                     };
                     if let Some(ps) = elem(m, "MarkerPairSet") {
                         for p in objects(ps) {
@@ -522,29 +540,36 @@ pub fn compute_scale_factors(
                         factor: f64::NAN,
                     };
                     let mut sum = 0.0;
-                    let mut ok = !m.pairs.is_empty();
+                    let ok = !m.pairs.is_empty();
                     for (a, b) in &m.pairs {
+                        // A marker the model or the static trial lacks is an error here
+                        // (OpenSim warns and leaves the measurement's bodies unscaled, which
+                        // silently gives a wrong model).
                         let ma = model.markers.iter().position(|x| &x.name == a);
                         let mb = model.markers.iter().position(|x| &x.name == b);
                         let (Some(ma), Some(mb)) = (ma, mb) else {
-                            out.warnings.push(format!(
-                                "measurement '{}' not used: marker '{}' is not in the model",
-                                m.name,
-                                if ma.is_none() { a } else { b }
-                            ));
-                            ok = false;
-                            break;
+                            return Err(OsimError::Data {
+                                source_name: m.origin.clone(),
+                                message: format!(
+                                    "measurement '{}': marker '{}' is not in the model '{}'{}",
+                                    m.name,
+                                    if ma.is_none() { a } else { b },
+                                    model.name,
+                                    setup.marker_set_file.as_ref().map(|f| format!(" nor in the marker set {}", f.display())).unwrap_or_default()
+                                ),
+                            });
                         };
                         let dm = (dynm.marker_position(ma) - dynm.marker_position(mb)).norm();
                         let (Some(fa), Some(fb)) = (st.index_of(a), st.index_of(b)) else {
-                            out.warnings.push(format!(
-                                "measurement '{}' not used: marker '{}' is not in {}",
-                                m.name,
-                                if st.index_of(a).is_none() { a } else { b },
-                                st.source.display()
-                            ));
-                            ok = false;
-                            break;
+                            return Err(OsimError::Data {
+                                source_name: m.origin.clone(),
+                                message: format!(
+                                    "measurement '{}': marker '{}' is not in the static trial {}",
+                                    m.name,
+                                    if st.index_of(a).is_none() { a } else { b },
+                                    st.source.display()
+                                ),
+                            });
                         };
                         let mut de = 0.0;
                         for f in i0..=i1 {
