@@ -252,6 +252,10 @@ fn scale_outputs(model: &OsimModel, generic_mass: f64, r: &myodyn_osim::ScaleRes
         "marker_placement": r.placement.as_ref().map(|p| json!({"weighted_rms_error_m": p.rms_error, "max_error_m": p.max_error.0, "max_error_marker": p.max_error.1,
             "iterations": p.iterations, "markers_used": p.markers_used, "moved": p.moved, "deleted_not_in_static_trial": p.deleted})),
         "warnings": r.warnings(),
+        "differences_from_opensim": [
+            "marker placement: the static pose is the converged weighted least-squares minimum (step tolerance 1e-10); OpenSim's MarkerPlacer stops at its assembler's accuracy, so coordinates the markers barely determine (e.g. forearm pronation) and the markers placed from them can differ",
+            "a measurement marker missing from the model or the static trial, or a <mass> ≤ 0 other than -1, is an error (OpenSim warns and leaves the bodies or the total mass unscaled)",
+        ],
         "files": ["scale_factors.csv", "scaled_markers.csv", "scaled_bodies.csv", "scaled_muscles.csv", "static_pose.csv"],
     }))
 }
