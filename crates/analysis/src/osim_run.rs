@@ -378,6 +378,7 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     let mut scale_facts = None;
     let mut scale_warnings = Vec::new();
     if let Some(sc) = &study.scale {
+        let t_scale = std::time::Instant::now();
         let mut setup = scale_setup(study, sc, study_path)?;
         let static_file = setup.marker_file.clone().or_else(|| setup.placer.as_ref().and_then(|p| p.marker_file.clone()));
         let st = match &static_file {
@@ -389,7 +390,9 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
         }
         let r = myodyn_osim::scale_model(&mut model, &setup, st.as_ref()).map_err(|e| err!("scaling: {e}"))?;
         scale_warnings = r.warnings().into_iter().map(|w| format!("scale: {w}")).collect();
-        scale_facts = Some(scale_outputs(&model, generic_mass, &r, &setup, outset)?);
+        let mut facts = scale_outputs(&model, generic_mass, &r, &setup, outset)?;
+        facts["time_s"] = json!(t_scale.elapsed().as_secs_f64());
+        scale_facts = Some(facts);
     }
     let model = model;
     let mut timings = serde_json::Map::new();

@@ -260,7 +260,7 @@ impl ScaleSetup {
         // a positive mass (OpenSim silently skips the adjustment for any value ≤ 0; here a
         // zero or negative mass is an error, not a silently unscaled total).
         let mass_kg = match number(tool, "mass")? {
-            Some(m) if m == -1.0 => None,
+            Some(-1.0) => None,
             Some(m) if m <= 0.0 => {
                 let n = elem(tool, "mass").unwrap_or(tool);
                 return Err(invalid(n, format!("{m}: expected the subject's mass in kg (> 0), or -1 for none")));
