@@ -119,8 +119,6 @@ pub struct Trial {
     keys: RawTrial,
     /// Which of the manifest's templates.
     template: usize,
-    /// The name the study's errors use (`manifest.toml[trial <id>]`, in the manifest's folder).
-    pub study_path: PathBuf,
 }
 
 /// A manifest: the template and the trials, in order.
@@ -134,8 +132,9 @@ pub struct Manifest {
     pub trials: Vec<Trial>,
     /// XXH3-128 of the manifest text, hex.
     pub hash: String,
-    /// The manifest text (for a glob: the text generated).
-    pub text: String,
+    /// The manifest's folder and file name (what [`Manifest::study_path`] joins).
+    base: PathBuf,
+    fname: String,
     /// The templates' TOML trees (paths made absolute).
     templates: Vec<toml::Table>,
 }
@@ -151,6 +150,10 @@ const PATH_KEYS: &[&[&str]] = &[
     &["model", "osim"],
     &["coordinates", "file"],
     &["muscles", "actuators"],
+    &["scale", "setup"],
+    &["scale", "static"],
+    &["scale", "marker_set"],
+    &["scale", "ik_tasks"],
 ];
 
 fn valid_id(id: &str) -> bool {
@@ -191,23 +194,34 @@ impl Manifest {
             if !seen.insert(t.id.clone()) {
                 return Err(merr!("{}: trial id '{}' appears more than once (ids must be unique)", path.display(), t.id));
             }
-            let study_path = base.join(format!("{fname}[trial {}]", t.id));
             let ti = match &t.template {
                 Some(p) => tree_index(&mut templates, &base.join(p))?,
                 None => 0,
             };
-            trials.push(Trial { index, id: t.id.clone(), subject: t.subject.clone().unwrap_or_default(), keys: t, template: ti, study_path });
+            // The id and subject live in the Trial; the keys keep what makes the study.
+            let mut t = t;
+            let id = std::mem::take(&mut t.id);
+            let subject = t.subject.take().unwrap_or_default();
+            t.template = None;
+            trials.push(Trial { index, id, subject, keys: t, template: ti });
         }
         if trials.is_empty() {
             return Err(merr!("{}: no [[trial]] entries", path.display()));
         }
         let hash = format!("{:032x}", xxhash_rust::xxh3::xxh3_128(text.as_bytes()));
-        Ok(Manifest { path: path.to_path_buf(), template, trials, hash, text: text.to_string(), templates: templates.into_iter().map(|(_, t)| t).collect() })
+        trials.shrink_to_fit();
+        Ok(Manifest { path: path.to_path_buf(), template, trials, hash, base: base.to_path_buf(), fname, templates: templates.into_iter().map(|(_, t)| t).collect() })
+    }
+
+    /// The name the trial's study errors use (`manifest.toml[trial <id>]`, in the manifest's
+    /// folder).
+    pub fn study_path(&self, trial: &Trial) -> PathBuf {
+        self.base.join(format!("{}[trial {}]", self.fname, trial.id))
     }
 
     /// `(trial) => (its checked study)`, or why it cannot be made (a failure of this trial).
     pub fn study(&self, trial: &Trial) -> Result<Study, String> {
-        trial_study(&self.templates[trial.template], &trial.keys, &trial.study_path)
+        trial_study(&self.templates[trial.template], &trial.keys, &self.study_path(trial))
     }
 
     /// Build a manifest from the files matching `pattern` (`*` and `?` within one path

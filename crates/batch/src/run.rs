@@ -159,7 +159,7 @@ fn run_trial(manifest: &Manifest, trial: &Trial, out: &Path, staging_root: &Path
     }
     // 3. Run.
     let stage = staging_root.join(&trial.id);
-    let result = run_isolated(study, trial.study_path.clone(), stage.clone(), hash.clone(), trial.id.clone(), trial.subject.clone(), opts);
+    let result = run_isolated(study, manifest.study_path(trial), stage.clone(), hash.clone(), trial.id.clone(), trial.subject.clone(), opts);
     match result {
         Ok(warnings) => {
             // 4. Commit.
