@@ -64,6 +64,8 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
     let mut markers = c3d.to_marker_set()?;
     let mut warnings = Vec::new();
     let plates = plates_from_c3d(&c3d, &PlatformOptions::default()).map_err(|e| err!(Input, "{e}"))?;
+    let mut label_facts = json!({});
+    let landmarks = landmarks_as_spelt(&study.markers.landmarks, &markers, &mut label_facts)?;
     let preset = best_preset(&markers.labels);
     let window = study.time.as_ref().map(|t| (t.start.unwrap_or(f64::NEG_INFINITY), t.end.unwrap_or(f64::INFINITY)));
     let opts = FrameOptions {
@@ -79,7 +81,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
     let foot = |s: Side| -> FootMarkers {
         match preset {
             Some(p) if p.foot_markers(s, &markers.labels).count() >= 2 => p.foot_markers(s, &markers.labels),
-            _ if s == side => FootMarkers { side: s, heel: None, toe: study.markers.landmarks.get("toe").cloned(), ankle: study.markers.landmarks.get("ankle").cloned() },
+            _ if s == side => FootMarkers { side: s, heel: None, toe: landmarks.get("toe").cloned(), ankle: landmarks.get("ankle").cloned() },
             _ => FootMarkers { side: s, heel: None, toe: None, ankle: None },
         }
     };
@@ -110,6 +112,9 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
             "analysis_axes": "X forward (progression), Y up, Z the subject's right; the planar leg uses X and Y (viewed from the right)"},
         "marker_preset": preset.map(|p| p.name),
     });
+    if let Some(v) = label_facts.get("landmark_labels") {
+        facts["landmark_labels"] = v.clone();
+    }
     let forces = match (&study.forces, &feet) {
         (None, Some(_)) => {
             warnings.push(format!("forces: {} has force plates but the study has no [forces]: no ground reaction is applied (add [forces] file = the same C3D)", file.display()));
@@ -139,6 +144,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
         }
     };
     let mut s = study.clone();
+    s.markers.landmarks = landmarks;
     if forces.is_none() {
         s.forces = None;
     }
@@ -166,6 +172,33 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
         }
     }
     Ok(LegInputs { study: s, markers, forces, body_mass, warnings, facts })
+}
+
+/// `(the study's landmarks, the C3D's labels) => (the landmarks as the file spells them)`: a
+/// label the file lacks exactly is matched without the subject prefix Vicon writes
+/// (`A22:LFEP` for `LFEP`, SUBJECTS:LABEL_PREFIXES) when exactly one label fits; the matches
+/// are reported in summary.json → `landmark_labels`. Two subjects' labels fitting is an error.
+fn landmarks_as_spelt(lm: &std::collections::BTreeMap<String, String>, m: &MarkerSet, facts: &mut serde_json::Value) -> Result<std::collections::BTreeMap<String, String>> {
+    let mut out = lm.clone();
+    let mut matched = serde_json::Map::new();
+    for (name, label) in out.iter_mut() {
+        if m.index_of(label).is_some() {
+            continue;
+        }
+        let fits: Vec<&String> = m.labels.iter().filter(|l| myodyn_lab::presets::strip_subject(l) == label.as_str()).collect();
+        match fits.as_slice() {
+            [] => {}
+            [one] => {
+                matched.insert(name.clone(), json!({"given": label.clone(), "file_label": one.as_str()}));
+                *label = one.to_string();
+            }
+            many => bail!(Study, "{}: [markers] landmarks {name} = \"{label}\": the file has it for several subjects ({}); give the label with its prefix", m.source.display(), many.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")),
+        }
+    }
+    if !matched.is_empty() {
+        facts["landmark_labels"] = serde_json::Value::Object(matched);
+    }
+    Ok(out)
 }
 
 /// `(foot reaction, analysis axes) => (an OpenSim-style GRF table)`; outside contact the force

@@ -61,6 +61,22 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
             bail!("[time] start = {a}, end = {b}: no frame of {} lies in that window ({} to {} s)", path.display(), ms.time[0], ms.time[ms.n_frames() - 1]);
         }
     }
+    // Without a [time] window, frames at the start or end of the trial where a landmark is
+    // missing (a C3D whose model outputs stop before the recording does) are left out, with a
+    // warning naming them; a gap inside stays an error (or is filled with max_gap).
+    let mut edge_warnings: Vec<String> = Vec::new();
+    if study.time.is_none() {
+        let complete = |f: usize| names.iter().all(|n| study.markers.landmarks.get(n).and_then(|l| ms.marker(l).ok()).is_none_or(|t| t[f].iter().all(|c| c.is_finite())));
+        if let (Some(a), Some(b)) = (frames.iter().position(|&f| complete(f)), frames.iter().rposition(|&f| complete(f))) {
+            if a > 0 || b + 1 < frames.len() {
+                edge_warnings.push(format!(
+                    "markers: {}: a landmark is missing in the first {} and the last {} frames of the trial; the analysed window is frames {}..{} ({:.4} to {:.4} s)",
+                    path.display(), a, frames.len() - 1 - b, ms.frame_numbers[frames[a]], ms.frame_numbers[frames[b]], ms.time[frames[a]], ms.time[frames[b]]
+                ));
+                frames = frames[a..=b].to_vec();
+            }
+        }
+    }
     // 3D trajectories of the model's landmarks over the window, gaps filled if asked
     let mut labels = Vec::new();
     let mut traj3: Vec<Vec<[f64; 3]>> = Vec::new();
@@ -87,7 +103,7 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
         labels.push(label.clone());
     }
     // plausibility: segment lengths against adult ranges (units), rigid segments, the cut-off
-    let mut check_warnings: Vec<String> = Vec::new();
+    let mut check_warnings: Vec<String> = edge_warnings;
     let frame_numbers: Vec<i64> = frames.iter().map(|&f| ms.frame_numbers[f]).collect();
     for seg in &spec.segments {
         let range = match seg.name.as_str() {

@@ -109,3 +109,44 @@ fn plate_vertical_at_frames(c: &myodyn_mocap::c3d::C3d, time: &[f64]) -> Vec<f64
         })
         .collect()
 }
+
+/// A second Vicon lab (c3d.org sample 3, a Vicon 370 at 50 Hz, DEC integer file, walking along
+/// +X, two plates): the Plug-in Gait joint centres given without the subject prefix the file
+/// writes (`LFEP` for `A22:LFEP`), the model outputs missing at the end of the trial (the
+/// analysed window is trimmed, with a warning). The file stores no body mass: 64.5 kg is what
+/// bench/lab_walk/heldout.py derives from Plug-in Gait's normalised ankle force against the
+/// plate (64.7 kg left, 64.4 kg right).
+#[test]
+fn vicon370_walk_with_subject_prefixes_follows_plug_in_gait() {
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/c3d/c3dorg_sample03_gait-pig.c3d"));
+    if !p.exists() {
+        println!("SKIPPED (data absent): {}", p.display());
+        return;
+    }
+    let text = study(&p, false)
+        .replace("[subject]\n", "[subject]\nmass_kg = 64.5\n")
+        .replace("hip = \"LHJC_CGM_2.4\", knee = \"LKJC_CGM_2.4\", ankle = \"LAJC_CGM_2.4\"", "hip = \"LFEP\", knee = \"LFEO\", ankle = \"LTIO\"");
+    let (dir, r) = run(&text);
+    assert!(r.warnings.iter().any(|w| w.contains("analysed window is frames 1..114")), "{:?}", r.warnings);
+    let out = dir.path().join("out");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["landmark_labels"]["hip"]["file_label"], "A22:LFEP", "{}", summary["landmark_labels"]);
+    assert!(summary["lab_frame"]["description"].as_str().unwrap().contains("up +z"), "{}", summary["lab_frame"]);
+    let jm = std::fs::read_to_string(out.join("joint_moments.csv")).unwrap();
+    let time = column(&jm, "time");
+    let c = myodyn_mocap::c3d::read(&p).unwrap();
+    let fz = plate_vertical_at_frames(&c, &time);
+    let stance = stance_mask(&fz, 64.5);
+    assert!(stance.iter().filter(|&&s| s).count() > 20);
+    let pig_frame0 = c.to_marker_set().unwrap().time.iter().position(|&t| (t - time[0]).abs() < 1e-9).unwrap();
+    let mut report = String::new();
+    for ((joint, sign, rmin, rmsmax), label) in ISSUE13_THRESHOLDS.iter().zip(["LAnkleMoment", "LKneeMoment", "LHipMoment"]) {
+        let ours = column(&jm, &format!("{joint}_moment"));
+        let pig = point_component(&c, label, 0).unwrap();
+        let pig = &pig[pig_frame0..pig_frame0 + ours.len()];
+        let a = pig_agreement(50.0, &ours, pig, *sign, 64.5, &stance, 6.0).unwrap();
+        report.push_str(&format!("{joint}: r = {:.3}, RMS = {:.3} N·m/kg ({} frames); ", a.r, a.rms, a.n));
+        assert!(a.r >= *rmin && a.rms <= *rmsmax, "{joint}: {a:?}");
+    }
+    println!("{report}");
+}
