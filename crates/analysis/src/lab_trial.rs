@@ -226,3 +226,199 @@ fn reaction_table(r: &FootReaction, file: &Path) -> Storage {
         columns,
     }
 }
+
+/// The lab frame of a TRC / table trial (markers, and the ground-reaction table if any).
+pub struct TableInputs {
+    /// The study as the planar leg reads it: `[lab]` = the analysis frame (+y up, +x forward);
+    /// `[forces] free_moment` naming the rotated column when the table was rotated.
+    pub study: Study,
+    /// Markers in the analysis frame.
+    pub markers: MarkerSet,
+    /// The ground-reaction table in the analysis frame.
+    pub forces: Option<Storage>,
+    /// Warnings of the stage (explicit axes against the data, heading turns).
+    pub warnings: Vec<String>,
+    /// summary.json → `lab_frame`.
+    pub lab_frame: serde_json::Value,
+}
+
+/// `(leg3 study with TRC / table inputs, markers, ground-reaction table) => (markers and forces
+/// in the analysis frame, X forward, Y up, Z right)`.
+///
+/// The frame is [`resolve_lab_frame`]'s: `[lab] vertical` / `forward` = `"auto"` (the default)
+/// or a signed lab axis; the vertical from the table's mean loaded force (its plate has no
+/// corners), else from the hip landmark above the ankle and toe landmarks; the forward axis
+/// from the hip landmark's travel over the analysed window; each snapped to the lab axis
+/// within 2°, so a file recorded in x-forward/y-up axes (Winter's walk, the ISB benchmark) is
+/// not rotated at all and its numbers are untouched. Otherwise the markers and the table's
+/// force (`{prefix}_vx/vy/vz`), point (`{prefix}_px/py/pz`) and free moment (the
+/// `[forces] free_moment` column and its `_x/_y/_z` siblings) are rotated together.
+pub fn table_leg_inputs(study: &Study, path: &Path, mut markers: MarkerSet, forces: Option<Storage>) -> Result<TableInputs> {
+    let lm = &study.markers.landmarks;
+    let (hip, ankle) = (lm.get("hip"), lm.get("ankle"));
+    let upper: Vec<String> = hip.into_iter().cloned().collect();
+    let feet: Vec<String> = ["ankle", "toe", "heel"].iter().filter_map(|k| lm.get(*k).cloned()).collect();
+    let prefix = study.forces.as_ref().and_then(|f| f.prefix.clone()).unwrap_or_else(|| "ground_force".into());
+    let mut plates = Vec::new();
+    if let Some(st) = &forces {
+        let col = |c: &str| st.column(&format!("{prefix}_v{c}")).ok();
+        if let (Some(fx), Some(fy)) = (col("x"), col("y")) {
+            let fz = col("z");
+            let n = st.n_rows();
+            let force: Vec<[f64; 3]> = (0..n).map(|i| [fx[i], fy[i], fz.map_or(0.0, |z| z[i])]).collect();
+            // Only the force is used by the frame (a table has no corners: its mean loaded
+            // force stands for the plate normal).
+            let data = myodyn_mocap::c3d::PlatformData {
+                rate_hz: if n > 1 { (n - 1) as f64 / (st.time[n - 1] - st.time[0]) } else { f64::NAN },
+                time: st.time.clone(),
+                force,
+                moment_origin: Vec::new(),
+                moment: Vec::new(),
+                cop: Vec::new(),
+                free_moment: Vec::new(),
+                threshold_n: study.threshold_n(),
+                n_cop_undefined: 0,
+                force_plate: Vec::new(),
+                moment_plate: Vec::new(),
+                moment_origin_plate: Vec::new(),
+                warnings: Vec::new(),
+            };
+            plates.push(myodyn_lab::plates::Plate { number: 1, corners: [[f64::NAN; 3]; 4], data });
+        }
+    }
+    let window = study.time.as_ref().map(|t| (t.start.unwrap_or(f64::NEG_INFINITY), t.end.unwrap_or(f64::INFINITY)));
+    let opts = FrameOptions {
+        vertical: axis_spec(study.lab.vertical.as_deref(), "vertical", path)?,
+        forward: axis_spec(study.lab.forward.as_deref(), "forward", path)?,
+        window_s: window,
+        upper_labels: upper,
+        foot_labels: feet,
+        ..FrameOptions::default()
+    };
+    if let Some((a, b)) = window {
+        if !markers.time.iter().any(|&t| t >= a - 1e-9 && t <= b + 1e-9) {
+            let (t0, t1) = (markers.time.first().copied().unwrap_or(f64::NAN), markers.time.last().copied().unwrap_or(f64::NAN));
+            bail!("[time] start = {a}, end = {b}: no frame of {} lies in that window ({t0} to {t1} s)", markers.source.display());
+        }
+    }
+    // marker units first (lengths do not depend on the axes): markers 1000x too small also
+    // "do not travel", and the units are the cause to name
+    let frame_numbers = markers.frame_numbers.clone();
+    for (a, b, range) in [("hip", "knee", myodyn_lab::checks::THIGH), ("knee", "ankle", myodyn_lab::checks::SHANK), ("ankle", "toe", myodyn_lab::checks::FOOT)] {
+        let (Some(la), Some(lb)) = (lm.get(a), lm.get(b)) else { continue };
+        let (Ok(pa), Ok(pb)) = (markers.marker(la), markers.marker(lb)) else { continue };
+        let sm = myodyn_lab::checks::SegmentMarkers { file: &markers.source, a: la, b: lb, pa, pb, frame_numbers: &frame_numbers };
+        if let Err(e) = myodyn_lab::checks::segment_length(&sm, &range) {
+            bail!(Check, "{e}; nothing was written (check the file's units: a TRC header saying mm for data in metres gives lengths 1000× too short)");
+        }
+    }
+    let preset = best_preset(&markers.labels);
+    let frame = resolve_lab_frame(&markers, &plates, preset, &opts).map_err(|e| err!(Check, "{e}"))?;
+    let mut warnings: Vec<String> = frame.warnings.iter().map(|w| w.to_string()).collect();
+    // the hip must be above the ankle along the vertical (checked in lab axes, so that the
+    // message names the file's axes)
+    if let (Some(h), Some(a)) = (hip.and_then(|l| markers.marker(l).ok()), ankle.and_then(|l| markers.marker(l).ok())) {
+        let frames: Vec<usize> = (0..markers.n_frames()).filter(|&f| window.is_none_or(|(a, b)| markers.time[f] >= a - 1e-9 && markers.time[f] <= b + 1e-9)).collect();
+        let med = |v: [f64; 3]| -> Option<f64> {
+            let mut d: Vec<f64> = frames.iter().map(|&f| (0..3).map(|c| (h[f][c] - a[f][c]) * v[c]).sum::<f64>()).filter(|x: &f64| x.is_finite()).collect();
+            d.sort_by(|x, y| x.total_cmp(y));
+            d.get(d.len() / 2).copied()
+        };
+        if let Some(m) = med(frame.vertical_lab) {
+            if m < 0.1 {
+                let other: Vec<String> = (0..3).filter_map(|c| {
+                    let mut e = [0.0; 3];
+                    e[c] = 1.0;
+                    med(e).filter(|m| m.abs() > 0.2).map(|m| format!("{}{}", if m > 0.0 { "+" } else { "-" }, ["x", "y", "z"][c]))
+                }).collect();
+                bail!(Check, "{}: the vertical axis: along {} (the study's [lab] vertical) the hip marker '{}' is not above the ankle marker '{}' (median height difference {m:.3} m; expected about 0.8 m){}; nothing was written",
+                    markers.source.display(), frame.describe().split(", up ").nth(1).and_then(|s| s.split(' ').next()).unwrap_or("?"), hip.map_or("", |s| s.as_str()), ankle.map_or("", |s| s.as_str()),
+                    if other.is_empty() { String::new() } else { format!(": the file's up axis is probably {} (set [lab] vertical)", other.join(" or ")) });
+            }
+        }
+    }
+    const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let rotated = frame.rotation != IDENTITY;
+    let mut s = study.clone();
+    s.lab = LabSection { vertical: Some("+y".into()), forward: Some("+x".into()) };
+    let forces = match forces {
+        Some(st) if rotated => {
+            let fm = study.forces.as_ref().and_then(|f| f.free_moment.clone());
+            let (t, fm_col) = rotate_table(&st, &frame, &prefix, fm.as_deref())?;
+            if let (Some(f), Some(c)) = (s.forces.as_mut(), fm_col) {
+                f.free_moment = Some(c);
+            }
+            Some(t)
+        }
+        other => other,
+    };
+    if rotated {
+        frame.rotate_markers(&mut markers);
+    }
+    let lab_frame = json!({"description": frame.describe(), "rotation_lab_to_analysis": frame.rotation, "forward_lab": frame.forward_lab, "vertical_lab": frame.vertical_lab,
+        "right_lab": frame.right_lab, "source": format!("{:?}", frame.source), "heading_change_deg": frame.heading_change_deg, "rotated": rotated,
+        "analysis_axes": "X forward (progression), Y up, Z the subject's right; the planar leg uses X and Y (viewed from the right)"});
+    warnings.dedup();
+    Ok(TableInputs { study: s, markers, forces, warnings, lab_frame })
+}
+
+/// `(ground-reaction table in lab axes, frame) => (the table with its force, point and free
+/// moment vectors in analysis axes; the free moment's new column)`. A component that the
+/// rotation needs but the table lacks is an error naming it; `{prefix}_vz` / `_pz` absent are
+/// taken as 0 only when the rotation does not mix them in.
+fn rotate_table(st: &Storage, frame: &LabFrame, prefix: &str, free_moment: Option<&str>) -> Result<(Storage, Option<String>)> {
+    let r = frame.rotation;
+    let mut out = st.clone();
+    let mut rotate = |names: [String; 3], what: &str| -> Result<()> {
+        let cols: Vec<Option<Vec<f64>>> = names.iter().map(|n| st.column(n).ok().map(|c| c.to_vec())).collect();
+        if cols.iter().all(|c| c.is_none()) {
+            return Ok(());
+        }
+        for (i, name) in names.iter().enumerate() {
+            let mut v = vec![0.0; st.n_rows()];
+            for (j, c) in cols.iter().enumerate() {
+                if r[i][j] == 0.0 {
+                    continue;
+                }
+                let c = c.as_ref().ok_or_else(|| err!(Input, "{}: the lab frame ({}) mixes lab axis {} into {what}, but the table has no column '{}' (columns: {})", st.source.display(), frame.describe(), ["x", "y", "z"][j], names[j], st.labels.join(", ")))?;
+                for (k, x) in v.iter_mut().enumerate() {
+                    *x += r[i][j] * c[k];
+                }
+            }
+            match out.index_of(name) {
+                Some(k) => out.columns[k] = v,
+                None => {
+                    out.labels.push(name.clone());
+                    out.columns.push(v);
+                }
+            }
+        }
+        Ok(())
+    };
+    rotate([format!("{prefix}_vx"), format!("{prefix}_vy"), format!("{prefix}_vz")], "the force")?;
+    rotate([format!("{prefix}_px"), format!("{prefix}_py"), format!("{prefix}_pz")], "the point of application")?;
+    let mut fm_col = None;
+    if let Some(fm) = free_moment {
+        let base = fm.strip_suffix(['x', 'y', 'z']).filter(|b| b.ends_with('_')).ok_or_else(|| {
+            err!(Study, "{}: [forces] free_moment = \"{fm}\": the lab frame ({}) is rotated, so the free moment's axis must be known: name a column ending in _x, _y or _z whose siblings the table has", st.source.display(), frame.describe())
+        })?;
+        let names = [format!("{base}x"), format!("{base}y"), format!("{base}z")];
+        // the sagittal (analysis Z) component goes to its own column; the lab columns stay
+        let col = format!("{base}analysis_z");
+        let cols: Vec<Option<&[f64]>> = names.iter().map(|n| st.column(n).ok()).collect();
+        let mut v = vec![0.0; st.n_rows()];
+        for (j, c) in cols.iter().enumerate() {
+            if r[2][j] == 0.0 {
+                continue;
+            }
+            let c = c.ok_or_else(|| err!(Input, "{}: the lab frame ({}) needs the free moment's lab {} component, but the table has no column '{}'", st.source.display(), frame.describe(), ["x", "y", "z"][j], names[j]))?;
+            for (k, x) in v.iter_mut().enumerate() {
+                *x += r[2][j] * c[k];
+            }
+        }
+        out.labels.push(col.clone());
+        out.columns.push(v);
+        fm_col = Some(col);
+    }
+    Ok((out, fm_col))
+}

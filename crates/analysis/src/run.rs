@@ -401,7 +401,12 @@ pub fn analyse_leg_study(study: &Study, study_path: &Path) -> Result<LegRun> {
         Some(fs) => Some(read_forces(fs)?),
         None => None,
     };
-    analyse_leg(study, study_path, &markers, forces.as_ref())
+    // the lab frame resolved from the data (markers and forces rotated together)
+    let inp = crate::lab_trial::table_leg_inputs(study, study_path, markers, forces)?;
+    let mut run = analyse_leg(&inp.study, study_path, &inp.markers, inp.forces.as_ref())?;
+    run.warnings.splice(0..0, inp.warnings);
+    run.facts["lab_frame"] = inp.lab_frame;
+    Ok(run)
 }
 
 /// `(study) => (the planar leg's files staged in out; what the run says)`: reads the study's

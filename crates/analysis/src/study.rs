@@ -675,20 +675,11 @@ impl Study {
                     bail!(Study, "{p}: [subject] mass_kg is required for builtin = \"leg3\" (the segment masses are fractions of it; only a C3D file can store one)");
                 }
                 not_for("[model] side = \"auto\"", self.model.side.as_deref() == Some("auto"), "its landmarks name the markers; give \"left\" or \"right\"")?;
-                if !c3d {
-                    // TRC / MOT / headerless tables: the planar leg reads x forward and y (or z) up
-                    if self.lab.forward.as_deref().is_some_and(|f| f != "auto" && Axis::parse(f).is_some_and(|a| a.index != 0 || a.sign != 1)) {
-                        bail!(Study, "{p}: [lab] forward = \"{}\": with a TRC or table file the planar leg takes forward as \"+x\" or \"auto\" (found from the data); a C3D file takes any axis", self.lab.forward.as_deref().unwrap_or(""));
-                    }
-                    if self.lab.vertical.as_deref().and_then(Axis::parse).is_some_and(|a| a.sign != 1 || a.index == 0) {
-                        bail!(Study, "{p}: [lab] vertical: with a TRC or table file the planar leg takes \"+y\" or \"+z\"; a C3D file takes any axis");
-                    }
-                    if self.lab.forward.as_deref() == Some("auto") && self.lab.vertical.as_deref().and_then(Axis::parse).map(|a| a.index) != Some(2) {
-                        bail!(Study, "{p}: [lab] forward = \"auto\" needs vertical = \"+z\"");
-                    }
-                } else if let Some(f) = &self.forces {
-                    for (k, v) in [("prefix", f.prefix.is_some()), ("plate_y", f.plate_y.is_some()), ("free_moment", f.free_moment.is_some()), ("columns", f.columns.is_some()), ("rate_hz", f.rate_hz.is_some())] {
-                        not_for(&format!("[forces] {k}"), v, "the plates come from the C3D")?;
+                if c3d {
+                    if let Some(f) = &self.forces {
+                        for (k, v) in [("prefix", f.prefix.is_some()), ("plate_y", f.plate_y.is_some()), ("free_moment", f.free_moment.is_some()), ("columns", f.columns.is_some()), ("rate_hz", f.rate_hz.is_some())] {
+                            not_for(&format!("[forces] {k}"), v, "the plates come from the C3D")?;
+                        }
                     }
                 }
                 not_for("[markers] ik_tasks", self.markers.ik_tasks.is_some(), "it is an OpenSim IK setup")?;

@@ -11,7 +11,9 @@
 //! * **Vertical** (`auto`): from the force plates when any plate is loaded — the corner normal
 //!   of each loaded plate (`Plate::corner_normal`), oriented along that plate's mean loaded
 //!   force (a ground reaction on the subject points up), or that mean force's direction itself
-//!   for a plate without corners (read from a table); else from the markers — the mean over
+//!   for a plate without corners (read from a table; as that force leans by the net fore-aft
+//!   impulse of the window, a few degrees in running, it is rounded to the nearest lab axis
+//!   when within 25°, like the markers' estimate); else from the markers — the mean over
 //!   the frames of (pelvis/trunk/head markers − foot markers), which fixes the vertical only to
 //!   ~10° (trunk lean), so it is rounded to the nearest lab axis when within 25°. The upper
 //!   markers are the preset's ASIS, PSIS, sacrum, shoulders, head and hip joint centres; the
@@ -92,6 +94,12 @@ pub struct FrameOptions {
     pub disagree_warn_deg: f64,
     /// Force magnitude above which a plate sample counts as loaded, N.
     pub load_threshold_n: f64,
+    /// Labels of upper-body markers (hip joint centres, pelvis) used besides the preset's: a
+    /// planar data set names its hip landmark here. With no pelvis markers of the preset they
+    /// are also the markers whose travel gives the direction of progression.
+    pub upper_labels: Vec<String>,
+    /// Labels of foot markers (ankle, toe, heel) used besides the preset's.
+    pub foot_labels: Vec<String>,
 }
 
 impl Default for FrameOptions {
@@ -104,6 +112,8 @@ impl Default for FrameOptions {
             heading_warn_deg: 15.0,
             disagree_warn_deg: 30.0,
             load_threshold_n: 50.0,
+            upper_labels: Vec::new(),
+            foot_labels: Vec::new(),
         }
     }
 }
@@ -291,6 +301,19 @@ fn landmark_indices(m: &MarkerSet, preset: Option<&Preset>, lms: &[Landmark]) ->
     out
 }
 
+/// `landmark_indices` plus the markers named in `extra` (those the file has).
+fn indices_with(m: &MarkerSet, preset: Option<&Preset>, lms: &[Landmark], extra: &[String]) -> Vec<usize> {
+    let mut out = landmark_indices(m, preset, lms);
+    for l in extra {
+        if let Some(i) = m.index_of(l) {
+            if !out.contains(&i) {
+                out.push(i);
+            }
+        }
+    }
+    out
+}
+
 fn mean_of(m: &MarkerSet, idx: &[usize], f: usize) -> Option<V3> {
     let mut s = [0.0; 3];
     let mut n = 0;
@@ -307,11 +330,14 @@ fn mean_of(m: &MarkerSet, idx: &[usize], f: usize) -> Option<V3> {
 }
 
 /// Vertical from the plates: sum of the loaded plates' corner normals, each oriented along its
-/// mean loaded force. Also returns the direction of the mean loaded force itself.
-fn vertical_from_plates(plates: &[Plate], threshold: f64) -> Option<(V3, V3)> {
+/// mean loaded force. Also returns the direction of the mean loaded force itself, and whether
+/// every loaded plate had corners (without corners the mean force stands for the normal, which
+/// it matches only to the net fore-aft impulse: a few degrees).
+fn vertical_from_plates(plates: &[Plate], threshold: f64) -> Option<(V3, V3, bool)> {
     let mut normal_sum = [0.0; 3];
     let mut force_sum = [0.0; 3];
     let mut any = false;
+    let mut all_corners = true;
     for p in plates {
         let mut fsum = [0.0; 3];
         let mut n = 0usize;
@@ -325,7 +351,9 @@ fn vertical_from_plates(plates: &[Plate], threshold: f64) -> Option<(V3, V3)> {
             continue;
         }
         // No corners (a plate read from a table): its mean loaded force stands for the normal.
-        let Some(nrm) = p.corner_normal().or_else(|| unit(fsum)) else { continue };
+        let corner = p.corner_normal();
+        all_corners &= corner.is_some();
+        let Some(nrm) = corner.or_else(|| unit(fsum)) else { continue };
         let nrm = if dot(nrm, fsum) < 0.0 { scale(nrm, -1.0) } else { nrm };
         normal_sum = crate::vec3::add(normal_sum, nrm);
         force_sum = crate::vec3::add(force_sum, fsum);
@@ -334,7 +362,7 @@ fn vertical_from_plates(plates: &[Plate], threshold: f64) -> Option<(V3, V3)> {
     if !any {
         return None;
     }
-    Some((unit(normal_sum)?, unit(force_sum)?))
+    Some((unit(normal_sum)?, unit(force_sum)?, all_corners))
 }
 
 const UPPER: [Landmark; 6] = [
@@ -355,9 +383,9 @@ fn frames_in_window(m: &MarkerSet, window: Option<(f64, f64)>) -> Vec<usize> {
 }
 
 /// Mean over frames of (upper-body centroid − foot centroid), unit.
-fn vertical_from_markers(m: &MarkerSet, preset: Option<&Preset>, frames: &[usize]) -> Option<V3> {
-    let up = landmark_indices(m, preset, &UPPER);
-    let low = landmark_indices(m, preset, &FEET);
+fn vertical_from_markers(m: &MarkerSet, preset: Option<&Preset>, frames: &[usize], opts: &FrameOptions) -> Option<V3> {
+    let up = indices_with(m, preset, &UPPER, &opts.upper_labels);
+    let low = indices_with(m, preset, &FEET, &opts.foot_labels);
     if up.is_empty() || low.is_empty() {
         return None;
     }
@@ -524,8 +552,8 @@ pub fn resolve_lab_frame(
 
     // (plates, markers) => (up vector, its source)
     let plate_up = vertical_from_plates(plates, opts.load_threshold_n);
-    let marker_up = vertical_from_markers(markers, preset, &frames);
-    if let Some((normal, force_dir)) = plate_up {
+    let marker_up = vertical_from_markers(markers, preset, &frames, opts);
+    if let Some((normal, force_dir, _)) = plate_up {
         let a = angle_deg(normal, force_dir);
         if a > opts.disagree_warn_deg {
             warnings.push(LabWarning::new(
@@ -558,7 +586,7 @@ pub fn resolve_lab_frame(
             (v, AxisSource::Explicit)
         }
         AxisSpec::Auto => match (plate_up, marker_up) {
-            (Some((n, _)), mk) => {
+            (Some((n, _, corners)), mk) => {
                 if let Some(mk) = mk {
                     let a = angle_deg(n, mk);
                     if a > opts.disagree_warn_deg {
@@ -570,6 +598,10 @@ pub fn resolve_lab_frame(
                         ));
                     }
                 }
+                // plates without corners (a table): their mean loaded force gives the vertical
+                // only to a few degrees (the net fore-aft impulse of the window), so it is
+                // rounded to the nearest lab axis within 25 deg, as the markers' estimate is
+                let n = if corners { n } else { snap(n, 25.0, None).unwrap_or(n) };
                 (n, AxisSource::Plates)
             }
             (None, Some(mk)) => (snap(mk, 25.0, None).unwrap_or(mk), AxisSource::Markers),
@@ -597,7 +629,7 @@ pub fn resolve_lab_frame(
         if !p.is_empty() {
             p
         } else {
-            let u = landmark_indices(markers, preset, &UPPER);
+            let u = indices_with(markers, preset, &UPPER, &opts.upper_labels);
             if !u.is_empty() {
                 u
             } else {
