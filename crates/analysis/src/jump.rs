@@ -132,6 +132,8 @@ pub struct JumpConfig {
     pub plots: bool,
     /// `[muscles]`: the hybrid actuation (None = net torques at all joints).
     pub muscles: Option<MuscleOptions>,
+    /// The landmark map (file labels of the markers the model uses).
+    pub markers: crate::marker_map::MarkerMap,
     /// Which side's leg and arm markers give the model's limbs.
     pub side: SidePick,
     /// Where `mass_kg` came from (None: given in the study).
@@ -193,6 +195,7 @@ impl JumpConfig {
             muscles: None,
             side: SidePick::Auto,
             mass_source: None,
+            markers: crate::marker_map::MarkerMap::helen_hayes(crate::marker_map::BODY12_KEYS),
         }
     }
 
@@ -225,6 +228,10 @@ impl JumpConfig {
         }
         c.heel_rise_m = study.contact.as_ref().and_then(|c| c.heel_rise_m).unwrap_or(DEFAULT_HEEL_RISE_M);
         c.plots = study.plots();
+        // body44's trial stage runs this model too: it takes body12's share of the landmarks
+        let keys = crate::marker_map::BODY12_KEYS;
+        let overrides: std::collections::BTreeMap<String, String> = study.markers.landmarks.iter().filter(|(k, _)| study.family != crate::study::Family::Body44 || keys.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect();
+        c.markers = crate::marker_map::MarkerMap::resolve(study.markers.preset.as_deref(), &overrides, keys, "body12", path)?;
         if let Some(m) = &study.muscles {
             c.muscles = Some(MuscleOptions::from_section(m, path)?);
         }
@@ -686,34 +693,21 @@ struct Markers {
     /// filled 3D trajectories (m) of the markers used, by name
     traj: Vec<(String, Vec<[f64; 3]>)>,
     filled: Vec<serde_json::Value>,
+    /// landmarks whose labels were found without the file's subject prefix: (key, given, file label)
+    spelt: Vec<(String, String, String)>,
 }
 
-fn load_markers(c: &C3d) -> Result<Markers> {
+fn load_markers(c: &C3d, map: &crate::marker_map::MarkerMap) -> Result<Markers> {
     let ms = c.to_marker_set().map_err(|e| err!("{e}"))?;
-    let wanted: [(&str, &str, Option<&str>); 18] = [
-        ("THEA", "THEA", None),
-        ("RSHO", "RSHO", None),
-        ("LSHO", "LSHO", None),
-        ("RELB", "RELB", None),
-        ("RWRI", "RWRI", None),
-        ("RASI", "RASI", None),
-        ("LASI", "LASI", None),
-        ("VSAC", "VSAC", None),
-        ("RKNE", "RKNE", Some("R.Knee")),
-        ("RANK", "RANK", Some("R.Ankle")),
-        ("RHEE", "RHEE", None),
-        ("R.TO", "R.TO", None),
-        ("LHEE", "LHEE", None),
-        ("L.TO", "L.TO", None),
-        ("LKNE", "LKNE", Some("L.Knee")),
-        ("LANK", "LANK", Some("L.Ankle")),
-        ("LELB", "LELB", None),
-        ("LWRI", "LWRI", None),
-    ];
+    // the model's markers (internal names: the Helen Hayes labels the code was written with)
+    // and the file labels the study's landmark map gives them
+    let mut map = map.clone();
+    let spelt = map.spell_for(c)?;
     let mut traj = Vec::new();
     let mut filled = Vec::new();
-    for (name, label, desc) in wanted {
-        let i = find_marker(c, label, desc)?;
+    for (key, name, label, desc) in &map.entries {
+        let (name, label, desc) = (name.as_str(), label.as_str(), desc.as_deref());
+        let i = find_marker(c, label, desc).map_err(|e| err!("{e} (landmark '{key}' of the [markers] preset \"{}\"; give [markers] landmarks {key} = \"<label>\")", map.preset))?;
         let mut v = ms.positions[i].clone();
         let mut runs = Vec::new();
         for d in 0..3 {
@@ -732,7 +726,7 @@ fn load_markers(c: &C3d) -> Result<Markers> {
         }
         traj.push((name.to_string(), v));
     }
-    Ok(Markers { time: ms.time.clone(), rate: ms.rate_hz, traj, filled })
+    Ok(Markers { time: ms.time.clone(), rate: ms.rate_hz, traj, filled, spelt })
 }
 
 impl Markers {
@@ -866,7 +860,7 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     let c = c3d::read(&cfg.file).map_err(|e| err!("{e}"))?;
     let src = cfg.file.display().to_string();
-    let mk = load_markers(&c)?;
+    let mk = load_markers(&c, &cfg.markers)?;
     let nf = mk.time.len();
     if nf < 40 {
         bail!("{src}: {nf} marker frames are too few for a jump analysis (need 40)");
@@ -1205,6 +1199,12 @@ pub fn analyse_jump(cfg: &JumpConfig) -> Result<JumpResult> {
     s.insert("side".into(), side_json);
     s.insert("landmark_rules".into(), json!(LANDMARK_RULES.iter().map(|(k, v)| (k.to_string(), json!(v))).collect::<serde_json::Map<_, _>>()));
     s.insert("markers_filled".into(), json!(mk.filled));
+    // the landmark map, when it is not the default Helen Hayes one (the default is documented)
+    if !cfg.markers.is_default(crate::marker_map::BODY12_KEYS) || !mk.spelt.is_empty() {
+        let mut m = cfg.markers.describe();
+        m["labels_without_subject_prefix"] = json!(mk.spelt.iter().map(|(k, g, f)| json!({"landmark": k, "given": g, "file_label": f})).collect::<Vec<_>>());
+        s.insert("marker_map".into(), m);
+    }
     s.insert("shoulder_attach".into(), json!({"xi_eta": xi_sh, "rsho_rms_distance_m": sh_dev}));
     s.insert("sagittal_basis".into(), json!({"forward": sp.forward, "up": sp.up, "rule": "up = lab +Z; forward = up × (mean LASI → RASI direction), so that lateral = forward × up points to the subject's right"}));
     s.insert("filter".into(), json!({"cutoff_hz": cfg.cutoff_hz, "forces_cutoff_hz": cfg.force_cutoff_hz, "order": cfg.order, "applied_to": "projected markers (120 Hz) and plate forces (600 Hz), zero-lag Butterworth (filtfilt); the same cut-off (the default) keeps computed and measured forces comparable (Kristianslund et al. 2012, J Biomech 45:666)"}));

@@ -13,6 +13,7 @@ pub mod demo;
 pub mod forward;
 pub mod jump;
 pub mod lab_trial;
+pub mod marker_map;
 pub mod muscles;
 pub mod osim_run;
 pub mod output;

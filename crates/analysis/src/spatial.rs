@@ -53,7 +53,18 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             let f = study.forces.as_ref().ok_or_else(|| err!(Study, "{}: body44 needs [forces]", path.display()))?;
             let (r_plate, l_plate) = (f.plate_right_foot.unwrap_or(2), f.plate_left_foot.unwrap_or(1));
             let defaults = JumpOptions::default();
+            let mut map = crate::marker_map::MarkerMap::resolve(study.markers.preset.as_deref(), &study.markers.landmarks, crate::marker_map::BODY44_KEYS, "body44", path)?;
+            let default_map = map.is_default(crate::marker_map::BODY44_KEYS);
+            let spelt = map.spell_for(&myodyn_mocap::c3d::read(&study.markers.file)?)?;
+            let r = |key: &str| -> jump::MarkerRef {
+                let e = map.entries.iter().find(|e| e.0 == key).expect("BODY44_KEYS are mapped");
+                jump::MarkerRef { label: e.2.clone(), description: e.3.clone() }
+            };
+            let leg = |s: &str| [r(&format!("{s}_knee")), r(&format!("{s}_knee_medial")), r(&format!("{s}_ankle")), r(&format!("{s}_ankle_medial")), r(&format!("{s}_heel")), r(&format!("{s}_toe"))];
+            let arm = |s: &str| [r(&format!("{s}_shoulder")), r(&format!("{s}_elbow")), r(&format!("{s}_wrist"))];
+            let markers = jump::JumpMarkers { pelvis: [r("r_asis"), r("l_asis"), r("sacrum")], legs: [leg("r"), leg("l")], arms: [arm("r"), arm("l")], head: [r("head_top"), r("head_front"), r("head_rear")] };
             let opts = JumpOptions {
+                markers,
                 mass_kg: Some(trial.body_mass_kg),
                 marker_cutoff_hz,
                 grf_cutoff_hz,
@@ -91,6 +102,11 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             summary.insert("take_off_s".into(), json!(trial.flight.0));
             summary.insert("landing_s".into(), json!(trial.flight.1));
             summary.insert("plate_offset_window_s".into(), json!(trial.offset_window_s));
+            if !default_map || !spelt.is_empty() {
+                let mut m = map.describe();
+                m["labels_without_subject_prefix"] = json!(spelt.iter().map(|(k, g, f)| json!({"landmark": k, "given": g, "file_label": f})).collect::<Vec<_>>());
+                summary.insert("marker_map".into(), m);
+            }
             out.write_json("summary.json", &serde_json::Value::Object(summary))?;
             Ok(Staged { report, warnings, body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())), phases: trial.phase_rows(), nan_tables: Vec::new() })
         }

@@ -235,11 +235,15 @@ pub struct MarkersSection {
     pub columns: Option<Vec<String>>,
     /// Sampling rate (Hz) of a headerless table.
     pub rate_hz: Option<f64>,
+    /// body12, body44: the marker set whose labels the landmarks take, `"helen_hayes"`
+    /// (default) or `"plug_in_gait"`; `landmarks` overrides or completes it
+    /// ([`crate::marker_map`]).
+    pub preset: Option<String>,
 }
 
 impl Default for MarkersSection {
     fn default() -> Self {
-        Self { file: PathBuf::new(), landmarks: BTreeMap::new(), ik_tasks: None, static_file: None, cutoff_hz: default_cutoff_markers(), order: default_order(), max_gap: None, columns: None, rate_hz: None }
+        Self { file: PathBuf::new(), landmarks: BTreeMap::new(), ik_tasks: None, static_file: None, cutoff_hz: default_cutoff_markers(), order: default_order(), max_gap: None, columns: None, rate_hz: None, preset: None }
     }
 }
 
@@ -683,6 +687,7 @@ impl Study {
                     }
                 }
                 not_for("[markers] ik_tasks", self.markers.ik_tasks.is_some(), "it is an OpenSim IK setup")?;
+                not_for("[markers] preset", self.markers.preset.is_some(), "leg3 names its joint points in [markers] landmarks")?;
                 not_for("[markers] static", self.markers.static_file.is_some(), "the segment lengths come from the trial")?;
                 not_for("[coordinates]", self.coordinates.is_some(), "it is for OpenSim models")?;
                 not_for("[contact]", self.contact.is_some(), "it is for body12")?;
@@ -710,9 +715,11 @@ impl Study {
                 for (k, v) in [("segment", f.segment.is_some()), ("loads", f.loads.is_some()), ("prefix", f.prefix.is_some()), ("plate_y", f.plate_y.is_some()), ("free_moment", f.free_moment.is_some()), ("columns", f.columns.is_some()), ("rate_hz", f.rate_hz.is_some())] {
                     not_for(&format!("[forces] {k}"), v, "the plates come from the C3D")?;
                 }
-                for (k, v) in [("landmarks", !self.markers.landmarks.is_empty()), ("ik_tasks", self.markers.ik_tasks.is_some()), ("static", self.markers.static_file.is_some()), ("max_gap", self.markers.max_gap.is_some()), ("columns", self.markers.columns.is_some()), ("rate_hz", self.markers.rate_hz.is_some())] {
-                    not_for(&format!("[markers] {k}"), v, "its markers are found by their Helen Hayes labels")?;
+                for (k, v) in [("ik_tasks", self.markers.ik_tasks.is_some()), ("static", self.markers.static_file.is_some()), ("max_gap", self.markers.max_gap.is_some()), ("columns", self.markers.columns.is_some()), ("rate_hz", self.markers.rate_hz.is_some())] {
+                    not_for(&format!("[markers] {k}"), v, "its markers are found by the landmark map ([markers] preset and landmarks)")?;
                 }
+                let keys = if family == Family::Body44 { crate::marker_map::BODY44_KEYS } else { crate::marker_map::BODY12_KEYS };
+                crate::marker_map::MarkerMap::resolve(self.markers.preset.as_deref(), &self.markers.landmarks, keys, name, path)?;
                 if !matches!(self.markers.cutoff_hz, Cutoff::Hz(_)) {
                     bail!(Study, "{p}: [markers] cutoff_hz must be a number (Hz) for builtin = \"{name}\"");
                 }
@@ -796,6 +803,7 @@ impl Study {
                     bail!(Study, "{p}: [lab] vertical: builtin = \"body44_legs\" takes \"+x\", \"+y\" or \"+z\"");
                 }
                 not_for("[lab] forward", self.lab.forward.is_some(), "forward is found from the pelvis markers")?;
+                not_for("[markers] preset", self.markers.preset.is_some(), "its markers are found by their OpenSim labels")?;
                 not_for("[model] side", self.model.side.is_some(), "both sides are modelled")?;
                 not_for("[model] segments", !self.model.segments.is_empty(), planar_only)?;
                 not_for("[model] gravity", self.model.gravity.is_some(), planar_only)?;
@@ -811,6 +819,7 @@ impl Study {
                 not_for("[model] segments / gravity", !self.model.segments.is_empty() || self.model.gravity.is_some(), "an .osim model has its own")?;
                 not_for("[model] side", self.model.side.is_some(), "the ExternalLoads file names the bodies")?;
                 not_for("[markers] landmarks", !self.markers.landmarks.is_empty(), "the model's markers are matched by name")?;
+                not_for("[markers] preset", self.markers.preset.is_some(), "the model's markers are matched by name")?;
                 not_for("[markers] static", self.markers.static_file.is_some(), "scaling is not run; give a scaled model")?;
                 not_for("[lab]", self.lab.vertical.is_some() || self.lab.forward.is_some(), "OpenSim files are in the model's ground frame")?;
                 not_for("[inverse_dynamics]", self.inverse_dynamics.is_some(), "OpenSim's ID has one formulation")?;
