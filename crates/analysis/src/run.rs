@@ -240,7 +240,6 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
             Cutoff::Residual => bail!("[forces] cutoff_hz = \"residual\" is not supported for forces: give a number or \"none\""),
         }
     };
-    let (fx, fy, mz) = (filt(fx)?, filt(fy)?, filt(mz)?);
     let clamped: Vec<f64> = time.iter().map(|&t| t.clamp(t0, t1)).collect();
     let rs = |x: &[f64]| myodyn_signal::resample_linear(&st.time, x, &clamped).map_err(|e| err!("{}: resampling to the marker frames: {e}", st.source.display()));
     let zero_outside = |mut v: Vec<f64>| {
@@ -251,10 +250,45 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
         }
         v
     };
-    let (fxr, fyr, pxr, pyr, mzr) = (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), rs(&px)?, rs(&py)?, zero_outside(rs(&mz)?));
+    let peak = fy.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (fxr, fyr, pxr, pyr, mzr) = if matches!(cutoff, Cutoff::Hz(_)) {
+        // Filtered forces: the CoP is undefined outside contact (and jumps there), so it is not
+        // filtered; the load is filtered as force and moment about the origin (M_o = p × F + the
+        // free moment), which is what the plate measures, and applied at the CoP held at its
+        // nearest in-contact value with the free moment that keeps M_o exact. The smeared
+        // contact edges then keep their lever arm instead of acting at the table's 0 CoP.
+        let on: Vec<bool> = fy.iter().map(|&f| f > threshold_n).collect();
+        let mo: Vec<f64> = (0..fx.len()).map(|i| px[i] * fy[i] - py[i] * fx[i] + mz[i]).collect();
+        // the nearest in-contact sample of every sample (itself when in contact)
+        let n = on.len();
+        let mut prev = vec![None; n];
+        let mut next = vec![None; n];
+        for i in 0..n {
+            prev[i] = if on[i] { Some(i) } else if i > 0 { prev[i - 1] } else { None };
+        }
+        for i in (0..n).rev() {
+            next[i] = if on[i] { Some(i) } else if i + 1 < n { next[i + 1] } else { None };
+        }
+        let nearest: Vec<usize> = (0..n)
+            .map(|i| match (prev[i], next[i]) {
+                (Some(a), Some(b)) => if i - a <= b - i { a } else { b },
+                (Some(a), None) => a,
+                (None, Some(b)) => b,
+                (None, None) => i,
+            })
+            .collect();
+        let hold = |p: &[f64]| -> Vec<f64> { nearest.iter().map(|&k| p[k]).collect() };
+        let (pxh, pyh) = (hold(&px), hold(&py));
+        let (fx, fy, mo) = (filt(fx)?, filt(fy)?, filt(mo)?);
+        let (fxr, fyr, mor, pxr, pyr) = (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), zero_outside(rs(&mo)?), rs(&pxh)?, rs(&pyh)?);
+        let mzr: Vec<f64> = (0..fxr.len()).map(|k| mor[k] - (pxr[k] * fyr[k] - pyr[k] * fxr[k])).collect();
+        (fxr, fyr, pxr, pyr, mzr)
+    } else {
+        let (fx, fy, mz) = (filt(fx)?, filt(fy)?, filt(mz)?);
+        (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), rs(&px)?, rs(&py)?, zero_outside(rs(&mz)?))
+    };
     let contact: Vec<bool> = fyr.iter().zip(&covered).map(|(&f, &c)| c && f > threshold_n).collect();
     if !contact.iter().any(|&c| c) {
-        let peak = fy.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         bail!(Check, "{}: [forces] is given but the vertical force never exceeds threshold_n = {threshold_n} N in the analysed window (its largest value is {peak:.1} N): no contact at all (wrong column, units or vertical axis?); nothing was written", st.source.display());
     }
     let g = GroundReaction {

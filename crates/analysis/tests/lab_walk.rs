@@ -89,6 +89,19 @@ fn vicon_walk_from_c3d_follows_plug_in_gait() {
         assert!(a.r >= *rmin && a.rms <= *rmsmax, "{joint}: {a:?}");
     }
     println!("{report}");
+    // the contact edges: the filtered plate force leaks into the frames around heel strike and
+    // toe-off, where the plate has no CoP; acting through the nearest CoP (force and moment about
+    // the origin filtered alike) it gives no spike there (acting at the origin it gave -100 N·m
+    // at the ankle 3 frames after heel strike, then a jump of 107 N·m in one frame)
+    for j in ["ankle", "knee", "hip"] {
+        let v = column(&jm, &format!("{j}_moment"));
+        let step = v.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max) / m;
+        assert!(step < 0.3, "{j}: a step of {step:.3} N·m/kg between frames");
+    }
+    let ankle = column(&jm, "ankle_moment");
+    let strike = stance.iter().position(|&s| s).unwrap();
+    let edge = ankle[strike.saturating_sub(3)..strike + 3].iter().map(|a| a.abs() / m).fold(0.0, f64::max);
+    assert!(edge < 0.1, "ankle moment around heel strike up to {edge:.3} N·m/kg");
     // the same with the mass given
     let (_d2, r2) = run(&study(&c3d, true));
     assert_eq!(r2.body_mass.unwrap().1, "study ([subject] mass_kg)");
