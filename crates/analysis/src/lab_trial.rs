@@ -66,6 +66,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
     let plates = plates_from_c3d(&c3d, &PlatformOptions::default()).map_err(|e| err!(Input, "{e}"))?;
     let mut label_facts = json!({});
     let landmarks = landmarks_as_spelt(&study.markers.landmarks, &markers, &mut label_facts)?;
+    landmarks_have_data(&markers, &landmarks)?;
     let preset = best_preset(&markers.labels);
     let window = study.time.as_ref().map(|t| (t.start.unwrap_or(f64::NEG_INFINITY), t.end.unwrap_or(f64::INFINITY)));
     let opts = FrameOptions {
@@ -104,6 +105,8 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
             }
         }
     };
+    // along the vertical the hip must be above the ankle (in the file's axes, before rotating)
+    check_up(&markers, &frame, landmarks.get("hip").map(|s| s.as_str()), landmarks.get("ankle").map(|s| s.as_str()), window)?;
     // the analysed foot's reaction, rotated with the markers
     frame.rotate_markers(&mut markers);
     let mut facts = json!({
@@ -201,6 +204,44 @@ fn landmarks_as_spelt(lm: &std::collections::BTreeMap<String, String>, m: &Marke
     Ok(out)
 }
 
+/// `(markers, landmark labels) => ()`: a landmark with no data at all (missing, or exactly at the
+/// origin, in every frame: an unlabelled or zero-filled export) is an error naming it.
+fn landmarks_have_data(m: &MarkerSet, lm: &std::collections::BTreeMap<String, String>) -> Result<()> {
+    for (name, label) in lm {
+        let Ok(p) = m.marker(label) else { continue };
+        if !p.is_empty() && p.iter().all(|q| !q.iter().all(|x| x.is_finite()) || q.iter().all(|&x| x == 0.0)) {
+            bail!(Check, "{}: [markers] landmark '{name}' = \"{label}\" is missing or exactly at the origin (0, 0, 0) in all {} frames: the file has no data for it (a zero-filled or unlabelled export?); nothing was written", m.source.display(), p.len());
+        }
+    }
+    Ok(())
+}
+
+/// `(markers in lab axes, resolved frame, hip and ankle labels) => ()`: along the frame's
+/// vertical the hip must be above the ankle; the error names the file's likely up axis.
+fn check_up(markers: &MarkerSet, frame: &LabFrame, hip: Option<&str>, ankle: Option<&str>, window: Option<(f64, f64)>) -> Result<()> {
+    if let (Some(h), Some(a)) = (hip.and_then(|l| markers.marker(l).ok()), ankle.and_then(|l| markers.marker(l).ok())) {
+        let frames: Vec<usize> = (0..markers.n_frames()).filter(|&f| window.is_none_or(|(a, b)| markers.time[f] >= a - 1e-9 && markers.time[f] <= b + 1e-9)).collect();
+        let med = |v: [f64; 3]| -> Option<f64> {
+            let mut d: Vec<f64> = frames.iter().map(|&f| (0..3).map(|c| (h[f][c] - a[f][c]) * v[c]).sum::<f64>()).filter(|x: &f64| x.is_finite()).collect();
+            d.sort_by(|x, y| x.total_cmp(y));
+            d.get(d.len() / 2).copied()
+        };
+        if let Some(m) = med(frame.vertical_lab) {
+            if m < 0.1 {
+                let other: Vec<String> = (0..3).filter_map(|c| {
+                    let mut e = [0.0; 3];
+                    e[c] = 1.0;
+                    med(e).filter(|m| m.abs() > 0.2).map(|m| format!("{}{}", if m > 0.0 { "+" } else { "-" }, ["x", "y", "z"][c]))
+                }).collect();
+                bail!(Check, "{}: the vertical axis: along {} (the study's [lab] vertical) the hip marker '{}' is not above the ankle marker '{}' (median height difference {m:.3} m; expected about 0.8 m){}; nothing was written",
+                    markers.source.display(), frame.describe().split(", up ").nth(1).and_then(|s| s.split(' ').next()).unwrap_or("?"), hip.unwrap_or(""), ankle.unwrap_or(""),
+                    if other.is_empty() { String::new() } else { format!(": the file's up axis is probably {} (set [lab] vertical)", other.join(" or ")) });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// `(foot reaction, analysis axes) => (an OpenSim-style GRF table)`; outside contact the force
 /// and free moment are 0 and the CoP (undefined there) is written as 0.
 fn reaction_table(r: &FootReaction, file: &Path) -> Storage {
@@ -256,6 +297,7 @@ pub struct TableInputs {
 pub fn table_leg_inputs(study: &Study, path: &Path, mut markers: MarkerSet, forces: Option<Storage>) -> Result<TableInputs> {
     let lm = &study.markers.landmarks;
     let (hip, ankle) = (lm.get("hip"), lm.get("ankle"));
+    landmarks_have_data(&markers, lm)?;
     let upper: Vec<String> = hip.into_iter().cloned().collect();
     let feet: Vec<String> = ["ankle", "toe", "heel"].iter().filter_map(|k| lm.get(*k).cloned()).collect();
     let prefix = study.forces.as_ref().and_then(|f| f.prefix.clone()).unwrap_or_else(|| "ground_force".into());
@@ -317,26 +359,7 @@ pub fn table_leg_inputs(study: &Study, path: &Path, mut markers: MarkerSet, forc
     let mut warnings: Vec<String> = frame.warnings.iter().map(|w| w.to_string()).collect();
     // the hip must be above the ankle along the vertical (checked in lab axes, so that the
     // message names the file's axes)
-    if let (Some(h), Some(a)) = (hip.and_then(|l| markers.marker(l).ok()), ankle.and_then(|l| markers.marker(l).ok())) {
-        let frames: Vec<usize> = (0..markers.n_frames()).filter(|&f| window.is_none_or(|(a, b)| markers.time[f] >= a - 1e-9 && markers.time[f] <= b + 1e-9)).collect();
-        let med = |v: [f64; 3]| -> Option<f64> {
-            let mut d: Vec<f64> = frames.iter().map(|&f| (0..3).map(|c| (h[f][c] - a[f][c]) * v[c]).sum::<f64>()).filter(|x: &f64| x.is_finite()).collect();
-            d.sort_by(|x, y| x.total_cmp(y));
-            d.get(d.len() / 2).copied()
-        };
-        if let Some(m) = med(frame.vertical_lab) {
-            if m < 0.1 {
-                let other: Vec<String> = (0..3).filter_map(|c| {
-                    let mut e = [0.0; 3];
-                    e[c] = 1.0;
-                    med(e).filter(|m| m.abs() > 0.2).map(|m| format!("{}{}", if m > 0.0 { "+" } else { "-" }, ["x", "y", "z"][c]))
-                }).collect();
-                bail!(Check, "{}: the vertical axis: along {} (the study's [lab] vertical) the hip marker '{}' is not above the ankle marker '{}' (median height difference {m:.3} m; expected about 0.8 m){}; nothing was written",
-                    markers.source.display(), frame.describe().split(", up ").nth(1).and_then(|s| s.split(' ').next()).unwrap_or("?"), hip.map_or("", |s| s.as_str()), ankle.map_or("", |s| s.as_str()),
-                    if other.is_empty() { String::new() } else { format!(": the file's up axis is probably {} (set [lab] vertical)", other.join(" or ")) });
-            }
-        }
-    }
+    check_up(&markers, &frame, hip.map(|s| s.as_str()), ankle.map(|s| s.as_str()), window)?;
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let rotated = frame.rotation != IDENTITY;
     let mut s = study.clone();

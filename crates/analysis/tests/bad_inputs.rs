@@ -80,6 +80,24 @@ fn winter_bad_inputs_are_named() {
     std::fs::write(&metres, lines.join("\n") + "\n").unwrap();
     let e = run(d, &winter_study(&metres, &mot, "", "")).unwrap_err();
     assert!(e.contains("thigh") && e.contains("units"), "{e}");
+    // a landmark with no data (zero-filled in every frame)
+    let trc_text = std::fs::read_to_string(&trc).unwrap();
+    let head: Vec<&str> = trc_text.lines().nth(3).unwrap().split('\t').collect();
+    let k = head.iter().position(|h| h.trim() == "knee").expect("a knee column");
+    let mut zl: Vec<String> = trc_text.lines().map(str::to_string).collect();
+    for l in zl.iter_mut().skip(6) {
+        let mut f: Vec<String> = l.split('\t').map(str::to_string).collect();
+        if f.len() > k + 2 {
+            for c in &mut f[k..k + 3] {
+                *c = "0".into();
+            }
+        }
+        *l = f.join("\t");
+    }
+    let zeroed = d.join("zero_knee.trc");
+    std::fs::write(&zeroed, zl.join("\n") + "\n").unwrap();
+    let e = run(d, &winter_study(&zeroed, &mot, "", "")).unwrap_err();
+    assert!(e.contains("'knee'") && e.contains("(0, 0, 0)"), "{e}");
     // a plate that never exceeds the threshold
     let e = run(d, &winter_study(&trc, &mot, "", "").replace("threshold_n = 10.0", "threshold_n = 5000.0")).unwrap_err();
     assert!(e.contains("never exceeds") && e.contains("5000"), "{e}");
@@ -154,4 +172,23 @@ fn opensim_coordinates_missing_or_out_of_time_are_named() {
     assert!(w.iter().any(|w| w.contains("lumbar_extension") && w.contains("default")), "{w:?}");
     let e = run(d, &study(&write_mot("late.mot", 100.0, ""))).unwrap_err();
     assert!(e.contains("do not overlap"), "{e}");
+}
+
+/// The lab C3D walk (Z up) with `[lab] vertical = "+y"`: the error names the file's up axis; a
+/// `[time]` window outside the trial says where the markers are.
+#[test]
+fn c3d_walk_wrong_vertical_and_window_are_named() {
+    let Some(c3d) = data("c3d/c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let study = |extra: &str| {
+        format!(
+            "[subject]\nmass_kg = 77.625\n[model]\nbuiltin = \"leg3\"\nside = \"left\"\n{extra}\n[markers]\nfile = \"{f}\"\nlandmarks = {{ hip = \"LHJC_CGM_2.4\", knee = \"LKJC_CGM_2.4\", ankle = \"LAJC_CGM_2.4\", toe = \"LTOE\" }}\ncutoff_hz = 6.0\n[forces]\nfile = \"{f}\"\n",
+            f = c3d.display()
+        )
+    };
+    let e = run(d, &study("[lab]\nvertical = \"+y\"")).unwrap_err();
+    assert!(e.contains("along +y") && e.contains("probably +z"), "{e}");
+    let e = run(d, &study("[time]\nstart = 100.0")).unwrap_err();
+    assert!(e.contains("start = 100") && e.contains("0.62 to 5.54"), "{e}");
 }

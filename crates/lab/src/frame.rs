@@ -537,12 +537,15 @@ pub fn resolve_lab_frame(
             "lab-frame",
             file,
             None,
-            format!(
-                "no marker frame inside the analysed window {:?} s (markers span {:?}..{:?} s)",
-                opts.window_s,
-                markers.time.first(),
-                markers.time.last()
-            ),
+            {
+                let (a, b) = opts.window_s.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                let t = |x: Option<&f64>| x.map_or("?".to_string(), |v| format!("{v}"));
+                format!(
+                    "no marker frame inside the analysed window ([time] start = {a}, end = {b} s); the markers span {} to {} s",
+                    t(markers.time.first()),
+                    t(markers.time.last())
+                )
+            },
         ));
     }
     let frame_range = Some((
