@@ -124,6 +124,18 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             let w = read_trc(walk).with_context(ctx)?;
             let st = read_trc(static_trial).with_context(ctx)?;
             let forces = body44::foot_forces_from_external_loads(loads, &f.file).with_context(ctx)?;
+            // the forces and the walk must be the same trial: disjoint time ranges are an error
+            // (the run would drop the forces), partial coverage a warning
+            let mut warnings = Vec::new();
+            if let (Some(&m0), Some(&m1)) = (w.time.first(), w.time.last()) {
+                let (f0, f1) = forces.iter().filter_map(|ff| Some((*ff.time.first()?, *ff.time.last()?))).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+                if f0.is_finite() && (f1 < m0 - 1e-6 || f0 > m1 + 1e-6) {
+                    bail!(Check, "{}: the forces span {f0:.4} to {f1:.4} s but the markers ({}) {m0:.4} to {m1:.4} s: the time ranges do not overlap (expected the same trial); nothing was written", f.file.display(), walk.display());
+                }
+                if f0.is_finite() && (f0 > m0 + 1e-6 || f1 < m1 - 1e-6) {
+                    warnings.push(format!("forces: {} spans {f0:.4} to {f1:.4} s, only part of the markers' {m0:.4} to {m1:.4} s: no ground reaction is applied outside it", f.file.display()));
+                }
+            }
             let r = body44::run_legs(&w, &st, &forces, Subject { mass_kg, height_m }, &opts).with_context(ctx)?;
             let report = format!(
                 "body44 lower limbs (7 bodies, 18 DOF) on {}: {} frames, mass {:.2} kg\n  segment length variation: markers {:.4e} m, model {:.3e} m; landmark RMS {:.4} m\n",
@@ -136,7 +148,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             );
             body44::write_outputs(&r, out.staging_dir())?;
             out.adopt_staged()?;
-            Ok(Staged { report, warnings: Vec::new(), body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new() })
+            Ok(Staged { report, warnings, body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new() })
         }
         _ => bail!("internal: run_spatial called for {}", study.family.name()),
     }

@@ -192,3 +192,30 @@ fn c3d_walk_wrong_vertical_and_window_are_named() {
     let e = run(d, &study("[time]\nstart = 100.0")).unwrap_err();
     assert!(e.contains("start = 100") && e.contains("0.62 to 5.54"), "{e}");
 }
+
+/// The 3D walk (body44_legs) with forces whose time range misses the markers': an error, not a
+/// run without forces.
+#[test]
+fn body44_walk_forces_out_of_time_are_named() {
+    let (Some(ex), Some(mot)) = (data("opensim-gait10dof18musc"), data("opensim-gait10dof18musc/ExperimentalData/subject01_walk_grf.mot")) else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let grf = myodyn_mocap::sto::read(&mot).unwrap();
+    let mut s = format!("late\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader\ntime\t{}\n", grf.time.len(), grf.labels.len() + 1, grf.labels.join("\t"));
+    for (i, t) in grf.time.iter().enumerate() {
+        s += &format!("{}", t + 100.0);
+        for c in &grf.columns {
+            s += &format!("\t{}", c[i]);
+        }
+        s += "\n";
+    }
+    let late = d.join("late_grf.mot");
+    std::fs::write(&late, s).unwrap();
+    let example = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/body44_walk/study.toml")).unwrap();
+    let text = example
+        .replace("\"../../../shared/data/opensim-gait10dof18musc/ExperimentalData/subject01_walk_grf.mot\"", &format!("\"{}\"", late.display()))
+        .replace("\"../../../shared/data/opensim-gait10dof18musc", &format!("\"{}", ex.display()));
+    assert!(text.contains("late_grf.mot"), "the example names its GRF file");
+    let e = run(d, &text).unwrap_err();
+    assert!(e.contains("do not overlap") && e.contains("late_grf.mot"), "{e}");
+}
