@@ -411,6 +411,29 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
             if fy > 3.0 * bw {
                 warnings.push(format!("results: the vertical ground reaction reaches {fy:.0} N = {:.1} body weights at t = {:.4} s, above the 3 BW of walking: check the body mass and the plate calibration", fy / bw, r.time[f]));
             }
+            // a whole stance on the plate (contact starting and ending inside the window) carries
+            // about one body weight or more; well below it the mass (lb for kg?) or the plate
+            // scaling is wrong
+            let n = g.contact.len();
+            let mut k = 0;
+            let mut full_peak: Option<f64> = None;
+            while k < n {
+                if g.contact[k] {
+                    let start = k;
+                    while k < n && g.contact[k] {
+                        k += 1;
+                    }
+                    if start > 0 && k < n {
+                        let p = g.force[start..k].iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max);
+                        full_peak = Some(full_peak.map_or(p, |q: f64| q.max(p)));
+                    }
+                } else {
+                    k += 1;
+                }
+            }
+            if let Some(p) = full_peak.filter(|&p| p < 0.6 * bw) {
+                warnings.push(format!("results: over the whole stances on the plate the vertical ground reaction peaks at {p:.0} N = {:.2} body weights of {mass} kg, below the 0.6 BW a stance carries: check the body mass (kg, not lb) and the plate calibration", p / bw));
+            }
         }
     }
     Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings })

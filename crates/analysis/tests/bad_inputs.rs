@@ -189,6 +189,11 @@ fn c3d_walk_wrong_vertical_and_window_are_named() {
     };
     let e = run(d, &study("[lab]\nvertical = \"+y\"")).unwrap_err();
     assert!(e.contains("along +y") && e.contains("probably +z"), "{e}");
+    // the body mass in pounds (171 lb): the stance carries 0.5 "body weights", which is said
+    let w = run(d, &study("").replace("mass_kg = 77.625", "mass_kg = 171.1")).unwrap();
+    assert!(w.iter().any(|w| w.contains("body weights") && w.contains("lb")), "{w:?}");
+    let w = run(d, &study("")).unwrap();
+    assert!(!w.iter().any(|w| w.contains("body weights")), "{w:?}");
     let e = run(d, &study("[time]\nstart = 100.0")).unwrap_err();
     assert!(e.contains("start = 100") && e.contains("0.62 to 5.54"), "{e}");
 }
