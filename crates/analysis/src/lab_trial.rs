@@ -101,7 +101,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
             warnings.extend(found.warnings.iter().map(|w| w.to_string()));
             match found.mass {
                 Some(m) => (m.kg, format!("{}: {}", file.display(), m.source)),
-                None => bail!(Study, "{}: no body mass: the study has no [subject] mass_kg and {} stores none (no PROCESSING:Bodymass, no normalised ground-reaction point); give [subject] mass_kg", path.display(), file.display()),
+                None => bail!(Study, "{}: no body mass: the study has no [subject] mass_kg and {} stores none (no PROCESSING:Bodymass, no normalised ground-reaction point or Plug-in Gait ankle force over a plate stance); give [subject] mass_kg", path.display(), file.display()),
             }
         }
     };

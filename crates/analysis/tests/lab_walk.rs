@@ -162,4 +162,11 @@ fn vicon370_walk_with_subject_prefixes_follows_plug_in_gait() {
         assert!(a.r >= *rmin && a.rms <= *rmsmax, "{joint}: {a:?}");
     }
     println!("{report}");
+    // with mass_kg omitted: the file stores no mass, so Plug-in Gait's normalised ankle force
+    // against the plate gives it (an estimate, with a warning)
+    let (_d2, r2) = run(&text.replace("mass_kg = 64.5\n", ""));
+    let (m2, src2) = r2.body_mass.clone().unwrap();
+    println!("sample 3 body mass from the file: {m2:.2} kg ({src2})");
+    assert!(src2.contains("AnkleForce") && (m2 - 64.5).abs() / 64.5 < 0.03, "{m2} {src2}");
+    assert!(r2.warnings.iter().any(|w| w.contains("estimated") && w.contains("mass_kg")), "{:?}", r2.warnings);
 }

@@ -114,6 +114,20 @@ fn walk_body_mass_from_processing_then_from_normalised_grf() {
     assert!((m.kg - 77.625).abs() / 77.625 < 0.01 && m.n_frames > 40, "{m:?}");
     println!("mass from LGroundReactionForce: {:.3} kg over {} frames", m.kg, m.n_frames);
     assert!(body_mass_from_file(&c, None).mass.is_none());
+    // Without the normalised GRF too: Plug-in Gait's normalised ankle force (N/kg) against the
+    // left plate, an estimate that says so
+    let (kg, n, spread, _) = myodyn_lab::mass::from_normalised_ankle_force(&c, &feet, myodyn_lab::presets::Side::Left).expect("LAnkleForce");
+    println!("mass from LAnkleForce: {kg:.3} kg over {n} frames (spread {:.3})", spread);
+    assert!((kg - 77.625).abs() / 77.625 < 0.02 && n > 20 && spread < 0.10, "{kg} {n} {spread}");
+    for p in c.point_labels.iter_mut().chain(c.point_file_labels.iter_mut()) {
+        if p.contains("GroundReactionForce") {
+            *p = p.replace("GroundReactionForce", "GRF_renamed");
+        }
+    }
+    let m = body_mass_from_file(&c, Some(&feet));
+    let mass = m.mass.expect("mass from the ankle force");
+    assert!(mass.source.contains("AnkleForce") && (mass.kg - kg).abs() < 1e-9, "{mass:?}");
+    assert!(m.warnings.iter().any(|w| w.to_string().contains("estimated")), "{:?}", m.warnings);
 }
 
 /// The same walk in turned labs: walking along +X, −X, +Y, and in a Y-up lab.
