@@ -61,6 +61,22 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
             bail!("[time] start = {a}, end = {b}: no frame of {} lies in that window ({} to {} s)", path.display(), ms.time[0], ms.time[ms.n_frames() - 1]);
         }
     }
+    // Without a [time] window, frames at the start or end of the trial where a landmark is
+    // missing (a C3D whose model outputs stop before the recording does) are left out, with a
+    // warning naming them; a gap inside stays an error (or is filled with max_gap).
+    let mut edge_warnings: Vec<String> = Vec::new();
+    if study.time.is_none() {
+        let complete = |f: usize| names.iter().all(|n| study.markers.landmarks.get(n).and_then(|l| ms.marker(l).ok()).is_none_or(|t| t[f].iter().all(|c| c.is_finite())));
+        if let (Some(a), Some(b)) = (frames.iter().position(|&f| complete(f)), frames.iter().rposition(|&f| complete(f))) {
+            if a > 0 || b + 1 < frames.len() {
+                edge_warnings.push(format!(
+                    "markers: {}: a landmark is missing in the first {} and the last {} frames of the trial; the analysed window is frames {}..{} ({:.4} to {:.4} s)",
+                    path.display(), a, frames.len() - 1 - b, ms.frame_numbers[frames[a]], ms.frame_numbers[frames[b]], ms.time[frames[a]], ms.time[frames[b]]
+                ));
+                frames = frames[a..=b].to_vec();
+            }
+        }
+    }
     // 3D trajectories of the model's landmarks over the window, gaps filled if asked
     let mut labels = Vec::new();
     let mut traj3: Vec<Vec<[f64; 3]>> = Vec::new();
@@ -87,7 +103,7 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
         labels.push(label.clone());
     }
     // plausibility: segment lengths against adult ranges (units), rigid segments, the cut-off
-    let mut check_warnings: Vec<String> = Vec::new();
+    let mut check_warnings: Vec<String> = edge_warnings;
     let frame_numbers: Vec<i64> = frames.iter().map(|&f| ms.frame_numbers[f]).collect();
     for seg in &spec.segments {
         let range = match seg.name.as_str() {
@@ -224,7 +240,6 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
             Cutoff::Residual => bail!("[forces] cutoff_hz = \"residual\" is not supported for forces: give a number or \"none\""),
         }
     };
-    let (fx, fy, mz) = (filt(fx)?, filt(fy)?, filt(mz)?);
     let clamped: Vec<f64> = time.iter().map(|&t| t.clamp(t0, t1)).collect();
     let rs = |x: &[f64]| myodyn_signal::resample_linear(&st.time, x, &clamped).map_err(|e| err!("{}: resampling to the marker frames: {e}", st.source.display()));
     let zero_outside = |mut v: Vec<f64>| {
@@ -235,10 +250,45 @@ pub fn planar_ground(study: &Study, spec: &PlanarSpec, time: &[f64], st: &Storag
         }
         v
     };
-    let (fxr, fyr, pxr, pyr, mzr) = (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), rs(&px)?, rs(&py)?, zero_outside(rs(&mz)?));
+    let peak = fy.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (fxr, fyr, pxr, pyr, mzr) = if matches!(cutoff, Cutoff::Hz(_)) {
+        // Filtered forces: the CoP is undefined outside contact (and jumps there), so it is not
+        // filtered; the load is filtered as force and moment about the origin (M_o = p × F + the
+        // free moment), which is what the plate measures, and applied at the CoP held at its
+        // nearest in-contact value with the free moment that keeps M_o exact. The smeared
+        // contact edges then keep their lever arm instead of acting at the table's 0 CoP.
+        let on: Vec<bool> = fy.iter().map(|&f| f > threshold_n).collect();
+        let mo: Vec<f64> = (0..fx.len()).map(|i| px[i] * fy[i] - py[i] * fx[i] + mz[i]).collect();
+        // the nearest in-contact sample of every sample (itself when in contact)
+        let n = on.len();
+        let mut prev = vec![None; n];
+        let mut next = vec![None; n];
+        for i in 0..n {
+            prev[i] = if on[i] { Some(i) } else if i > 0 { prev[i - 1] } else { None };
+        }
+        for i in (0..n).rev() {
+            next[i] = if on[i] { Some(i) } else if i + 1 < n { next[i + 1] } else { None };
+        }
+        let nearest: Vec<usize> = (0..n)
+            .map(|i| match (prev[i], next[i]) {
+                (Some(a), Some(b)) => if i - a <= b - i { a } else { b },
+                (Some(a), None) => a,
+                (None, Some(b)) => b,
+                (None, None) => i,
+            })
+            .collect();
+        let hold = |p: &[f64]| -> Vec<f64> { nearest.iter().map(|&k| p[k]).collect() };
+        let (pxh, pyh) = (hold(&px), hold(&py));
+        let (fx, fy, mo) = (filt(fx)?, filt(fy)?, filt(mo)?);
+        let (fxr, fyr, mor, pxr, pyr) = (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), zero_outside(rs(&mo)?), rs(&pxh)?, rs(&pyh)?);
+        let mzr: Vec<f64> = (0..fxr.len()).map(|k| mor[k] - (pxr[k] * fyr[k] - pyr[k] * fxr[k])).collect();
+        (fxr, fyr, pxr, pyr, mzr)
+    } else {
+        let (fx, fy, mz) = (filt(fx)?, filt(fy)?, filt(mz)?);
+        (zero_outside(rs(&fx)?), zero_outside(rs(&fy)?), rs(&px)?, rs(&py)?, zero_outside(rs(&mz)?))
+    };
     let contact: Vec<bool> = fyr.iter().zip(&covered).map(|(&f, &c)| c && f > threshold_n).collect();
     if !contact.iter().any(|&c| c) {
-        let peak = fy.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         bail!(Check, "{}: [forces] is given but the vertical force never exceeds threshold_n = {threshold_n} N in the analysed window (its largest value is {peak:.1} N): no contact at all (wrong column, units or vertical axis?); nothing was written", st.source.display());
     }
     let g = GroundReaction {
@@ -361,6 +411,29 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
             if fy > 3.0 * bw {
                 warnings.push(format!("results: the vertical ground reaction reaches {fy:.0} N = {:.1} body weights at t = {:.4} s, above the 3 BW of walking: check the body mass and the plate calibration", fy / bw, r.time[f]));
             }
+            // a whole stance on the plate (contact starting and ending inside the window) carries
+            // about one body weight or more; well below it the mass (lb for kg?) or the plate
+            // scaling is wrong
+            let n = g.contact.len();
+            let mut k = 0;
+            let mut full_peak: Option<f64> = None;
+            while k < n {
+                if g.contact[k] {
+                    let start = k;
+                    while k < n && g.contact[k] {
+                        k += 1;
+                    }
+                    if start > 0 && k < n {
+                        let p = g.force[start..k].iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max);
+                        full_peak = Some(full_peak.map_or(p, |q: f64| q.max(p)));
+                    }
+                } else {
+                    k += 1;
+                }
+            }
+            if let Some(p) = full_peak.filter(|&p| p < 0.6 * bw) {
+                warnings.push(format!("results: over the whole stances on the plate the vertical ground reaction peaks at {p:.0} N = {:.2} body weights of {mass} kg, below the 0.6 BW a stance carries: check the body mass (kg, not lb) and the plate calibration", p / bw));
+            }
         }
     }
     Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings })
@@ -385,7 +458,12 @@ pub fn analyse_leg_study(study: &Study, study_path: &Path) -> Result<LegRun> {
         Some(fs) => Some(read_forces(fs)?),
         None => None,
     };
-    analyse_leg(study, study_path, &markers, forces.as_ref())
+    // the lab frame resolved from the data (markers and forces rotated together)
+    let inp = crate::lab_trial::table_leg_inputs(study, study_path, markers, forces)?;
+    let mut run = analyse_leg(&inp.study, study_path, &inp.markers, inp.forces.as_ref())?;
+    run.warnings.splice(0..0, inp.warnings);
+    run.facts["lab_frame"] = inp.lab_frame;
+    Ok(run)
 }
 
 /// `(study) => (the planar leg's files staged in out; what the run says)`: reads the study's

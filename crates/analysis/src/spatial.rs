@@ -53,7 +53,18 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             let f = study.forces.as_ref().ok_or_else(|| err!(Study, "{}: body44 needs [forces]", path.display()))?;
             let (r_plate, l_plate) = (f.plate_right_foot.unwrap_or(2), f.plate_left_foot.unwrap_or(1));
             let defaults = JumpOptions::default();
+            let mut map = crate::marker_map::MarkerMap::resolve(study.markers.preset.as_deref(), &study.markers.landmarks, crate::marker_map::BODY44_KEYS, "body44", path)?;
+            let default_map = map.is_default(crate::marker_map::BODY44_KEYS);
+            let spelt = map.spell_for(&myodyn_mocap::c3d::read(&study.markers.file)?)?;
+            let r = |key: &str| -> jump::MarkerRef {
+                let e = map.entries.iter().find(|e| e.0 == key).expect("BODY44_KEYS are mapped");
+                jump::MarkerRef { label: e.2.clone(), description: e.3.clone() }
+            };
+            let leg = |s: &str| [r(&format!("{s}_knee")), r(&format!("{s}_knee_medial")), r(&format!("{s}_ankle")), r(&format!("{s}_ankle_medial")), r(&format!("{s}_heel")), r(&format!("{s}_toe"))];
+            let arm = |s: &str| [r(&format!("{s}_shoulder")), r(&format!("{s}_elbow")), r(&format!("{s}_wrist"))];
+            let markers = jump::JumpMarkers { pelvis: [r("r_asis"), r("l_asis"), r("sacrum")], legs: [leg("r"), leg("l")], arms: [arm("r"), arm("l")], head: [r("head_top"), r("head_front"), r("head_rear")] };
             let opts = JumpOptions {
+                markers,
                 mass_kg: Some(trial.body_mass_kg),
                 marker_cutoff_hz,
                 grf_cutoff_hz,
@@ -91,6 +102,11 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             summary.insert("take_off_s".into(), json!(trial.flight.0));
             summary.insert("landing_s".into(), json!(trial.flight.1));
             summary.insert("plate_offset_window_s".into(), json!(trial.offset_window_s));
+            if !default_map || !spelt.is_empty() {
+                let mut m = map.describe();
+                m["labels_without_subject_prefix"] = json!(spelt.iter().map(|(k, g, f)| json!({"landmark": k, "given": g, "file_label": f})).collect::<Vec<_>>());
+                summary.insert("marker_map".into(), m);
+            }
             out.write_json("summary.json", &serde_json::Value::Object(summary))?;
             Ok(Staged { report, warnings, body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())), phases: trial.phase_rows(), nan_tables: Vec::new() })
         }
@@ -108,6 +124,18 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             let w = read_trc(walk).with_context(ctx)?;
             let st = read_trc(static_trial).with_context(ctx)?;
             let forces = body44::foot_forces_from_external_loads(loads, &f.file).with_context(ctx)?;
+            // the forces and the walk must be the same trial: disjoint time ranges are an error
+            // (the run would drop the forces), partial coverage a warning
+            let mut warnings = Vec::new();
+            if let (Some(&m0), Some(&m1)) = (w.time.first(), w.time.last()) {
+                let (f0, f1) = forces.iter().filter_map(|ff| Some((*ff.time.first()?, *ff.time.last()?))).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| (a.min(c), b.max(d)));
+                if f0.is_finite() && (f1 < m0 - 1e-6 || f0 > m1 + 1e-6) {
+                    bail!(Check, "{}: the forces span {f0:.4} to {f1:.4} s but the markers ({}) {m0:.4} to {m1:.4} s: the time ranges do not overlap (expected the same trial); nothing was written", f.file.display(), walk.display());
+                }
+                if f0.is_finite() && (f0 > m0 + 1e-6 || f1 < m1 - 1e-6) {
+                    warnings.push(format!("forces: {} spans {f0:.4} to {f1:.4} s, only part of the markers' {m0:.4} to {m1:.4} s: no ground reaction is applied outside it", f.file.display()));
+                }
+            }
             let r = body44::run_legs(&w, &st, &forces, Subject { mass_kg, height_m }, &opts).with_context(ctx)?;
             let report = format!(
                 "body44 lower limbs (7 bodies, 18 DOF) on {}: {} frames, mass {:.2} kg\n  segment length variation: markers {:.4e} m, model {:.3e} m; landmark RMS {:.4} m\n",
@@ -120,7 +148,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             );
             body44::write_outputs(&r, out.staging_dir())?;
             out.adopt_staged()?;
-            Ok(Staged { report, warnings: Vec::new(), body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new() })
+            Ok(Staged { report, warnings, body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new() })
         }
         _ => bail!("internal: run_spatial called for {}", study.family.name()),
     }
