@@ -382,7 +382,7 @@ mod tests {
         for (id, fwd) in [("natural", "natural"), ("projection", "projection")] {
             let mut study = crate::study::Study::load(&path).unwrap();
             study.inverse_dynamics.get_or_insert_with(Default::default).formulation = id.into();
-            study.output = Some(crate::study::OutputSection { clinical: None, plots: Some(false), muscle_analysis: None });
+            study.output = Some(crate::study::OutputSection { clinical: None, plots: Some(false), muscle_analysis: None, report: None, normal_band: None });
             // right toe-off at frame 70 to heel contact at frame 97 (69.9 Hz, frame 1 at t = 0)
             let rate = 69.9;
             study.forward = Some(ForwardSection { start: Some(69.0 / rate), end: Some(96.0 / rate), formulation: fwd.into(), ..Default::default() });

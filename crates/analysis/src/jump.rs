@@ -1450,6 +1450,9 @@ impl TrialJump {
     }
 }
 
+/// summary.json → gait → why, for the jumps (body12, body44).
+pub const JUMP_NO_GAIT: &str = "a jump has no gait cycles (no foot strike to foot strike of one side): no events.csv, gait_cycles.csv, gait_cycles_mean.csv or spatiotemporal.csv; the phases are support and flight";
+
 /// `(body12 study) => (its files staged in out)`: the trial stage, then body12's analysis with
 /// that body mass and those phases.
 pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet) -> Result<crate::runner::Staged> {
@@ -1500,5 +1503,8 @@ pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet)
         body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())),
         phases: trial.phase_rows(),
         nan_tables: vec!["ground_reaction.csv", "muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv"],
+        gait: None,
+        no_gait: Some(JUMP_NO_GAIT.into()),
+        stick: None,
     })
 }

@@ -41,6 +41,59 @@ pub struct LegInputs {
     pub warnings: Vec<String>,
     /// Facts for summary.json (`lab_frame`, `plates_to_feet`).
     pub facts: serde_json::Value,
+    /// What the gait stage needs besides the leg's results.
+    pub gait: GaitContext,
+}
+
+/// The event inputs of a trial for the gait stage (analysis frame: x forward, y up, z right).
+#[derive(Debug, Clone, Default)]
+pub struct GaitContext {
+    /// The C3D's labelled events `(label, context, time)`.
+    pub c3d_events: Option<Vec<(String, String, f64)>>,
+    /// Per-foot vertical plate force (the plates-to-feet assignment's, at the analog rate).
+    pub plates: Vec<crate::gait_stage::FootPlate>,
+    /// Markers in the analysis frame.
+    pub markers: Option<MarkerSet>,
+    /// Markers averaged into the pelvis (sacrum) point of the kinematic route.
+    pub pelvis: Vec<String>,
+    /// `(side, heel, toe)` marker labels of each foot.
+    pub feet: Vec<(myodyn_gait::Side, Option<String>, Option<String>)>,
+}
+
+/// `(marker labels, preset, [events]) => (pelvis markers, feet markers)` for the kinematic
+/// route: the study's `[events] pelvis / heel / toe` where given (heel and toe for the
+/// analysed side), else the preset's PSIS pair (or sacrum), heels and toes.
+pub fn event_markers(study: &Study, labels: &[String], preset: Option<&'static myodyn_lab::presets::Preset>) -> (Vec<String>, Vec<(myodyn_gait::Side, Option<String>, Option<String>)>) {
+    use myodyn_lab::presets::Landmark;
+    let ev = study.events.clone().unwrap_or_default();
+    let pelvis = match (&ev.pelvis, preset) {
+        (Some(v), _) => v.clone(),
+        (None, Some(p)) => match (p.resolve(Landmark::Psis, Side::Left, labels), p.resolve(Landmark::Psis, Side::Right, labels)) {
+            (Some(a), Some(b)) => vec![a.to_string(), b.to_string()],
+            _ => p.resolve(Landmark::Sacrum, Side::Centre, labels).map(|s| vec![s.to_string()]).unwrap_or_default(),
+        },
+        (None, None) => Vec::new(),
+    };
+    let analysed = side_of(study);
+    let mut feet = Vec::new();
+    for (s, gs) in [(Side::Left, myodyn_gait::Side::Left), (Side::Right, myodyn_gait::Side::Right)] {
+        let fm = preset.map(|p| p.foot_markers(s, labels));
+        let mut heel = fm.as_ref().and_then(|f| f.heel.clone());
+        let mut toe = fm.as_ref().and_then(|f| f.toe.clone());
+        if s == analysed {
+            if ev.heel.is_some() {
+                heel = ev.heel.clone();
+            }
+            if ev.toe.is_some() {
+                toe = ev.toe.clone();
+            }
+            if toe.is_none() {
+                toe = study.markers.landmarks.get("toe").cloned();
+            }
+        }
+        feet.push((gs, heel, toe));
+    }
+    (pelvis, feet)
 }
 
 fn axis_spec(s: Option<&str>, key: &str, path: &Path) -> Result<AxisSpec> {
@@ -83,6 +136,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
             _ => FootMarkers { side: s, heel: None, toe: None, ankle: None },
         }
     };
+    let (pelvis_markers, event_feet) = event_markers(study, &markers.labels, preset);
     let feet: Option<FeetResult> = if plates.is_empty() {
         None
     } else {
@@ -104,6 +158,20 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
     };
     // the analysed foot's reaction, rotated with the markers
     frame.rotate_markers(&mut markers);
+    let mut gait = GaitContext {
+        c3d_events: Some(c3d.events.iter().map(|e| (e.label.clone(), e.context.clone(), e.time_s)).collect()),
+        plates: Vec::new(),
+        markers: Some(markers.clone()),
+        pelvis: pelvis_markers,
+        feet: event_feet,
+    };
+    if let Some(fr) = &feet {
+        for (r, gs) in [(&fr.left, myodyn_gait::Side::Left), (&fr.right, myodyn_gait::Side::Right)] {
+            let mut r = r.clone();
+            r.rotate(&frame);
+            gait.plates.push(crate::gait_stage::FootPlate { side: gs, time: r.time.clone(), fz: r.force.iter().map(|f| f[1]).collect() });
+        }
+    }
     let mut facts = json!({
         "lab_frame": {"description": frame.describe(), "rotation_lab_to_analysis": frame.rotation, "forward_lab": frame.forward_lab, "vertical_lab": frame.vertical_lab,
             "right_lab": frame.right_lab, "source": format!("{:?}", frame.source), "heading_change_deg": frame.heading_change_deg,
@@ -165,7 +233,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
             bail!(Study, "{}: [forces] cutoff_hz = \"residual\" is not supported for forces", path.display());
         }
     }
-    Ok(LegInputs { study: s, markers, forces, body_mass, warnings, facts })
+    Ok(LegInputs { study: s, markers, forces, body_mass, warnings, facts, gait })
 }
 
 /// `(foot reaction, analysis axes) => (an OpenSim-style GRF table)`; outside contact the force

@@ -100,6 +100,13 @@ pub struct OsimRun {
     pub analysis_s: f64,
     /// Wall time of the whole run inside the process (analysis and writing every output), s.
     pub total_s: f64,
+    /// The walking trial's clinical quantities and plate forces for the gait stage (None when
+    /// the model has none of the hip_flexion / knee_angle / ankle_angle coordinates).
+    pub gait: Option<crate::gait_stage::GaitTrial>,
+    /// The report's stick figure (joint centres).
+    pub stick: Option<myodyn_report::html::StickFigure>,
+    /// Body mass from the model when the study gives none: (kg, source).
+    pub model_mass: Option<(f64, String)>,
 }
 
 impl OsimRun {
@@ -432,5 +439,125 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     obj.insert("files".into(), json!(files));
     outset.write_json("summary.json", &facts)?;
     let files = outset.files().iter().map(|f| outset.final_path(f)).collect();
-    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, warnings, model_warnings: model.warnings.iter().map(|w| format!("model: {w}")).collect(), analysis_s, total_s: t_start.elapsed().as_secs_f64() })
+    let (mass, model_mass) = match study.subject.mass_kg {
+        Some(m) => (m, None),
+        None => (model.total_mass(), Some((model.total_mass(), format!("{}: the sum of the model's body masses", study.model.osim.as_ref().map(|p| p.display().to_string()).unwrap_or_default())))),
+    };
+    let (gait, stick) = gait_trial(study, &model, &id, mass, &mut warnings)?;
+    Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, warnings, model_warnings: model.warnings.iter().map(|w| format!("model: {w}")).collect(), analysis_s, total_s: t_start.elapsed().as_secs_f64(), gait, stick, model_mass })
+}
+
+/// `(model, ID result, body mass) => (GaitTrial, stick figure of the joint centres)`.
+///
+/// Clinical quantities from the coordinates of OpenSim's gait models (gait2392, gait10dof18musc,
+/// Rajagopal): `hip_flexion_<r|l>` (flexion +), `knee_angle_<r|l>` (its flexion sign from its
+/// range: a knee flexes far one way and hyperextends little the other), `ankle_angle_<r|l>`
+/// (dorsiflexion +). Moments: the ID generalized force turned into extensor / plantarflexor
+/// positive per kg; powers M·q̇ per kg. Plate force per foot: the ExternalLoads force applied
+/// to a body named `…_r` / `…_l`, its ground-Y (vertical) component.
+fn gait_trial(study: &Study, model: &myodyn_osim::OsimModel, id: &myodyn_osim::IdResult, mass: f64, warnings: &mut Vec<String>) -> Result<(Option<crate::gait_stage::GaitTrial>, Option<myodyn_report::html::StickFigure>)> {
+    use crate::gait_stage::{FootPlate, GaitTrial, SideQuantities};
+    use myodyn_gait::Side;
+    let n = id.time.len();
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut quantities = Vec::new();
+    let side_of = |name: &str| -> Option<Side> {
+        if name.ends_with("_r") {
+            Some(Side::Right)
+        } else if name.ends_with("_l") {
+            Some(Side::Left)
+        } else {
+            None
+        }
+    };
+    for (side, suf) in [(Side::Left, "l"), (Side::Right, "r")] {
+        let mut cols: Vec<(String, Vec<f64>, bool)> = Vec::new();
+        for (joint, coord) in [("hip", format!("hip_flexion_{suf}")), ("knee", format!("knee_angle_{suf}")), ("ankle", format!("ankle_angle_{suf}"))] {
+            let Some(c) = model.coordinate_index(&coord) else { continue };
+            let co = &model.coordinates[c];
+            // flexion (dorsiflexion) sign of the coordinate
+            let sign = if joint == "knee" && co.range[1].abs() < co.range[0].abs() { -1.0 } else { 1.0 };
+            let (angle, moment, power) = match joint {
+                "hip" => ("hip_flexion_deg", "hip_extension_moment_nm_per_kg", "hip_power_w_per_kg"),
+                "knee" => ("knee_flexion_deg", "knee_extension_moment_nm_per_kg", "knee_power_w_per_kg"),
+                _ => ("ankle_dorsiflexion_deg", "ankle_plantarflexion_moment_nm_per_kg", "ankle_power_w_per_kg"),
+            };
+            cols.push((angle.into(), id.q[c].iter().map(|q| sign * q * deg).collect(), false));
+            if let Some(m) = id.column(&format!("{coord}_moment")) {
+                // extensor / plantarflexor = against flexion / dorsiflexion
+                cols.push((moment.into(), m.iter().map(|m| -sign * m / mass).collect(), true));
+                cols.push((power.into(), m.iter().zip(&id.u[c]).map(|(m, u)| m * u / mass).collect(), true));
+            }
+        }
+        if !cols.is_empty() {
+            quantities.push(SideQuantities { side, columns: cols });
+        }
+    }
+    // joint centres over time (ground: X forward, Y up, Z right)
+    let mut dy = myodyn_osim::dynamics::Dynamics::new(model);
+    let nc = model.coordinates.len();
+    let nj = model.joints.len();
+    let mut points: Vec<Vec<[f64; 3]>> = vec![Vec::with_capacity(n); nj];
+    let zero = vec![0.0; nc];
+    let mut q = vec![0.0; nc];
+    for f in 0..n {
+        for (c, qc) in q.iter_mut().enumerate() {
+            *qc = id.q[c][f];
+        }
+        dy.kinematics(&q, &zero, &zero);
+        for (j, p) in points.iter_mut().enumerate() {
+            let o = dy.joints[j].origin;
+            p.push([o[0], o[1], o[2]]);
+        }
+    }
+    let mut inboard = vec![usize::MAX; model.bodies.len()];
+    for (j, jt) in model.joints.iter().enumerate() {
+        inboard[jt.child_body] = j;
+    }
+    let segments: Vec<(usize, usize)> = model.joints.iter().enumerate().filter(|(_, jt)| jt.parent_body != 0 && inboard[jt.parent_body] != usize::MAX).map(|(j, jt)| (inboard[jt.parent_body], j)).collect();
+    // plate force per foot, and the GRF vectors for the figure
+    let mut plates = Vec::new();
+    let mut grf: Vec<Vec<myodyn_report::html::GrfVector>> = vec![Vec::new(); n];
+    if let Some(f) = &study.forces {
+        if let Some(xml) = &f.loads {
+            let el = myodyn_mocap::external_loads::read(xml).map_err(|e| err!("{e}"))?;
+            let data = myodyn_mocap::sto::read(&f.file)?;
+            let cols = el.resolve(&data).map_err(|e| err!("{e}"))?;
+            for (ef, fc) in el.forces.iter().zip(&cols) {
+                if ef.is_disabled {
+                    continue;
+                }
+                let fz: Vec<f64> = data.columns[fc.force[1]].clone();
+                if let Some(side) = side_of(&ef.applied_to_body) {
+                    plates.push(FootPlate { side, time: data.time.clone(), fz: fz.clone() });
+                }
+                if let Some(pc) = fc.point {
+                    for (fr, &t) in id.time.iter().enumerate() {
+                        let at = |k: usize| myodyn_gait::cycles::interp(&data.time, &data.columns[k], t);
+                        let force = [at(fc.force[0]), at(fc.force[1]), at(fc.force[2])];
+                        if force[1] > study.threshold_n() {
+                            grf[fr].push(myodyn_report::html::GrfVector { cop: [at(pc[0]), at(pc[1]), at(pc[2])], force });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // heels: the calcaneus joint centre of each side
+    let mut heels = Vec::new();
+    for (j, jt) in model.joints.iter().enumerate() {
+        let b = &model.bodies[jt.child_body].name;
+        if b.starts_with("calcn") {
+            if let Some(s) = side_of(b) {
+                heels.push((s, points[j].clone()));
+            }
+        }
+    }
+    let stick = myodyn_report::html::StickFigure { time: id.time.clone(), labels: model.joints.iter().map(|j| j.name.clone()).collect(), points, segments, grf, dims: 3 };
+    if quantities.is_empty() {
+        warnings.push(format!("gait cycles: the model has no hip_flexion_r/l, knee_angle_r/l or ankle_angle_r/l coordinate: no clinical quantities over the gait cycle ({})", study.model.osim.as_ref().map(|p| p.display().to_string()).unwrap_or_default()));
+        return Ok((None, Some(stick)));
+    }
+    let sides: Vec<Side> = quantities.iter().map(|q| q.side).collect();
+    Ok((Some(GaitTrial { time: id.time.clone(), sides, quantities, c3d_events: None, plates, threshold_n: study.threshold_n(), kinematics: None, heels }), Some(stick)))
 }

@@ -283,6 +283,8 @@ pub struct LegRun {
     pub body_mass_source: Option<String>,
     /// Warnings of the stages (lab frame, plates to feet, checks).
     pub warnings: Vec<String>,
+    /// The trial's gait-event inputs (markers in the analysis frame, C3D events, plates).
+    pub gait_ctx: Option<crate::lab_trial::GaitContext>,
 }
 
 /// `(study, trial in memory: marker trajectories and, with [forces], the ground-reaction table)
@@ -363,7 +365,7 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
             }
         }
     }
-    Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings })
+    Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings, gait_ctx: None })
 }
 
 /// `(study) => (the planar leg's analysis)`: reads the study's files and runs [`analyse_leg`].
@@ -378,6 +380,7 @@ pub fn analyse_leg_study(study: &Study, study_path: &Path) -> Result<LegRun> {
             f.extend(extra);
         }
         run.mass_kg = inp.body_mass.0;
+        run.gait_ctx = Some(inp.gait);
         return Ok(run);
     }
     let markers = read_markers(study)?;
@@ -385,7 +388,151 @@ pub fn analyse_leg_study(study: &Study, study_path: &Path) -> Result<LegRun> {
         Some(fs) => Some(read_forces(fs)?),
         None => None,
     };
-    analyse_leg(study, study_path, &markers, forces.as_ref())
+    let mut run = analyse_leg(study, study_path, &markers, forces.as_ref())?;
+    // the gait stage's markers, in the analysis frame (x forward, y up, z right)
+    let axes: Option<fn([f64; 3]) -> [f64; 3]> = match study.planar_plane() {
+        "xy" => Some(|p| p),
+        "xz" => Some(|p| [p[0], p[2], -p[1]]),
+        _ => None,
+    };
+    let (pelvis, feet) = crate::lab_trial::event_markers(study, &markers.labels, myodyn_lab::presets::best_preset(&markers.labels));
+    let mut m = markers;
+    match axes {
+        Some(f) => {
+            for traj in &mut m.positions {
+                for p in traj.iter_mut() {
+                    *p = f(*p);
+                }
+            }
+        }
+        None => run.warnings.push("gait events: [lab] forward = \"auto\" with a TRC or table file: the kinematic event route is not available (give forward = \"+x\")".into()),
+    }
+    run.gait_ctx = Some(crate::lab_trial::GaitContext { c3d_events: None, plates: Vec::new(), markers: axes.map(|_| m), pelvis, feet });
+    Ok(run)
+}
+
+/// Index of the marker frame at time `t` (within a millionth of a second), if any.
+fn frame_at(time: &[f64], t: f64) -> Option<usize> {
+    let k = time.partition_point(|&x| x < t - 1e-6);
+    (k < time.len() && (time[k] - t).abs() <= 1e-6).then_some(k)
+}
+
+impl LegRun {
+    /// `(the leg's result, the trial's event inputs) => (GaitTrial of the analysed side, its
+    /// sagittal stick figure)`. Clinical convention (myodyn_gait::convention): the planar leg
+    /// has no pelvis, so hip flexion is the thigh's from the vertical; ankle dorsiflexion is
+    /// θ_foot − θ_shank − 90° with the foot line ankle → toe landmark.
+    pub fn gait_trial(&self, study: &Study) -> (Option<crate::gait_stage::GaitTrial>, Option<myodyn_report::html::StickFigure>, Vec<String>) {
+        use myodyn_gait::convention::{clinical_columns, Joint, PlanarJoint};
+        use myodyn_gait::Side;
+        let r = &self.result;
+        let m = &r.model;
+        let n = r.time.len();
+        let mut warnings = Vec::new();
+        let side = if study.model.side.as_deref() == Some("left") { Side::Left } else { Side::Right };
+        let mut columns: Vec<(String, Vec<f64>, bool)> = Vec::new();
+        let zero = vec![0.0; n];
+        let down = vec![-std::f64::consts::FRAC_PI_2; n];
+        for (i, s) in m.segments.iter().enumerate() {
+            let joint = match s.joint.as_str() {
+                "hip" => Joint::Hip,
+                "knee" => Joint::Knee,
+                "ankle" => Joint::Ankle,
+                _ => continue,
+            };
+            let th_d: Vec<f64> = r.kin.iter().map(|k| k.p[i][2]).collect();
+            let w_d: Vec<f64> = r.kin.iter().map(|k| k.pd[i][2]).collect();
+            let (th_p, w_p): (Vec<f64>, Vec<f64>) = match s.parent {
+                Some(p) => (r.kin.iter().map(|k| k.p[p][2]).collect(), r.kin.iter().map(|k| k.pd[p][2]).collect()),
+                None => (down.clone(), zero.clone()),
+            };
+            let tau: Vec<f64> = r.loads.iter().map(|l| l.torque[i]).collect();
+            let reac: Vec<[f64; 2]> = r.loads.iter().map(|l| l.reaction[i]).collect();
+            let pj = PlanarJoint { joint, theta_proximal: &th_p, theta_distal: &th_d, omega_proximal: &w_p, omega_distal: &w_d, moment: &tau, reaction: &reac, neutral: std::f64::consts::FRAC_PI_2 };
+            match clinical_columns(&pj, self.mass_kg) {
+                Ok(c) => {
+                    for (k, (name, v)) in c.into_iter().enumerate() {
+                        columns.push((name, v, k > 0));
+                    }
+                }
+                Err(e) => warnings.push(format!("gait cycles: {e}")),
+            }
+        }
+        // the stick figure: the processed landmarks, the ground reaction at its CoP
+        let mut labels: Vec<String> = Vec::new();
+        let mut idx: Vec<usize> = Vec::new();
+        let mut points: Vec<Vec<[f64; 3]>> = Vec::new();
+        let mut segments = Vec::new();
+        let mut slot = |pi: usize, seg: usize, prox: bool, labels: &mut Vec<String>, points: &mut Vec<Vec<[f64; 3]>>| -> usize {
+            if let Some(k) = idx.iter().position(|&x| x == pi) {
+                return k;
+            }
+            idx.push(pi);
+            labels.push(m.points[pi].clone());
+            points.push(r.kin.iter().map(|k| {
+                let q = if prox { k.prox[seg] } else { k.dist[seg] };
+                [q[0], q[1], 0.0]
+            }).collect());
+            idx.len() - 1
+        };
+        for (i, s) in m.segments.iter().enumerate() {
+            let a = slot(s.prox, i, true, &mut labels, &mut points);
+            let b = slot(s.dist, i, false, &mut labels, &mut points);
+            segments.push((a, b));
+        }
+        let grf = match &self.ground {
+            Some(g) => (0..n).map(|f| if g.contact[f] { vec![myodyn_report::html::GrfVector { cop: [g.cop[f][0], g.cop[f][1], 0.0], force: [g.force[f][0], g.force[f][1], 0.0] }] } else { Vec::new() }).collect(),
+            None => Vec::new(),
+        };
+        let stick = myodyn_report::html::StickFigure { time: r.time.clone(), labels, points, segments, grf, dims: 2 };
+        let Some(ctx) = &self.gait_ctx else { return (None, Some(stick), warnings) };
+        let mut plates = ctx.plates.clone();
+        if plates.is_empty() {
+            if let Some(g) = &self.ground {
+                plates.push(crate::gait_stage::FootPlate { side, time: r.time.clone(), fz: g.force.iter().map(|f| f[1]).collect() });
+            }
+        }
+        // markers at the analysed frames
+        let mut kinematics = None;
+        let mut heels = Vec::new();
+        if let Some(ms) = &ctx.markers {
+            let frames: Option<Vec<usize>> = r.time.iter().map(|&t| frame_at(&ms.time, t)).collect();
+            let at = |label: &str| -> Option<Vec<[f64; 3]>> {
+                let traj = ms.marker(label).ok()?;
+                frames.as_ref().map(|fr| fr.iter().map(|&f| traj[f]).collect())
+            };
+            let pel: Option<Vec<Vec<[f64; 3]>>> = ctx.pelvis.iter().map(|l| at(l)).collect();
+            let mut feet = Vec::new();
+            let mut desc = Vec::new();
+            for (s, heel, toe) in &ctx.feet {
+                if let (Some(h), Some(t)) = (heel.as_deref().and_then(at), toe.as_deref().and_then(at)) {
+                    feet.push((*s, h.iter().map(|p| p[0]).collect::<Vec<f64>>(), t.iter().map(|p| p[0]).collect::<Vec<f64>>()));
+                    desc.push(format!("{s} heel {}, toe {}", heel.as_deref().unwrap_or(""), toe.as_deref().unwrap_or("")));
+                }
+                if let Some(h) = heel.as_deref().and_then(at) {
+                    heels.push((*s, h));
+                }
+            }
+            match pel {
+                Some(p) if !p.is_empty() && !feet.is_empty() => {
+                    let px: Vec<f64> = (0..n).map(|f| p.iter().map(|v| v[f][0]).sum::<f64>() / p.len() as f64).collect();
+                    kinematics = Some(crate::gait_stage::ProgressionMarkers { pelvis_x: px, feet, description: format!("pelvis = mean of {}; {}", ctx.pelvis.join(", "), desc.join("; ")) });
+                }
+                _ => {}
+            }
+        }
+        let trial = crate::gait_stage::GaitTrial {
+            time: r.time.clone(),
+            sides: vec![side],
+            quantities: vec![crate::gait_stage::SideQuantities { side, columns }],
+            c3d_events: ctx.c3d_events.clone(),
+            plates,
+            threshold_n: study.threshold_n(),
+            kinematics,
+            heels,
+        };
+        (Some(trial), Some(stick), warnings)
+    }
 }
 
 /// `(study) => (the planar leg's files staged in out; what the run says)`: reads the study's
@@ -427,6 +574,8 @@ impl LegRun {
             phases.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
         }
         let mass = Some((self.mass_kg, self.body_mass_source.clone().unwrap_or_else(|| "study ([subject] mass_kg)".to_string())));
-        Ok(crate::runner::Staged { report, warnings, body_mass: mass, phases, nan_tables: vec!["muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv", "forward_trajectory.csv"] })
+        let (gait, stick, gw) = self.gait_trial(study);
+        warnings.extend(gw);
+        Ok(crate::runner::Staged { report, warnings, body_mass: mass, phases, nan_tables: vec!["muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv", "forward_trajectory.csv"], gait, no_gait: None, stick })
     }
 }

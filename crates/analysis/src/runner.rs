@@ -45,6 +45,21 @@ pub struct Staged {
     pub phases: Vec<PhaseRow>,
     /// Tables in which NaN is explained by a per-frame status (e.g. unsolved muscle frames).
     pub nan_tables: Vec<&'static str>,
+    /// A walking trial's quantities and event inputs for the gait stage.
+    pub gait: Option<crate::gait_stage::GaitTrial>,
+    /// Why the run has no gait cycles (e.g. a jump), for summary.json → gait.
+    pub no_gait: Option<String>,
+    /// The report's stick figure.
+    pub stick: Option<myodyn_report::html::StickFigure>,
+}
+
+/// What the gait stage found, for the console.
+#[derive(Debug, Clone, Default)]
+pub struct GaitSummary {
+    /// Where the events came from (`c3d`, `plates`, `kinematics`).
+    pub source: String,
+    /// `(side, cycles, cycles with kinetics)`.
+    pub cycles: Vec<(String, usize, usize)>,
 }
 
 /// Progress of a long stage: `(stage name, done, total)`.
@@ -65,6 +80,10 @@ pub struct RunOutcome {
     pub phases: Vec<PhaseRow>,
     /// The family's console lines.
     pub report: String,
+    /// Gait events and cycles (None: not a walking trial, or no events found).
+    pub gait: Option<GaitSummary>,
+    /// Peak joint moments per kg of body mass `(column, min, max)` from joint_moments.csv.
+    pub peaks_per_kg: Vec<(String, f64, f64)>,
 }
 
 /// Run `study` (read from `study_path`, which is only reported) into `out`: every output or
@@ -89,10 +108,24 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
                 warnings.push(format!("static optimization: {} of {} frames not solved (summary.json → static_optimization.failures)", r.so_failures.len(), r.frames));
             }
             let mass = study.subject.mass_kg.map(|m| (m, "study ([subject] mass_kg)".to_string()));
-            Staged { report: r.report(), warnings, body_mass: mass, phases: Vec::new(), nan_tables: vec!["muscle_forces.csv", "activations.csv", "joint_reactions_muscles.csv"] }
+            let stick = r.stick.clone();
+            Staged { report: r.report(), warnings, body_mass: mass.or(r.model_mass.clone()), phases: Vec::new(), nan_tables: vec!["muscle_forces.csv", "activations.csv", "joint_reactions_muscles.csv"], gait: r.gait.clone(), no_gait: None, stick }
         }
     };
     progress(study.family.name(), 1, 1);
+    let mut staged = staged;
+    let gait = match &staged.gait {
+        Some(trial) => {
+            progress("gait cycles", 0, 1);
+            let mut w = Vec::new();
+            let g = crate::gait_stage::stage_gait(study, trial, &mut set, &mut w)?;
+            staged.warnings.extend(w);
+            staged.nan_tables.extend(["gait_cycles.csv", "gait_cycles_mean.csv", "spatiotemporal.csv"]);
+            progress("gait cycles", 1, 1);
+            g
+        }
+        None => None,
+    };
     check_tables(&set, &staged)?;
     let mut summary: serde_json::Map<String, serde_json::Value> = match set.read_staged("summary.json") {
         Some(t) => serde_json::from_str(&t).map_err(|e| err!("summary.json of the run is not JSON: {e}"))?,
@@ -104,15 +137,78 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
         summary.insert("body_mass_source".into(), json!(src));
     }
     summary.insert("phases".into(), json!(staged.phases));
+    match (&gait, &staged.gait, &staged.no_gait) {
+        (Some(g), _, _) => {
+            summary.insert("gait".into(), g.facts.clone());
+        }
+        (None, Some(_), _) => {
+            summary.insert("gait".into(), json!({"cycles": 0, "why": "no gait events were found (see warnings)"}));
+        }
+        (None, None, Some(why)) => {
+            summary.insert("gait".into(), json!({"cycles": 0, "why": why}));
+        }
+        _ => {}
+    }
+    let peaks_per_kg = peaks_per_kg(&set, staged.body_mass.as_ref().map(|m| m.0));
+    if !peaks_per_kg.is_empty() {
+        summary.insert("peak_moments_nm_per_kg".into(), json!(peaks_per_kg.iter().map(|(n, lo, hi)| (n.clone(), json!({"min": lo, "max": hi}))).collect::<serde_json::Map<_, _>>()));
+    }
     summary.insert("provenance".into(), provenance(study)?);
     let mut files: Vec<String> = set.files().to_vec();
     if !files.iter().any(|f| f == "summary.json") {
         files.push("summary.json".into());
     }
+    if study.report() {
+        files.push("report.html".into());
+    }
     summary.insert("files".into(), json!(files));
-    set.write_json("summary.json", &serde_json::Value::Object(summary))?;
+    let mut summary = serde_json::Value::Object(summary);
+    if study.report() {
+        progress("report.html", 0, 1);
+        let title = format!("{} — {}", study_path.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default(), study.family.name());
+        let mut shown = summary.clone();
+        if let Some(o) = shown.as_object_mut() {
+            o.remove("provenance");
+            o.remove("files");
+        }
+        // the page's notes on a table too wide to plot whole are shown on it only; a normal
+        // band that matches no plot is a warning of the run
+        let w = crate::report_page::stage_report(study, &mut set, &title, &shown, &staged.warnings, staged.gait.as_ref(), gait.as_ref(), staged.stick.take())?;
+        if !w.is_empty() {
+            if let Some(a) = summary.get_mut("warnings").and_then(|a| a.as_array_mut()) {
+                a.extend(w.iter().map(|x| json!(x)));
+            }
+            staged.warnings.extend(w);
+        }
+        progress("report.html", 1, 1);
+    }
+    set.write_json("summary.json", &summary)?;
     let files = set.commit().with_context(|| format!("writing results into {}", out.display()))?;
-    Ok(RunOutcome { family: study.family, files, warnings: staged.warnings, body_mass: staged.body_mass, phases: staged.phases, report: staged.report })
+    let gait_summary = gait.as_ref().map(|g| GaitSummary {
+        source: g.source.as_str().to_string(),
+        cycles: g.facts["sides"].as_object().map(|m| m.iter().map(|(k, v)| (k.clone(), v["cycles"].as_u64().unwrap_or(0) as usize, v["cycles_with_kinetics"].as_u64().unwrap_or(0) as usize)).collect()).unwrap_or_default(),
+    });
+    Ok(RunOutcome { family: study.family, files, warnings: staged.warnings, body_mass: staged.body_mass, phases: staged.phases, report: staged.report, gait: gait_summary, peaks_per_kg })
+}
+
+/// `(staged joint_moments.csv, body mass) => (per column ending in _moment: min and max per kg)`.
+fn peaks_per_kg(set: &OutputSet, mass: Option<f64>) -> Vec<(String, f64, f64)> {
+    let (Some(m), Some(text)) = (mass, set.read_staged("joint_moments.csv")) else { return Vec::new() };
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let mut acc: Vec<(String, f64, f64)> = head.iter().filter(|h| h.ends_with("_moment")).map(|h| (h.to_string(), f64::INFINITY, f64::NEG_INFINITY)).collect();
+    let idx: Vec<usize> = head.iter().enumerate().filter(|(_, h)| h.ends_with("_moment")).map(|(k, _)| k).collect();
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        for (a, &k) in acc.iter_mut().zip(&idx) {
+            if let Some(v) = f.get(k).and_then(|v| v.parse::<f64>().ok()).filter(|v| v.is_finite()) {
+                a.1 = a.1.min(v / m);
+                a.2 = a.2.max(v / m);
+            }
+        }
+    }
+    acc.retain(|a| a.1.is_finite());
+    acc
 }
 
 /// `(staged CSV tables) => ()`: any value ≥ 1e6 in magnitude, and NaN outside the tables whose

@@ -92,7 +92,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             summary.insert("landing_s".into(), json!(trial.flight.1));
             summary.insert("plate_offset_window_s".into(), json!(trial.offset_window_s));
             out.write_json("summary.json", &serde_json::Value::Object(summary))?;
-            Ok(Staged { report, warnings, body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())), phases: trial.phase_rows(), nan_tables: Vec::new() })
+            Ok(Staged { report, warnings, body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())), phases: trial.phase_rows(), nan_tables: Vec::new(), gait: None, no_gait: Some(crate::jump::JUMP_NO_GAIT.into()), stick: None })
         }
         Family::Body44Legs => {
             let vertical_axis = study.lab.vertical.as_deref().and_then(Axis::parse).map_or(1, |a| a.index);
@@ -120,7 +120,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             );
             body44::write_outputs(&r, out.staging_dir())?;
             out.adopt_staged()?;
-            Ok(Staged { report, warnings: Vec::new(), body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new() })
+            Ok(Staged { report, warnings: Vec::new(), body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new(), gait: None, no_gait: Some("body44_legs runs do not compute gait cycles yet (its walking trial gets report.html only)".into()), stick: None })
         }
         _ => bail!("internal: run_spatial called for {}", study.family.name()),
     }

@@ -112,6 +112,8 @@ pub struct Study {
     pub time: Option<TimeSection>,
     /// `[forward]` (leg3): its presence runs the inverse → forward round trip.
     pub forward: Option<crate::forward::ForwardSection>,
+    /// `[events]`: where the gait events come from (walking trials).
+    pub events: Option<EventsSection>,
     /// The model family (resolved from `[model]`; not a key).
     #[serde(skip, default = "default_family")]
     pub family: Family,
@@ -400,6 +402,29 @@ pub struct OutputSection {
     /// OpenSim models: also write muscle_tendon_lengths.csv and moment_arms.csv (OpenSim
     /// MuscleAnalysis-style; default false).
     pub muscle_analysis: Option<bool>,
+    /// Write report.html (default true, every model).
+    pub report: Option<bool>,
+    /// A normal band for the report's % gait-cycle plots: a CSV with the columns of
+    /// gait_cycles_mean.csv (`percent`, `<q>_mean`/`<q>_sd` or `<q>_lower`/`<q>_upper`).
+    pub normal_band: Option<PathBuf>,
+}
+
+/// `[events]`: gait events (foot strike / foot off) of a walking trial.
+#[derive(Debug, Clone, Default, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventsSection {
+    /// `"auto"` (default): the C3D's events, else the plates when they give a whole cycle, else
+    /// the kinematics; `"c3d"`, `"plates"` or `"kinematics"` for that route only.
+    pub source: Option<String>,
+    /// leg3: the marker(s) standing for the pelvis in the kinematic route (Zeni et al. 2008:
+    /// the sacrum; several are averaged, e.g. `["LPSI", "RPSI"]`). Default for a C3D with a
+    /// Helen Hayes / Plug-in Gait marker set: the PSIS midpoint (or SACR).
+    pub pelvis: Option<Vec<String>>,
+    /// leg3: heel marker of the analysed foot (default: the marker set's heel marker).
+    pub heel: Option<String>,
+    /// leg3: toe marker of the analysed foot (default: the marker set's toe marker, else the
+    /// `toe` landmark).
+    pub toe: Option<String>,
 }
 
 /// `[time]`.
@@ -487,6 +512,9 @@ impl Study {
         if let Some(p) = self.muscles.as_mut().and_then(|m| m.actuators.as_mut()) {
             fix(p);
         }
+        if let Some(p) = self.output.as_mut().and_then(|o| o.normal_band.as_mut()) {
+            fix(p);
+        }
     }
 
     /// The input files the study reads (for provenance hashes), in a fixed order.
@@ -516,7 +544,20 @@ impl Study {
         if let Some(p) = self.muscles.as_ref().and_then(|m| m.actuators.as_ref()) {
             add(p);
         }
+        if let Some(p) = self.output.as_ref().and_then(|o| o.normal_band.as_ref()) {
+            add(p);
+        }
         v
+    }
+
+    /// Whether report.html is written (default true).
+    pub fn report(&self) -> bool {
+        self.output.as_ref().and_then(|o| o.report).unwrap_or(true)
+    }
+
+    /// `[events] source` (default auto); checked when the study is loaded.
+    pub fn event_source(&self) -> myodyn_gait::events::SourceChoice {
+        self.events.as_ref().and_then(|e| e.source.as_deref()).and_then(|s| s.parse().ok()).unwrap_or_default()
     }
 
     /// Whether plots are written (default true).
@@ -662,6 +703,30 @@ impl Study {
         let is_c3d = |f: &Path| f.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
         let planar_only = "a key of the planar leg";
         let o = self.output.as_ref();
+        if let Some(e) = &self.events {
+            if let Some(src) = &e.source {
+                src.parse::<myodyn_gait::events::SourceChoice>().map_err(|_| err!(Study, "{p}: [events] source = \"{src}\": expected \"auto\", \"c3d\", \"plates\" or \"kinematics\""))?;
+            }
+            if family != Family::Leg3 {
+                not_for("[events] pelvis / heel / toe", e.pelvis.is_some() || e.heel.is_some() || e.toe.is_some(), "the marker names are the planar leg's; other models find their foot and pelvis markers themselves")?;
+            }
+            if let Some(v) = &e.pelvis {
+                if v.is_empty() || v.iter().any(|m| m.trim().is_empty()) {
+                    bail!(Study, "{p}: [events] pelvis: expected one or more marker names, e.g. [\"LPSI\", \"RPSI\"]");
+                }
+            }
+        }
+        if matches!(family, Family::Body12 | Family::Body44) {
+            not_for("[events]", self.events.is_some(), "a jump has no gait cycles")?;
+        }
+        if family == Family::Body44Legs {
+            not_for("[events]", self.events.is_some(), "its runs do not compute gait cycles yet")?;
+        }
+        if let Some(nb) = o.and_then(|o| o.normal_band.as_ref()) {
+            if o.and_then(|o| o.report) == Some(false) {
+                bail!(Study, "{p}: [output] normal_band = \"{}\" is drawn in report.html, which report = false turns off; remove one", nb.display());
+            }
+        }
         if family != Family::Osim {
             not_for("[output] muscle_analysis", o.is_some_and(|o| o.muscle_analysis.is_some()), "it is the OpenSim models' MuscleAnalysis")?;
         }
@@ -814,7 +879,7 @@ impl Study {
                 not_for("[contact]", self.contact.is_some(), "it is for body12")?;
                 not_for("[forward]", self.forward.is_some(), "the round trip is for leg3")?;
                 not_for("[time]", self.time.is_some(), "the trial is analysed whole")?;
-                not_for("[output]", o.is_some_and(|o| o.plots.is_some() || o.clinical.is_some() || o.muscle_analysis.is_some()), "it writes no plots or clinical tables")?;
+                not_for("[output] plots / clinical / muscle_analysis", o.is_some_and(|o| o.plots.is_some() || o.clinical.is_some() || o.muscle_analysis.is_some()), "it writes no SVG plots or clinical tables")?;
             }
             Family::Osim => {
                 not_for("[model] segments / gravity", !self.model.segments.is_empty() || self.model.gravity.is_some(), "an .osim model has its own")?;

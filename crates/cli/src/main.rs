@@ -143,21 +143,55 @@ fn main() {
     }
 }
 
+/// The end-of-run summary: phases and cycles found, peak moments per kg, body mass and its
+/// source, the number of warnings (listed after it on stderr).
+fn run_summary(r: &runner::RunOutcome) -> String {
+    let mut t = String::from("summary:\n");
+    if let Some((m, src)) = &r.body_mass {
+        t.push_str(&format!("  body mass {m:.2} kg ({src})\n"));
+    }
+    for p in &r.phases {
+        t.push_str(&format!("  {}{} {:.4}–{:.4} s\n", p.kind, p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
+    }
+    match &r.gait {
+        Some(g) => {
+            for (side, n, k) in &g.cycles {
+                t.push_str(&format!("  gait: {n} {side} cycle(s) from {} events, {k} with kinetics (stance on a plate)\n", g.source));
+            }
+        }
+        None => t.push_str("  gait: no gait cycles (summary.json → gait)\n"),
+    }
+    if !r.peaks_per_kg.is_empty() {
+        t.push_str("  peak joint moments (N·m/kg, min / max):\n");
+        for (n, lo, hi) in &r.peaks_per_kg {
+            t.push_str(&format!("    {n:<28} {lo:+8.3} / {hi:+8.3}\n"));
+        }
+    }
+    t.push_str(&format!("  {} warning(s){}\n", r.warnings.len(), if r.warnings.is_empty() { "" } else { " (below)" }));
+    t
+}
+
 fn real_main(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Run { study, out } => {
             let s = Study::load(&study)?;
-            let r = runner::run(&s, &study, &out, None)?;
+            // a spinner with the stage and the elapsed time (drawn only on a terminal)
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}").unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()));
+            bar.enable_steady_tick(std::time::Duration::from_millis(120));
+            let mut progress = |stage: &str, done: usize, total: usize| {
+                if done < total {
+                    bar.set_message(format!("{}: {stage}", study.display()));
+                }
+            };
+            let r = runner::run(&s, &study, &out, Some(&mut progress));
+            bar.finish_and_clear();
+            let r = r?;
             let mut text = r.report.clone();
-            if let Some((m, src)) = &r.body_mass {
-                text.push_str(&format!("  body mass {m:.2} kg ({src})\n"));
-            }
-            for p in &r.phases {
-                text.push_str(&format!("  {}{} {:.4}–{:.4} s\n", p.kind, p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
-            }
             for f in &r.files {
                 text.push_str(&format!("  wrote {}\n", f.display()));
             }
+            text.push_str(&run_summary(&r));
             emit(&text);
             for w in &r.warnings {
                 eprintln!("warning: {w}");
