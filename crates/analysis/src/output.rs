@@ -139,6 +139,10 @@ pub fn stage(r: &PlanarResult, out: &mut OutputSet, opts: OutputOptions, extra: 
             ],
             &support,
         )?;
+        // joint angles in degrees (distal segment angle minus proximal, as kinematics.csv)
+        let deg: Vec<(String, Vec<f64>)> = t.kinematics.columns.iter().filter(|(n, _)| r.model.segments.iter().any(|s| format!("{}_angle", s.joint) == *n)).map(|(n, v)| (n.clone(), v.iter().map(|a| a.to_degrees()).collect())).collect();
+        let p = out.staged_path("joint_angles.svg");
+        figure(&p, &format!("Joint angles — {title}"), "time (s)", &[Panel { title: "distal segment angle minus proximal (hip: thigh from the vertical), CCW +".into(), y_label: "angle (°)".into(), series: mk(&r.time, &deg) }], &support)?;
         let p = out.staged_path("joint_powers.svg");
         figure(&p, &format!("Joint powers — {title}"), "time (s)", &[Panel { title: "moment × relative angular velocity".into(), y_label: "power (W)".into(), series: mk(&r.time, &pw) }], &support)?;
     }

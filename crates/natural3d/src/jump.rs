@@ -1011,7 +1011,12 @@ fn plot_torques(r: &JumpResult, dir: &Path) -> Result<()> {
             })
             .collect(),
     };
-    let shaded = [(r.time[0], r.take_off_landing_s.0)];
+    // support before take-off and after landing (the flight is left white)
+    let t_end = r.time[r.time.len() - 1];
+    let mut shaded = vec![(r.time[0], r.take_off_landing_s.0)];
+    if r.take_off_landing_s.1 < t_end {
+        shaded.push((r.take_off_landing_s.1, t_end));
+    }
     let figs: [(&str, Vec<Panel>); 2] = [
         (
             "torques_lower_limb_per_kg.svg",
@@ -1059,7 +1064,7 @@ fn plot_torques(r: &JumpResult, dir: &Path) -> Result<()> {
         figure(
             &p,
             &format!(
-                "body44 net joint moments per kg ({}; grey: support until take-off)",
+                "body44 net joint moments per kg ({}; grey: support)",
                 r.source
                     .file_name()
                     .map(|s| s.to_string_lossy().to_string())
