@@ -122,13 +122,14 @@ fn stance_on_plate(c: &Cycle, plates: &[FootPlate], threshold: f64) -> bool {
 }
 
 /// `(trial, study's [events]) => (events.csv, gait_cycles.csv, gait_cycles_mean.csv,
-/// spatiotemporal.csv staged; GaitResult)`; `Ok(None)` (with a warning in `warnings`) when
-/// `auto` finds no events at all.
-pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warnings: &mut Vec<String>) -> Result<Option<GaitResult>> {
+/// spatiotemporal.csv staged; GaitResult)`; `Ok(Err(why))` when `auto` finds no events at
+/// all (the trial has no C3D events, no whole cycle on the plates and no kinematic markers:
+/// not a fault of the result, so no warning; summary.json → gait → why says it).
+pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warnings: &mut Vec<String>) -> Result<std::result::Result<GaitResult, String>> {
     let choice = study.event_source();
     let n = trial.time.len();
     if n < 2 {
-        return Ok(None);
+        return Ok(Err("fewer than 2 frames".into()));
     }
     let labelled: Option<Vec<LabelledEvent>> = trial.c3d_events.as_ref().map(|v| v.iter().map(|(l, c, t)| LabelledEvent { label: l, context: c, time_s: *t }).collect());
     let valid: Vec<Vec<bool>> = trial.plates.iter().map(|p| vec![true; p.time.len()]).collect();
@@ -143,8 +144,7 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
     let (mut events, source) = match detect(choice, &inputs) {
         Ok(r) => r,
         Err(e) if choice == myodyn_gait::events::SourceChoice::Auto => {
-            warnings.push(format!("gait events: {e}; no gait cycle tables are written"));
-            return Ok(None);
+            return Ok(Err(format!("gait events: {e}; no gait cycle tables are written (give [events] pelvis / heel / toe markers for the kinematic route, or a C3D with its events)")));
         }
         Err(e) => bail!(Study, "[events] source: {e}"),
     };
@@ -199,6 +199,6 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         "files": files,
     });
     warnings.extend(gw.iter().cloned());
-    Ok(Some(GaitResult { events, source, cycles: cy, normalised: nc, facts, warnings: gw }))
+    Ok(Ok(GaitResult { events, source, cycles: cy, normalised: nc, facts, warnings: gw }))
 }
 

@@ -82,6 +82,8 @@ pub struct RunOutcome {
     pub report: String,
     /// Gait events and cycles (None: not a walking trial, or no events found).
     pub gait: Option<GaitSummary>,
+    /// Why there are no gait cycles (when `gait` is None; as summary.json → gait → why).
+    pub no_gait_why: Option<String>,
     /// Peak joint moments per kg of body mass `(column, min, max)` from joint_moments.csv.
     pub peaks_per_kg: Vec<(String, f64, f64)>,
 }
@@ -114,6 +116,7 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
     };
     progress(study.family.name(), 1, 1);
     let mut staged = staged;
+    let mut gait_why: Option<String> = None;
     let gait = match &staged.gait {
         Some(trial) => {
             progress("gait cycles", 0, 1);
@@ -122,7 +125,13 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
             staged.warnings.extend(w);
             staged.nan_tables.extend(["gait_cycles.csv", "gait_cycles_mean.csv", "spatiotemporal.csv"]);
             progress("gait cycles", 1, 1);
-            g
+            match g {
+                Ok(g) => Some(g),
+                Err(why) => {
+                    gait_why = Some(why);
+                    None
+                }
+            }
         }
         None => None,
     };
@@ -142,9 +151,10 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
             summary.insert("gait".into(), g.facts.clone());
         }
         (None, Some(_), _) => {
-            summary.insert("gait".into(), json!({"cycles": 0, "why": "no gait events were found (see warnings)"}));
+            summary.insert("gait".into(), json!({"cycles": 0, "why": gait_why.clone().unwrap_or_default()}));
         }
         (None, None, Some(why)) => {
+            gait_why = Some(why.clone());
             summary.insert("gait".into(), json!({"cycles": 0, "why": why}));
         }
         _ => {}
@@ -188,7 +198,7 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
         source: g.source.as_str().to_string(),
         cycles: g.facts["sides"].as_object().map(|m| m.iter().map(|(k, v)| (k.clone(), v["cycles"].as_u64().unwrap_or(0) as usize, v["cycles_with_kinetics"].as_u64().unwrap_or(0) as usize)).collect()).unwrap_or_default(),
     });
-    Ok(RunOutcome { family: study.family, files, warnings: staged.warnings, body_mass: staged.body_mass, phases: staged.phases, report: staged.report, gait: gait_summary, peaks_per_kg })
+    Ok(RunOutcome { family: study.family, files, warnings: staged.warnings, body_mass: staged.body_mass, phases: staged.phases, report: staged.report, gait: gait_summary, no_gait_why: gait_why, peaks_per_kg })
 }
 
 /// `(staged joint_moments.csv, body mass) => (per column ending in _moment: min and max per kg)`.

@@ -992,4 +992,24 @@ formulation = "natural"
         let e = Study::from_str(&BASE.replace("segment = \"foot\"", "segment = \"foot\"\nthreshold_n = -5"), p).unwrap_err().to_string();
         assert!(e.contains("threshold_n"), "{e}");
     }
+    #[test]
+    fn events_and_report_keys() {
+        let p = Path::new("s.toml");
+        let s = Study::from_str(&format!("{BASE}[events]\nsource = \"kinematics\"\npelvis = [\"hip\"]\nheel = \"heel\"\n[output]\nreport = false\n"), p).unwrap();
+        assert_eq!(s.event_source(), myodyn_gait::events::SourceChoice::Kinematics);
+        assert!(!s.report());
+        assert!(Study::from_str(BASE, p).unwrap().report());
+        let e = Study::from_str(&format!("{BASE}[events]\nsource = \"force\"\n"), p).unwrap_err().to_string();
+        assert!(e.contains("[events] source") && e.contains("kinematics"), "{e}");
+        let e = Study::from_str(&format!("{BASE}[events]\npelvis = []\n"), p).unwrap_err().to_string();
+        assert!(e.contains("[events] pelvis"), "{e}");
+        let e = Study::from_str(&format!("{BASE}[output]\nreport = false\nnormal_band = \"n.csv\"\n"), p).unwrap_err().to_string();
+        assert!(e.contains("normal_band") && e.contains("report = false"), "{e}");
+        let jump = "[model]\nbuiltin = \"body12\"\n[markers]\nfile = \"j.c3d\"\n[forces]\nfile = \"j.c3d\"\n";
+        let e = Study::from_str(&format!("{jump}[events]\nsource = \"c3d\"\n"), p).unwrap_err().to_string();
+        assert!(e.contains("[events]") && e.contains("no gait cycles"), "{e}");
+        // a normal band path is relative to the study file
+        let s = Study::from_str(&format!("{BASE}[output]\nnormal_band = \"n.csv\"\n"), Path::new("/data/study.toml")).unwrap();
+        assert_eq!(s.output.unwrap().normal_band.unwrap(), PathBuf::from("/data/n.csv"));
+    }
 }

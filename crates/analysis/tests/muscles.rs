@@ -25,7 +25,7 @@ fn winter_study() -> Option<(Study, PathBuf)> {
     }
     let path = repo().join("examples/winter_muscles/study.toml");
     let mut s = Study::load(&path).unwrap();
-    s.output = Some(myodyn_analysis::study::OutputSection { clinical: None, plots: Some(false), muscle_analysis: None });
+    s.output = Some(myodyn_analysis::study::OutputSection { clinical: None, plots: Some(false), muscle_analysis: None, report: None, normal_band: None });
     Some((s, path))
 }
 

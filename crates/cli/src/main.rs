@@ -159,7 +159,10 @@ fn run_summary(r: &runner::RunOutcome) -> String {
                 t.push_str(&format!("  gait: {n} {side} cycle(s) from {} events, {k} with kinetics (stance on a plate)\n", g.source));
             }
         }
-        None => t.push_str("  gait: no gait cycles (summary.json → gait)\n"),
+        None => match &r.no_gait_why {
+            Some(why) => t.push_str(&format!("  gait: no gait cycles: {why}\n")),
+            None => t.push_str("  gait: no gait cycles computed for this run\n"),
+        },
     }
     if !r.peaks_per_kg.is_empty() {
         t.push_str("  peak joint moments (N·m/kg, min / max):\n");
@@ -296,4 +299,38 @@ fn batch_summary(dir: &std::path::Path, r: &serde_json::Value) -> Result<()> {
 fn emit(s: &str) {
     use std::io::Write;
     let _ = std::io::stdout().write_all(s.as_bytes());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(gait: Option<runner::GaitSummary>, why: Option<&str>) -> runner::RunOutcome {
+        runner::RunOutcome {
+            family: myodyn_analysis::study::Family::Leg3,
+            files: Vec::new(),
+            warnings: vec!["a warning".into()],
+            body_mass: Some((77.5, "PROCESSING:Bodymass".into())),
+            phases: Vec::new(),
+            report: String::new(),
+            gait,
+            no_gait_why: why.map(str::to_string),
+            peaks_per_kg: vec![("knee_moment".into(), -0.5, 1.25)],
+        }
+    }
+
+    /// The end-of-run summary says what the run found: the cycles per side and where the events
+    /// came from, or why there are none (summary.json's reason, not a bare pointer to it).
+    #[test]
+    fn run_summary_says_cycles_or_why_not() {
+        let g = runner::GaitSummary { source: "c3d".into(), cycles: vec![("left".into(), 3, 1)] };
+        let s = run_summary(&outcome(Some(g), None));
+        assert!(s.contains("body mass 77.50 kg (PROCESSING:Bodymass)"), "{s}");
+        assert!(s.contains("gait: 3 left cycle(s) from c3d events, 1 with kinetics"), "{s}");
+        assert!(s.contains("knee_moment") && s.contains("+1.250") && s.contains("1 warning(s) (below)"), "{s}");
+        let s = run_summary(&outcome(None, Some("a jump has no gait cycles")));
+        assert!(s.contains("gait: no gait cycles: a jump has no gait cycles"), "{s}");
+        let s = run_summary(&outcome(None, None));
+        assert!(s.contains("gait: no gait cycles computed for this run"), "{s}");
+    }
 }
