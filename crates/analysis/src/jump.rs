@@ -1484,6 +1484,20 @@ pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet)
         }
     }
     stage_jump(&r, out, cfg.plots, path)?;
+    // the stick figure: body12's segments, the measured ground reaction at its CoP on the floor
+    // in the support frames
+    let floor = r.summary.get("ground_height_m").and_then(|v| v.as_f64()).unwrap_or(0.0);
+    let grf = (0..r.planar.time.len())
+        .map(|f| {
+            let (g, c) = (r.grf_measured[f], r.cop_measured[f]);
+            if r.planar.contact[f] && g[0].is_finite() && g[1].is_finite() && c.is_finite() {
+                vec![myodyn_report::html::GrfVector { cop: [c, floor, 0.0], force: [g[0], g[1], 0.0] }]
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    let stick = crate::run::planar_stick(&r.planar, grf);
     let s = &r.summary;
     let report = format!(
         "body12 on {}: body mass {:.2} kg ({}), take-off {:.4} s, landing {:.4} s\n  flight g = {:.3} m/s², angular-momentum drift {:.3} kg m²/s, GRF RMS {:.1} N ({:.1} % of the push-off peak)\n",
@@ -1505,6 +1519,6 @@ pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet)
         nan_tables: vec!["ground_reaction.csv", "muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv"],
         gait: None,
         no_gait: Some(JUMP_NO_GAIT.into()),
-        stick: None,
+        stick: Some(stick),
     })
 }

@@ -459,32 +459,11 @@ impl LegRun {
             }
         }
         // the stick figure: the processed landmarks, the ground reaction at its CoP
-        let mut labels: Vec<String> = Vec::new();
-        let mut idx: Vec<usize> = Vec::new();
-        let mut points: Vec<Vec<[f64; 3]>> = Vec::new();
-        let mut segments = Vec::new();
-        let mut slot = |pi: usize, seg: usize, prox: bool, labels: &mut Vec<String>, points: &mut Vec<Vec<[f64; 3]>>| -> usize {
-            if let Some(k) = idx.iter().position(|&x| x == pi) {
-                return k;
-            }
-            idx.push(pi);
-            labels.push(m.points[pi].clone());
-            points.push(r.kin.iter().map(|k| {
-                let q = if prox { k.prox[seg] } else { k.dist[seg] };
-                [q[0], q[1], 0.0]
-            }).collect());
-            idx.len() - 1
-        };
-        for (i, s) in m.segments.iter().enumerate() {
-            let a = slot(s.prox, i, true, &mut labels, &mut points);
-            let b = slot(s.dist, i, false, &mut labels, &mut points);
-            segments.push((a, b));
-        }
         let grf = match &self.ground {
             Some(g) => (0..n).map(|f| if g.contact[f] { vec![myodyn_report::html::GrfVector { cop: [g.cop[f][0], g.cop[f][1], 0.0], force: [g.force[f][0], g.force[f][1], 0.0] }] } else { Vec::new() }).collect(),
             None => Vec::new(),
         };
-        let stick = myodyn_report::html::StickFigure { time: r.time.clone(), labels, points, segments, grf, dims: 2 };
+        let stick = planar_stick(r, grf);
         let Some(ctx) = &self.gait_ctx else { return (None, Some(stick), warnings) };
         let mut plates = ctx.plates.clone();
         if plates.is_empty() {
@@ -578,4 +557,38 @@ impl LegRun {
         warnings.extend(gw);
         Ok(crate::runner::Staged { report, warnings, body_mass: mass, phases, nan_tables: vec!["muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv", "forward_trajectory.csv"], gait, no_gait: None, stick })
     }
+}
+
+/// The sagittal stick figure of a planar result: each segment's proximal and distal points
+/// (the processed landmarks, shared points drawn once), with `grf` (per frame, the ground
+/// reactions at their centres of pressure).
+pub(crate) fn planar_stick(r: &crate::planar::PlanarResult, grf: Vec<Vec<myodyn_report::html::GrfVector>>) -> myodyn_report::html::StickFigure {
+    let m = &r.model;
+    let mut labels: Vec<String> = Vec::new();
+    let mut idx: Vec<usize> = Vec::new();
+    let mut points: Vec<Vec<[f64; 3]>> = Vec::new();
+    let mut segments = Vec::new();
+    let mut slot = |pi: usize, seg: usize, prox: bool, labels: &mut Vec<String>, points: &mut Vec<Vec<[f64; 3]>>| -> usize {
+        if let Some(k) = idx.iter().position(|&x| x == pi) {
+            return k;
+        }
+        idx.push(pi);
+        labels.push(m.points[pi].clone());
+        points.push(
+            r.kin
+                .iter()
+                .map(|k| {
+                    let q = if prox { k.prox[seg] } else { k.dist[seg] };
+                    [q[0], q[1], 0.0]
+                })
+                .collect(),
+        );
+        idx.len() - 1
+    };
+    for (i, s) in m.segments.iter().enumerate() {
+        let a = slot(s.prox, i, true, &mut labels, &mut points);
+        let b = slot(s.dist, i, false, &mut labels, &mut points);
+        segments.push((a, b));
+    }
+    myodyn_report::html::StickFigure { time: r.time.clone(), labels, points, segments, grf, dims: 2 }
 }
