@@ -144,15 +144,17 @@ fn vicon_walk_cycles_are_the_files_events_and_knee_flexion_follows_plug_in_gait(
 }
 
 /// `[events] source = "kinematics"`: Zeni's coordinate method on the PSIS midpoint, heels and
-/// toes (the file's events ignored). Measured against the file's events (frames at 100 Hz):
-/// left foot strikes −3 … −5, left foot offs +1 … +2, right foot strikes −5 … −11, right foot
-/// offs +4 … +5. The issue's ±2 frames do NOT hold here: the left events of the file are the
-/// plate's (the plate route finds them within 0.06 frames), so the left offsets are the
-/// method's own bias (the heel is furthest ahead of the sacrum while it still moves forward,
-/// before contact); the file's right foot strikes come when the right heel has already
-/// stopped (see crates/gait/tests/vicon_walk.rs). This test pins what holds: the same events
-/// are found (none missed, none spurious inside the file's span), strikes early, offs late,
-/// within 12 frames.
+/// toes (the file's events ignored), against the file's events (frames at 100 Hz). Measured,
+/// worst per type: left foot strike −5, left foot off +2, right foot strike −11, right foot off
+/// +5 frames. The issue's ±2 frames hold for the left foot offs only: the file's left foot
+/// strike on the plate is the plate's own (the plate route finds it within 0.06 frames), so
+/// the left strikes' −3 … −5 are the method's own bias (the heel is furthest ahead of the
+/// pelvis while it still swings forward, before contact), and the file's right foot strikes
+/// come late: the heel's speed there is 0.19–0.38 m/s against 0.49–0.83 m/s at the left ones,
+/// and at three of the five the right toe is already down (42–44 mm high, its lowest 37 mm;
+/// measured with ezc3d; see also crates/gait/tests/vicon_walk.rs). This test pins what holds: every file event is found once
+/// (none missed, none spurious inside the file's span), strikes early and offs late, and each
+/// type's worst offset at most its measured value plus one frame (a regression fails).
 #[test]
 fn vicon_walk_kinematic_events_against_the_files() {
     let Some(c3d) = walk() else { return };
@@ -162,20 +164,42 @@ fn vicon_walk_kinematic_events_against_the_files() {
     assert!(rows.iter().all(|r| r[3] == "kinematics"));
     let kin: Vec<(String, String, f64)> = rows.iter().map(|r| (r[1].clone(), r[2].clone(), r[0].parse().unwrap())).collect();
     let c = myodyn_mocap::c3d::read(&c3d).unwrap();
-    let mut worst = 0.0f64;
-    for (side, ev, t) in file_events(&c) {
-        let near = kin.iter().filter(|k| k.0 == side && k.1 == ev).map(|k| k.2).min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs())).unwrap();
+    let fe = file_events(&c);
+    // worst |offset| per (side, event), frames, and the bound pinned from the measurement
+    let mut worst: std::collections::BTreeMap<(String, String), f64> = Default::default();
+    for (side, ev, t) in &fe {
+        let near = kin.iter().filter(|k| &k.0 == side && &k.1 == ev).map(|k| k.2).min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs())).unwrap();
         let d = (near - t) * 100.0;
         println!("  {side:5} {ev:11} file {t:.3} s  kinematics {near:.3} s  {d:+.1} frames");
-        worst = worst.max(d.abs());
+        let w = worst.entry((side.clone(), ev.clone())).or_insert(0.0);
+        *w = w.max(d.abs());
         if ev == "foot_strike" {
             assert!(d <= 0.5, "{side} strike {t}: {d:+.1}");
         } else {
             assert!(d >= -0.5, "{side} off {t}: {d:+.1}");
         }
     }
-    println!("  worst {worst:.1} frames (the issue asks for 2)");
-    assert!(worst <= 12.0);
+    // one kinematic event per file event between the file's first and last of that type
+    // (± 0.2 s, a fifth of a stride): none spurious (the file leaves out a left foot off at
+    // the end of the recording, which the kinematics find)
+    for (side, ev) in worst.keys() {
+        let ft: Vec<f64> = fe.iter().filter(|f| &f.0 == side && &f.1 == ev).map(|f| f.2).collect();
+        let (t0, t1) = (ft[0] - 0.2, ft[ft.len() - 1] + 0.2);
+        let kt: Vec<f64> = kin.iter().filter(|k| &k.0 == side && &k.1 == ev && k.2 > t0 && k.2 < t1).map(|k| k.2).collect();
+        assert_eq!(kt.len(), ft.len(), "{side} {ev}: kinematic {kt:?}, file {ft:?}");
+    }
+    for ((side, ev), w) in &worst {
+        println!("  worst {side} {ev}: {w:.1} frames (the issue asks for 2)");
+    }
+    let bound = |side: &str, ev: &str| match (side, ev) {
+        ("left", "foot_strike") => 6.0,
+        ("left", "foot_off") => 3.0,
+        ("right", "foot_strike") => 12.0,
+        _ => 6.0,
+    };
+    for ((side, ev), w) in &worst {
+        assert!(*w <= bound(side, ev), "{side} {ev}: worst {w:.1} frames");
+    }
 }
 
 fn run_example(name: &str) -> Option<(tempfile::TempDir, myodyn_analysis::runner::RunOutcome)> {
@@ -205,8 +229,70 @@ fn attr(dom: &str, name: &str) -> Option<String> {
     Some(dom[k..k + dom[k..].find('"')?].to_string())
 }
 
+/// Standard base64 (for data: URLs).
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let n = (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(A[(n >> (18 - 6 * k)) as usize & 63] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// Window of the screenshots, CSS px (= screenshot px: headless Chromium draws at scale 1).
+const WINDOW: (u32, u32) = (1280, 1100);
+
+/// The stick figure's box `[x, y, w, h]` (CSS px) on `page` opened at `#t=t` in a
+/// [`WINDOW`]-sized window: a copy of the page with a script that measures `#stick svg`.
+fn figure_box(bin: &str, profile: &Path, page: &Path, t: f64) -> [i64; 4] {
+    let html = std::fs::read_to_string(page).unwrap();
+    let probe = "<script>setTimeout(function () { var r = document.querySelector('#stick svg').getBoundingClientRect(); document.body.setAttribute('data-figure-box', [r.left, r.top, r.width, r.height].map(Math.round).join(',')); }, 300);</script></body>";
+    let copy = profile.join("measure.html");
+    std::fs::write(&copy, html.replacen("</body>", probe, 1)).unwrap();
+    let o = chrome(bin, profile).arg(format!("--window-size={},{}", WINDOW.0, WINDOW.1)).args(["--virtual-time-budget=800", "--dump-dom"]).arg(format!("file://{}#t={t}", copy.display())).output().unwrap();
+    let dom = String::from_utf8_lossy(&o.stdout);
+    let b: Vec<i64> = attr(&dom, "data-figure-box").expect("the figure was measured").split(',').map(|v| v.parse().unwrap()).collect();
+    [b[0], b[1], b[2], b[3]]
+}
+
+/// `(pixels that differ, pixels, non-white pixels of a, of b)` inside `bx` of two PNG
+/// screenshots, compared by Chromium itself (both drawn on a canvas from data: URLs).
+fn compare_region(bin: &str, profile: &Path, a: &[u8], b: &[u8], bx: [i64; 4]) -> [u64; 4] {
+    let page = format!(
+        "<!DOCTYPE html><html><body><script>\n\
+         var box = [{}, {}, {}, {}];\n\
+         function pixels(src, done) {{ var im = new Image(); im.onload = function () {{ var c = document.createElement('canvas'); c.width = im.width; c.height = im.height; var g = c.getContext('2d'); g.drawImage(im, 0, 0); var w = Math.min(box[2], im.width - box[0]), h = Math.min(box[3], im.height - box[1]); done(g.getImageData(box[0], box[1], w, h).data); }}; im.src = src; }}\n\
+         function ink(d) {{ var n = 0; for (var k = 0; k < d.length; k += 4) if (d[k] < 200 || d[k + 1] < 200 || d[k + 2] < 200) n++; return n; }}\n\
+         pixels('data:image/png;base64,{}', function (da) {{ pixels('data:image/png;base64,{}', function (db) {{\n\
+           var n = 0; for (var k = 0; k < da.length; k += 4) if (da[k] != db[k] || da[k + 1] != db[k + 1] || da[k + 2] != db[k + 2]) n++;\n\
+           document.body.setAttribute('data-result', [n, da.length / 4, ink(da), ink(db)].join(','));\n\
+         }}); }});\n\
+         </script></body></html>",
+        bx[0],
+        bx[1],
+        bx[2],
+        bx[3],
+        base64(a),
+        base64(b)
+    );
+    let p = profile.join("compare.html");
+    std::fs::write(&p, page).unwrap();
+    let o = chrome(bin, profile).args(["--virtual-time-budget=2000", "--dump-dom"]).arg(format!("file://{}", p.display())).output().unwrap();
+    let dom = String::from_utf8_lossy(&o.stdout);
+    let r: Vec<u64> = attr(&dom, "data-result").expect("the screenshots were compared").split(',').map(|v| v.parse().unwrap()).collect();
+    [r[0], r[1], r[2], r[3]]
+}
+
 /// report.html in headless Chromium: no page or console error, paused at `#t=` (the frame's
-/// time label within 0.01 s), two times give two frames and two different screenshots.
+/// time label within 0.01 s), two times give two frames, and the two screenshots differ inside
+/// the stick figure's box (the figure in two poses), which holds a drawn figure in both.
 fn check_in_browser(page: &Path, t1: f64, t2: f64) {
     let Some(bin) = chromium() else {
         println!("SKIPPED (chromium absent): {}", page.display());
@@ -227,12 +313,17 @@ fn check_in_browser(page: &Path, t1: f64, t2: f64) {
         assert!((label - t).abs() <= 0.01, "{url}: time label {label}");
         frames.push(attr(&dom, "data-frame").expect("data-frame"));
         let png = profile.path().join(format!("t{t}.png"));
-        chrome(bin, profile.path()).args(["--window-size=1280,1100", "--virtual-time-budget=800"]).arg(format!("--screenshot={}", png.display())).arg(&url).output().unwrap();
+        chrome(bin, profile.path()).arg(format!("--window-size={},{}", WINDOW.0, WINDOW.1)).args(["--virtual-time-budget=800"]).arg(format!("--screenshot={}", png.display())).arg(&url).output().unwrap();
         shots.push(std::fs::read(&png).unwrap_or_else(|e| panic!("{url}: no screenshot: {e}")));
     }
     println!("{}: #t={t1} frame {}, #t={t2} frame {}", page.display(), frames[0], frames[1]);
     assert_ne!(frames[0], frames[1]);
-    assert_ne!(shots[0], shots[1], "the two screenshots are identical");
+    let bx = figure_box(bin, profile.path(), page, t1);
+    assert!(bx[2] > 100 && bx[3] > 100 && bx[1] + bx[3] <= i64::from(WINDOW.1), "the stick figure {bx:?} is not inside the screenshot");
+    let [diff, total, ink1, ink2] = compare_region(bin, profile.path(), &shots[0], &shots[1], bx);
+    println!("  stick figure box {bx:?}: {diff} of {total} pixels differ between #t={t1} and #t={t2}; drawn pixels {ink1} / {ink2}");
+    assert!(ink1 > 300 && ink2 > 300, "no figure drawn in the box: {ink1} / {ink2} pixels");
+    assert!(diff as f64 > 0.005 * total as f64, "the figure looks the same at both times: {diff} of {total} pixels differ");
 }
 
 fn example_gait_tables(name: &str, t1: f64, t2: f64) {
@@ -271,7 +362,8 @@ fn opensim_gait_example_writes_gait_tables_and_a_report_that_renders() {
     example_gait_tables("opensim_gait", 0.7, 1.3);
 }
 
-/// A jump has no gait cycles: no cycle tables, the reason in summary.json, and a report.
+/// A jump has no gait cycles: no cycle tables, the reason in summary.json, and a report with
+/// body12's stick figure (two poses: the countermovement at 0.4 s, the flight at 0.9 s).
 #[test]
 fn jump_writes_a_report_and_no_cycle_tables() {
     let Some((dir, r)) = run_example("jump") else { return };
@@ -283,4 +375,39 @@ fn jump_writes_a_report_and_no_cycle_tables() {
     }
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["gait"]["why"].as_str().unwrap().contains("a jump has no gait cycles"), "{}", summary["gait"]);
+    check_in_browser(&out.join("report.html"), 0.4, 0.9);
+}
+
+/// `[output] report = false` writes no report.html; `[output] normal_band` draws the band
+/// (here: Winter's own mean ± SD columns for the knee, as a lab's normal file would hold them)
+/// and names it; a band quantity that no plot shows is a warning.
+#[test]
+fn report_switch_and_normal_band() {
+    let study = Path::new(EXAMPLES).join("winter/study.toml");
+    let base = std::fs::read_to_string(&study).unwrap();
+    let s = myodyn_analysis::study::Study::load(&study).unwrap();
+    if let Some(p) = s.input_files().iter().find(|p| !p.exists()) {
+        println!("SKIPPED (data absent): {}", p.display());
+        return;
+    }
+    let data = Path::new(DATA).join("winter-gait");
+    let base = base.replace("../../../shared/data/winter-gait", &data.display().to_string());
+    let (dir, _) = run_text(&base.replace("[output]\nclinical = true", "[output]\nclinical = true\nreport = false"));
+    assert!(!dir.path().join("out/report.html").exists());
+    assert!(dir.path().join("out/gait_cycles_mean.csv").exists());
+    // a normal band: percent, knee_flexion_deg_mean/_sd (from this run's mean, sd set to 5°) and
+    // a quantity no plot has
+    let (h, rows) = csv(&dir.path().join("out/gait_cycles_mean.csv"));
+    let m = col(&h, "knee_flexion_deg_mean");
+    let mut band = String::from("percent,knee_flexion_deg_mean,knee_flexion_deg_sd,pelvis_tilt_deg_mean,pelvis_tilt_deg_sd\n");
+    for r in &rows {
+        band.push_str(&format!("{},{},5,0,1\n", r[1], r[m]));
+    }
+    let bp = dir.path().join("normal.csv");
+    std::fs::write(&bp, band).unwrap();
+    let text = base.replace("[output]\nclinical = true", &format!("[output]\nclinical = true\nnormal_band = \"{}\"", bp.display()));
+    let (dir2, r) = run_text(&text);
+    let html = std::fs::read_to_string(dir2.path().join("out/report.html")).unwrap();
+    assert!(html.contains("Normal (normal.csv)"));
+    assert!(r.warnings.iter().any(|w| w.contains("normal band") && w.contains("pelvis_tilt_deg")), "{:?}", r.warnings);
 }
