@@ -151,7 +151,14 @@ fn run_summary(r: &runner::RunOutcome) -> String {
         t.push_str(&format!("  body mass {m:.2} kg ({src})\n"));
     }
     for p in &r.phases {
-        t.push_str(&format!("  {}{} {:.4}–{:.4} s\n", p.kind, p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
+        // the planar leg's stance / swing are its plate force on or off (a foot on the floor
+        // beside the plates is not in swing): said so, the gait events being the cycles' own
+        let kind = match p.kind.as_str() {
+            "stance" => "plate contact",
+            "swing" => "no plate contact",
+            k => k,
+        };
+        t.push_str(&format!("  {kind}{} {:.4}–{:.4} s\n", p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
     }
     match &r.gait {
         Some(g) => {
@@ -311,7 +318,10 @@ mod tests {
             files: Vec::new(),
             warnings: vec!["a warning".into()],
             body_mass: Some((77.5, "PROCESSING:Bodymass".into())),
-            phases: Vec::new(),
+            phases: vec![
+                runner::PhaseRow { kind: "swing".into(), side: Some("left".into()), start_s: 0.62, end_s: 2.69 },
+                runner::PhaseRow { kind: "stance".into(), side: Some("left".into()), start_s: 2.7, end_s: 3.38 },
+            ],
             report: String::new(),
             gait,
             no_gait_why: why.map(str::to_string),
@@ -327,6 +337,9 @@ mod tests {
         let s = run_summary(&outcome(Some(g), None));
         assert!(s.contains("body mass 77.50 kg (PROCESSING:Bodymass)"), "{s}");
         assert!(s.contains("gait: 3 left cycle(s) from c3d events, 1 with kinetics"), "{s}");
+        // the leg's phases are plate contact, not the gait's stance and swing
+        assert!(s.contains("no plate contact (left) 0.6200–2.6900 s") && s.contains("  plate contact (left) 2.7000–3.3800 s"), "{s}");
+        assert!(!s.lines().any(|l| l.starts_with("  swing") || l.starts_with("  stance")), "{s}");
         assert!(s.contains("knee_moment") && s.contains("+1.250") && s.contains("1 warning(s) (below)"), "{s}");
         let s = run_summary(&outcome(None, Some("a jump has no gait cycles")));
         assert!(s.contains("gait: no gait cycles: a jump has no gait cycles"), "{s}");
