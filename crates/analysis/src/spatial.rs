@@ -92,7 +92,10 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             summary.insert("landing_s".into(), json!(trial.flight.1));
             summary.insert("plate_offset_window_s".into(), json!(trial.offset_window_s));
             out.write_json("summary.json", &serde_json::Value::Object(summary))?;
-            Ok(Staged { report, warnings, body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())), phases: trial.phase_rows(), nan_tables: Vec::new(), gait: None, no_gait: Some(crate::jump::JUMP_NO_GAIT.into()), stick: None })
+            // the stick figure: the consistent landmarks (ground axes X forward, Y up, Z right)
+            let (labels, segments) = jump::stick_figure_lines();
+            let stick = myodyn_report::html::StickFigure { time: r.time.clone(), labels, points: r.consistent_landmarks.clone(), segments, grf: Vec::new(), dims: 3 };
+            Ok(Staged { report, warnings, body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())), phases: trial.phase_rows(), nan_tables: Vec::new(), gait: None, no_gait: Some(crate::jump::JUMP_NO_GAIT.into()), stick: Some(stick) })
         }
         Family::Body44Legs => {
             let vertical_axis = study.lab.vertical.as_deref().and_then(Axis::parse).map_or(1, |a| a.index);
@@ -120,7 +123,13 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             );
             body44::write_outputs(&r, out.staging_dir())?;
             out.adopt_staged()?;
-            Ok(Staged { report, warnings: Vec::new(), body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new(), gait: None, no_gait: Some("body44_legs runs do not compute gait cycles yet (its walking trial gets report.html only)".into()), stick: None })
+            // the stick figure: the consistent landmarks, in the data's axes when they are Y up
+            // (the report's 3D view is Y up; another vertical axis gets no figure)
+            let stick = (vertical_axis == 1).then(|| {
+                let (labels, segments) = body44::legs_stick_figure_lines();
+                myodyn_report::html::StickFigure { time: r.time.clone(), labels, points: r.consistent_landmarks.clone(), segments, grf: Vec::new(), dims: 3 }
+            });
+            Ok(Staged { report, warnings: Vec::new(), body_mass: Some((mass_kg, "study ([subject] mass_kg)".into())), phases: Vec::new(), nan_tables: Vec::new(), gait: None, no_gait: Some("body44_legs runs do not compute gait cycles yet (its walking trial gets report.html only)".into()), stick })
         }
         _ => bail!("internal: run_spatial called for {}", study.family.name()),
     }

@@ -43,6 +43,10 @@ fn run_example(name: &str) {
         before > 1e-3,
         "{name}: markers should not be rigid: before = {before}"
     );
+    // report.html with the 3D stick figure of the consistent landmarks
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let data = &html[html.find("id=\"report-data\"").expect("report data")..];
+    assert!(data.contains("\"dims\":3") && data.contains("\"RKJC\"") && data.contains("\"LAJC\""), "{name}: no 3D stick figure in report.html");
     // no staging folder left behind
     let left: Vec<_> = std::fs::read_dir(&out)
         .unwrap()

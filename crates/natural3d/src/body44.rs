@@ -753,6 +753,24 @@ pub(crate) fn hjc_local(w: f64) -> [Vector3<f64>; 2] {
     ]
 }
 
+/// The names of [`LegsResult::consistent_landmarks`], in their order (`R`/`L` prefix per
+/// side), and the lines of a stick figure between them (index pairs): the pelvis triangle, the
+/// hip centres, per leg hip → knee → ankle → heel → toe → ankle.
+pub fn legs_stick_figure_lines() -> (Vec<String>, Vec<(usize, usize)>) {
+    let mut names: Vec<String> = ["RASIS", "LASIS", "SACR"].iter().map(|s| s.to_string()).collect();
+    for side in ["R", "L"] {
+        for k in ["HJC", "KJC", "AJC", "HEEL", "TOE", "KAX", "AAX"] {
+            names.push(format!("{side}{k}"));
+        }
+    }
+    let leg = |s: usize, k: usize| 3 + 7 * s + k;
+    let mut lines = vec![(0, 1), (1, 2), (2, 0), (leg(0, 0), leg(1, 0))];
+    for s in 0..2 {
+        lines.extend([(leg(s, 0), leg(s, 1)), (leg(s, 1), leg(s, 2)), (leg(s, 2), leg(s, 3)), (leg(s, 3), leg(s, 4)), (leg(s, 4), leg(s, 2))]);
+    }
+    (names, lines)
+}
+
 /// Runs the lower-limb part of body44 on a walking (or jumping) trial.
 ///
 /// `walk`: the trial's markers; `static_trial`: a standing trial with the knee and ankle

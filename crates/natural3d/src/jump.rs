@@ -337,6 +337,32 @@ mod lmk {
     pub const N: usize = 29;
 }
 
+/// The names of [`JumpResult::consistent_landmarks`], in their order (`R`/`L` prefix per side),
+/// and the lines of a stick figure between them (index pairs): the pelvis triangle, the hip
+/// centres and T12, T12–C7–neck/head point, the head triangle, per leg hip → knee → ankle →
+/// heel → toe → ankle, per arm C7 → shoulder → elbow → wrist.
+pub fn stick_figure_lines() -> (Vec<String>, Vec<(usize, usize)>) {
+    use lmk::*;
+    let mut names: Vec<String> = ["RASI", "LASI", "SACR", "T12", "C7", "HN", "THEA", "FHEA", "RHEA"].iter().map(|s| s.to_string()).collect();
+    for side in ["R", "L"] {
+        for k in ["HJC", "KJC", "AJC", "HEEL", "TOE", "KLAT", "ALAT"] {
+            names.push(format!("{side}{k}"));
+        }
+    }
+    for side in ["R", "L"] {
+        for k in ["SJC", "EJC", "WJC"] {
+            names.push(format!("{side}{k}"));
+        }
+    }
+    debug_assert_eq!(names.len(), N);
+    let mut lines = vec![(RASI, LASI), (LASI, SACR), (SACR, RASI), (leg(0, 0), leg(1, 0)), (T12, leg(0, 0)), (T12, leg(1, 0)), (T12, C7), (C7, HN), (THEA, FHEA), (FHEA, RHEA), (RHEA, THEA)];
+    for s in 0..2 {
+        lines.extend([(leg(s, 0), leg(s, 1)), (leg(s, 1), leg(s, 2)), (leg(s, 2), leg(s, 3)), (leg(s, 3), leg(s, 4)), (leg(s, 4), leg(s, 2))]);
+        lines.extend([(C7, arm(s, 0)), (arm(s, 0), arm(s, 1)), (arm(s, 1), arm(s, 2))]);
+    }
+    (names, lines)
+}
+
 /// Runs body44 (16 segments, 44 DOF) on a full-body C3D trial with two force plates (the
 /// vertical jump of the data set): landmarks → consistent kinematics → net torques about every
 /// joint's anatomical axes and all reaction forces. See the module docs.

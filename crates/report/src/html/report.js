@@ -320,7 +320,8 @@
   var slider = htmlEl('input', { type: 'range', id: 'slider', min: 0, max: nf - 1, step: 1, value: 0, 'aria-label': 'time' }, null, controls);
   var tlabel = htmlEl('span', { id: 'tlabel' }, '', controls);
   htmlEl('div', { 'class': 'hint' }, (is3 ? 'Drag to rotate. ' : 'Sagittal view, forward to the right. ') +
-    'Ground reaction in magenta at the centre of pressure. Open with #t=1.25 for a paused frame.', stickDiv);
+    (S.grf.length ? 'Ground reaction in magenta at the centre of pressure. ' : 'No ground reaction drawn (this model gives none to the figure). ') +
+    'Open with #t=1.25 for a paused frame.', stickDiv);
 
   var frame = 0;
   function hide(e) { e.setAttribute('visibility', 'hidden'); }
