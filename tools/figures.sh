@@ -4,8 +4,8 @@
 #
 #   bash tools/figures.sh            (needs Debian's chromium and ../shared/data)
 #
-# 1. builds the CLI (debug) and runs examples/lab_walk, examples/winter, examples/opensim_gait
-#    and examples/jump into target/figures/<name>;
+# 1. builds the CLI (debug) and runs examples/lab_walk, winter, opensim_gait, jump, body44_jump
+#    and body44_walk into target/figures/<name>
 #    (and examples/winter_swing and examples/winter_muscles for the guide's SVG plots);
 # 2. takes a headless-Chromium screenshot of each report.html#t=T (opened paused at T) into
 #    docs/img/<name>_report.png (1100 × 1000 px: the page's top, the stick figure, the summary
@@ -21,7 +21,7 @@ command -v chromium >/dev/null 2>&1 || { echo "chromium is not installed (apt-ge
 mkdir -p "$OUT" "$FIG"
 (cd "$ROOT" && nice cargo build -q -p myodyn)
 BIN=$ROOT/target/debug/myodyn
-for spec in lab_walk:2.9 winter:0.5 opensim_gait:1.0 jump:0.9; do
+for spec in lab_walk:2.9 winter:0.5 opensim_gait:1.0 jump:0.9 body44_jump:0.9 body44_walk:1.0; do
   name=${spec%%:*}; t=${spec#*:}
   rm -rf "$OUT/$name"
   (cd "$ROOT" && "$BIN" run "examples/$name/study.toml" --out "$OUT/$name" >"$OUT/$name.log" 2>&1) || { cat "$OUT/$name.log"; exit 1; }
