@@ -16,7 +16,7 @@
 use crate::study::Study;
 use crate::Result;
 use myodyn_gait::cycles::{cycles, normalise, Cycle, NormalisedCycles, Quantity, SideSeries};
-use myodyn_gait::events::{detect, events_csv, EventInputs, EventKind, FootForce, FootMarkers, GaitEvent, KinematicInput, KinematicOptions, LabelledEvent, PlateThresholds};
+use myodyn_gait::events::{calibrated_kinematics, detect, from_kinematics, from_plates, events_csv, EventInputs, EventKind, FootForce, FootMarkers, FootSagittal, GaitEvent, KinematicInput, KinematicOptions, LabelledEvent, PlateThresholds};
 use myodyn_gait::spatiotemporal::{spatiotemporal, Heel};
 use myodyn_gait::Side;
 use myodyn_report::OutputSet;
@@ -49,6 +49,9 @@ pub struct ProgressionMarkers {
     pub pelvis_x: Vec<f64>,
     /// `(side, heel x, toe x)`.
     pub feet: Vec<(Side, Vec<f64>, Vec<f64>)>,
+    /// `(side, heel [x, y up], toe [x, y up])`: the feet in the sagittal plane, for the
+    /// plate-calibrated refinement of the kinematic events (empty: Zeni's events as they are).
+    pub sagittal: Vec<(Side, Vec<[f64; 2]>, Vec<[f64; 2]>)>,
     /// What was used (for summary.json), e.g. `pelvis = mean of LPSI, RPSI; left heel LHEE`.
     pub description: String,
 }
@@ -136,10 +139,11 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
     let feet: Vec<FootForce> = trial.plates.iter().zip(&valid).map(|(p, v)| FootForce { side: p.side, time: &p.time, fz: &p.fz, valid: v }).collect();
     let th = PlateThresholds { on_n: trial.threshold_n, off_n: 0.5 * trial.threshold_n };
     let kin_feet: Vec<FootMarkers> = trial.kinematics.as_ref().map(|k| k.feet.iter().map(|(s, h, t)| FootMarkers { side: *s, heel_x: h, toe_x: t }).collect()).unwrap_or_default();
+    let kin_sag: Vec<FootSagittal> = trial.kinematics.as_ref().map(|k| k.sagittal.iter().map(|(s, h, t)| FootSagittal { side: *s, heel: h, toe: t }).collect()).unwrap_or_default();
     let inputs = EventInputs {
         c3d: labelled.as_deref(),
         plates: if feet.is_empty() { None } else { Some((&feet, th)) },
-        kinematics: trial.kinematics.as_ref().map(|k| KinematicInput { time: &trial.time, pelvis_x: &k.pelvis_x, feet: &kin_feet, options: KinematicOptions::default() }),
+        kinematics: trial.kinematics.as_ref().map(|k| KinematicInput { time: &trial.time, pelvis_x: &k.pelvis_x, feet: &kin_feet, sagittal: &kin_sag, options: KinematicOptions::default() }),
     };
     let (mut events, source) = match detect(choice, &inputs) {
         Ok(r) => r,
@@ -147,6 +151,20 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
             return Ok(Err(format!("gait events: {e}; no gait cycle tables are written (give [events] pelvis / heel / toe markers for the kinematic route, or a C3D with its events)")));
         }
         Err(e) => bail!(Study, "[events] source: {e}"),
+    };
+    // what the kinematic route calibrated on the plate's own events (for summary.json)
+    let calibration = match (&inputs.kinematics, inputs.plates) {
+        (Some(k), Some((f, th))) if source == myodyn_gait::events::EventSource::Kinematics && !k.sagittal.is_empty() => {
+            let zeni = from_kinematics(k.time, k.pelvis_x, k.feet, k.options).map_err(|e| err!(Check, "gait events: {e}"))?;
+            let plate = from_plates(f, th).map_err(|e| err!(Check, "gait events: {e}"))?;
+            let (_, cal) = calibrated_kinematics(k.time, &zeni, &plate, k.sagittal, k.options).map_err(|e| err!(Check, "gait events: {e}"))?;
+            Some(json!({
+                "method": "Zeni's events moved to the nearest crossing of the value at the plate's own events (the other side's where a side has none): foot strike, the heel's sagittal speed falling (m/s); foot off, the toe's height above its lowest in the trial rising (m)",
+                "levels": cal.levels.iter().map(|l| json!({"side": l.side.as_str(), "event": l.kind.as_str(), "value": l.value, "unit": if l.kind == EventKind::FootStrike { "m/s" } else { "m" }, "plate_events": l.plate_events, "from_side": l.from_side.as_str()})).collect::<Vec<_>>(),
+                "refined": cal.refined, "kept_zeni": cal.kept_zeni,
+            }))
+        }
+        _ => None,
     };
     let (t0, t1) = (trial.time[0], trial.time[n - 1]);
     events.retain(|e| e.time >= t0 - 1e-9 && e.time <= t1 + 1e-9);
@@ -194,6 +212,7 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         "events_source": source.as_str(), "events_requested": study.events.as_ref().and_then(|e| e.source.clone()).unwrap_or_else(|| "auto".into()),
         "events": events.len(), "sides": per_side,
         "kinematic_markers": trial.kinematics.as_ref().map(|k| k.description.clone()),
+        "kinematic_calibration": calibration,
         "kinetics_rule": format!("kinetic quantities only over cycles whose stance was on a plate: one contact of the foot's plate force ≥ {} N holding the middle of the stance and beginning and ending within {} % of the cycle of its foot strike and foot off", trial.threshold_n, PLATE_EVENT_TOLERANCE * 100.0),
         "convention": "Plug-in Gait: angles in degrees, flexion / dorsiflexion positive; internal moments per kg, extensor (hip, knee) and plantarflexor (ankle) positive; powers per kg, generation positive; reactions per body weight",
         "files": files,

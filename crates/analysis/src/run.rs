@@ -482,10 +482,12 @@ impl LegRun {
             };
             let pel: Option<Vec<Vec<[f64; 3]>>> = ctx.pelvis.iter().map(|l| at(l)).collect();
             let mut feet = Vec::new();
+            let mut sagittal = Vec::new();
             let mut desc = Vec::new();
             for (s, heel, toe) in &ctx.feet {
                 if let (Some(h), Some(t)) = (heel.as_deref().and_then(at), toe.as_deref().and_then(at)) {
                     feet.push((*s, h.iter().map(|p| p[0]).collect::<Vec<f64>>(), t.iter().map(|p| p[0]).collect::<Vec<f64>>()));
+                    sagittal.push((*s, h.iter().map(|p| [p[0], p[1]]).collect::<Vec<[f64; 2]>>(), t.iter().map(|p| [p[0], p[1]]).collect::<Vec<[f64; 2]>>()));
                     desc.push(format!("{s} heel {}, toe {}", heel.as_deref().unwrap_or(""), toe.as_deref().unwrap_or("")));
                 }
                 if let Some(h) = heel.as_deref().and_then(at) {
@@ -495,7 +497,7 @@ impl LegRun {
             match pel {
                 Some(p) if !p.is_empty() && !feet.is_empty() => {
                     let px: Vec<f64> = (0..n).map(|f| p.iter().map(|v| v[f][0]).sum::<f64>() / p.len() as f64).collect();
-                    kinematics = Some(crate::gait_stage::ProgressionMarkers { pelvis_x: px, feet, description: format!("pelvis = mean of {}; {}", ctx.pelvis.join(", "), desc.join("; ")) });
+                    kinematics = Some(crate::gait_stage::ProgressionMarkers { pelvis_x: px, feet, sagittal, description: format!("pelvis = mean of {}; {}", ctx.pelvis.join(", "), desc.join("; ")) });
                 }
                 _ => {}
             }

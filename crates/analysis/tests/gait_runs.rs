@@ -5,7 +5,8 @@
 //!   cycles are the file's; the mean knee flexion over them follows Plug-in Gait's LKneeAngles
 //!   (sagittal X component, stored in the same file, averaged over the same cycles here with
 //!   myodyn_gait's resampling, which tests/golden of myodyn-gait checks against numpy.interp);
-//!   with `source = "kinematics"` the events are Zeni's and their distance to the file's is
+//!   with `source = "kinematics"` the events are Zeni's moved to the marker state at the plate's own
+//!   instants (events.rs: calibrated_kinematics), and their distance to the file's is
 //!   measured.
 //! - examples/winter and examples/opensim_gait: the gait tables and report.html are written;
 //!   the report renders in headless Chromium without errors, `#t=` at two times shows two
@@ -143,18 +144,20 @@ fn vicon_walk_cycles_are_the_files_events_and_knee_flexion_follows_plug_in_gait(
     assert!(html.contains("Knee flexion") && !html.contains("src=\"http"));
 }
 
-/// `[events] source = "kinematics"`: Zeni's coordinate method on the PSIS midpoint, heels and
-/// toes (the file's events ignored), against the file's events (frames at 100 Hz). Measured,
-/// worst per type: left foot strike −5, left foot off +2, right foot strike −11, right foot off
-/// +5 frames. The issue's ±2 frames hold for the left foot offs only: the file's left foot
-/// strike on the plate is the plate's own (the plate route finds it within 0.06 frames), so
-/// the left strikes' −3 … −5 are the method's own bias (the heel is furthest ahead of the
-/// pelvis while it still swings forward, before contact), and the file's right foot strikes
-/// come late: the heel's speed there is 0.19–0.38 m/s against 0.49–0.83 m/s at the left ones,
-/// and at three of the five the right toe is already down (42–44 mm high, its lowest 37 mm;
-/// measured with ezc3d; see also crates/gait/tests/vicon_walk.rs). This test pins what holds: every file event is found once
-/// (none missed, none spurious inside the file's span), strikes early and offs late, and each
-/// type's worst offset at most its measured value plus one frame (a regression fails).
+/// `[events] source = "kinematics"` (the file's events ignored) against the file's events
+/// (frames at 100 Hz). The plate gives one left foot strike and foot off (its force, not the
+/// file's EVENT group); Zeni's events (PSIS midpoint, heels, toes) say which stride each event
+/// is, and move to where the heel's sagittal speed (foot strike) / the toe's height above its
+/// lowest (foot off) pass their values at the plate's instants; the right foot uses the left's
+/// levels. Measured, worst per type: left foot strike 1.7, left foot off 0.3, right foot strike
+/// 7.8, right foot off 2.4 frames (Zeni alone: 5, 2, 11, 5). The issue's ±2 frames hold on
+/// the left; the file's right foot strikes are 2.8–7.8 frames after the heel's speed falls to the
+/// left's level: at the last three the right heel has been at rest (its lowest) 4–5 frames and
+/// is rising again, and the toe is down (measured with ezc3d), so no heel state at the left's
+/// plate strike reproduces them. The test pins: the plate's own two instants reproduced
+/// within half a frame, every file event found once (none missed, none spurious inside the
+/// file's span), the left within the issue's 2 frames, the right at most its measured worst
+/// (a regression fails).
 #[test]
 fn vicon_walk_kinematic_events_against_the_files() {
     let Some(c3d) = walk() else { return };
@@ -173,11 +176,19 @@ fn vicon_walk_kinematic_events_against_the_files() {
         println!("  {side:5} {ev:11} file {t:.3} s  kinematics {near:.3} s  {d:+.1} frames");
         let w = worst.entry((side.clone(), ev.clone())).or_insert(0.0);
         *w = w.max(d.abs());
-        if ev == "foot_strike" {
-            assert!(d <= 0.5, "{side} strike {t}: {d:+.1}");
-        } else {
-            assert!(d >= -0.5, "{side} off {t}: {d:+.1}");
-        }
+    }
+    // the calibration: one left plate strike and off, the right side mirrored from the left
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap()).unwrap();
+    let cal = &summary["gait"]["kinematic_calibration"];
+    println!("{}", serde_json::to_string_pretty(cal).unwrap());
+    let levels = cal["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 4, "{cal}");
+    assert!(levels.iter().all(|l| l["from_side"] == "left" && l["plate_events"] == 1), "{cal}");
+    assert_eq!(cal["kept_zeni"], 0, "{cal}");
+    // the plate's own instants (the file's left strike 2.732 s and off 3.38 s) come back
+    for (ev, t) in [("foot_strike", 2.732), ("foot_off", 3.38)] {
+        let near = kin.iter().filter(|k| k.0 == "left" && k.1 == ev).map(|k| (k.2 - t).abs()).fold(f64::INFINITY, f64::min);
+        assert!(near * 100.0 <= 0.5, "left {ev} at the plate: {:.2} frames", near * 100.0);
     }
     // one kinematic event per file event between the file's first and last of that type
     // (± 0.2 s, a fifth of a stride): none spurious (the file leaves out a left foot off at
@@ -192,10 +203,9 @@ fn vicon_walk_kinematic_events_against_the_files() {
         println!("  worst {side} {ev}: {w:.1} frames (the issue asks for 2)");
     }
     let bound = |side: &str, ev: &str| match (side, ev) {
-        ("left", "foot_strike") => 6.0,
-        ("left", "foot_off") => 3.0,
-        ("right", "foot_strike") => 12.0,
-        _ => 6.0,
+        ("left", _) => 2.0,
+        ("right", "foot_strike") => 8.0,
+        _ => 2.5,
     };
     for ((side, ev), w) in &worst {
         assert!(*w <= bound(side, ev), "{side} {ev}: worst {w:.1} frames");

@@ -9,6 +9,9 @@
 //!   gait events during treadmill and overground walking using kinematic data*, Gait & Posture
 //!   27:710–714, coordinate-based method: foot strike at the maxima of heel − pelvis along the
 //!   progression axis, foot off at the minima of toe − pelvis.
+//! - [`calibrated_kinematics`]: Zeni's events moved to the marker state (heel sagittal speed,
+//!   toe height above its lowest) that the trial's own plate events show; [`detect`]'s
+//!   kinematic route uses it when plate force and sagittal markers are given.
 //!
 //! [`detect`] picks one according to a [`SourceChoice`] (`auto | c3d | plates | kinematics`).
 //! Times are those of the inputs (for a C3D, t = (frame − 1) / rate with absolute frame numbers,
@@ -44,7 +47,7 @@ pub enum EventSource {
     C3d,
     /// Vertical force of a plate under the foot.
     Plates,
-    /// Marker kinematics (Zeni et al. 2008).
+    /// Marker kinematics (Zeni et al. 2008, refined on the plate's instants when there are any).
     Kinematics,
 }
 
@@ -411,6 +414,245 @@ pub fn from_kinematics(
     Ok(out)
 }
 
+/// Heel and toe of one foot in the sagittal plane, `[progression, vertical]`, m (NaN where
+/// missing), at the kinematic route's frame times.
+#[derive(Debug, Clone, Copy)]
+pub struct FootSagittal<'a> {
+    /// Side.
+    pub side: Side,
+    /// Heel marker `[x forward, y up]`.
+    pub heel: &'a [[f64; 2]],
+    /// Toe marker `[x forward, y up]`.
+    pub toe: &'a [[f64; 2]],
+}
+
+/// The calibration of [`calibrated_kinematics`] for one side and event kind.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CalibrationLevel {
+    /// Side whose events use the level.
+    pub side: Side,
+    /// Foot strike (the heel's sagittal speed falling through the level, m/s) or foot off (the
+    /// toe's height above its lowest in the trial rising through it, m).
+    pub kind: EventKind,
+    /// The signal's value at the plate's event (median over that side's plate events of the
+    /// kind): m/s for a foot strike, m for a foot off.
+    pub value: f64,
+    /// Number of plate events it is taken from.
+    pub plate_events: usize,
+    /// The side whose plate events gave it (the other side's when this one has none).
+    pub from_side: Side,
+}
+
+/// What [`calibrated_kinematics`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Calibration {
+    /// Levels per side and kind (absent: that kind kept Zeni's events).
+    pub levels: Vec<CalibrationLevel>,
+    /// Events moved to their speed crossing.
+    pub refined: usize,
+    /// Events kept at Zeni's time (no crossing of the level within ± `half_window_s`).
+    pub kept_zeni: usize,
+}
+
+/// Sagittal speed of a marker, m/s, by central differences (one-sided at the ends); NaN where a
+/// neighbour needed is missing.
+fn sagittal_speed(time: &[f64], p: &[[f64; 2]]) -> Vec<f64> {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            if a == b {
+                return f64::NAN;
+            }
+            let dt = time[b] - time[a];
+            let (vx, vy) = ((p[b][0] - p[a][0]) / dt, (p[b][1] - p[a][1]) / dt);
+            vx.hypot(vy)
+        })
+        .collect()
+}
+
+/// Linear interpolation of `v` at time `t` (NaN outside `time` or next to a missing sample).
+fn value_at(time: &[f64], v: &[f64], t: f64) -> f64 {
+    let n = time.len();
+    if n < 2 || !(t >= time[0] && t <= time[n - 1]) {
+        return f64::NAN;
+    }
+    let k = time.partition_point(|&x| x <= t).clamp(1, n - 1);
+    let (t0, t1) = (time[k - 1], time[k]);
+    let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+    v[k - 1] * (1.0 - w) + v[k] * w
+}
+
+/// Time of the crossing of `level` by `v` (falling when `rising` is false) nearest to `t0`
+/// within ± `half` seconds, by linear interpolation between frames.
+fn nearest_crossing(
+    time: &[f64],
+    v: &[f64],
+    level: f64,
+    rising: bool,
+    t0: f64,
+    half: f64,
+) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for i in 0..time.len().saturating_sub(1) {
+        if (time[i + 1] - t0).abs() > half + 1e-9 && (time[i] - t0).abs() > half + 1e-9 {
+            continue;
+        }
+        let (a, b) = (v[i], v[i + 1]);
+        if !(a.is_finite() && b.is_finite()) {
+            continue;
+        }
+        let crosses = if rising {
+            a < level && b >= level
+        } else {
+            a > level && b <= level
+        };
+        if !crosses {
+            continue;
+        }
+        let t = crossing(time[i], a, time[i + 1], b, level);
+        if (t - t0).abs() <= half && best.is_none_or(|x| (t - t0).abs() < (x - t0).abs()) {
+            best = Some(t);
+        }
+    }
+    best
+}
+
+/// Zeni's events moved to the instant at which the foot's marker state matches its state at the
+/// plate's own events of the trial ("calibrate on the plate, detect by the same marker state",
+/// as Vicon Nexus's autocorrelated events do).
+///
+/// The marker state, per event, is one that changes steeply and monotonically through the event:
+/// - foot strike: the heel's sagittal speed (progression and vertical), falling through the
+///   level as the heel comes to rest on the floor (Ghoussayni et al. 2004, *Assessment and
+///   validation of a simple automated method for the detection of gait events and intervals*,
+///   Gait & Posture 20:266–272, with their fixed 50 mm/s replaced by the trial's plate level).
+///   The heel's height is flat there (it nears its minimum with vanishing speed), so a height
+///   crossing is ill-conditioned;
+/// - foot off: the toe's height above its lowest in the trial (its height on the floor, which
+///   removes the marker's mounting height, so that the other foot can use the level), rising
+///   through the level as the toe lifts. The toe's speed is not monotonic there (the toe
+///   marker rolls forward over the metatarsal heads at push-off).
+///
+/// (time, Zeni's events, plate events, heel and toe in the sagittal plane; options) =>
+/// (events, calibration)
+/// 1. Level per side and kind: the signal at each plate foot strike / foot off of that side
+///    (interpolated to the plate's time; median over them). A side without a plate event of the
+///    kind takes the other side's level; no plate event of the kind at all: that kind keeps
+///    Zeni's events.
+/// 2. Each of Zeni's events (which says which stride it is: one event per stride, none added)
+///    moves to the crossing of its level (heel speed falling, toe height rising) nearest to it
+///    within ± `half_window_s`, timed by linear interpolation between frames. Without such a
+///    crossing, or without the foot's sagittal markers, the event stays Zeni's.
+///
+/// The plate events are not returned: the events are all the markers'.
+pub fn calibrated_kinematics(
+    time: &[f64],
+    zeni: &[GaitEvent],
+    plate: &[GaitEvent],
+    feet: &[FootSagittal<'_>],
+    opts: KinematicOptions,
+) -> Result<(Vec<GaitEvent>, Calibration), GaitError> {
+    let mut speeds: Vec<(Side, Vec<f64>, Vec<f64>)> = Vec::new();
+    for f in feet {
+        check_series(&format!("{} heel (sagittal)", f.side), time, f.heel.len())?;
+        check_series(&format!("{} toe (sagittal)", f.side), time, f.toe.len())?;
+        // the toe's height above its lowest finite value in the trial (its height on the floor)
+        let low = f
+            .toe
+            .iter()
+            .map(|p| p[1])
+            .filter(|y| y.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let toe_h: Vec<f64> = f.toe.iter().map(|p| p[1] - low).collect();
+        speeds.push((f.side, sagittal_speed(time, f.heel), toe_h));
+    }
+    let speed_of = |side: Side, kind: EventKind| {
+        speeds.iter().find(|s| s.0 == side).map(|s| match kind {
+            EventKind::FootStrike => &s.1,
+            EventKind::FootOff => &s.2,
+        })
+    };
+    let mut cal = Calibration::default();
+    let mut own: Vec<(Side, EventKind, f64, usize)> = Vec::new();
+    for side in Side::BOTH {
+        for kind in [EventKind::FootStrike, EventKind::FootOff] {
+            let Some(v) = speed_of(side, kind) else {
+                continue;
+            };
+            let mut at: Vec<f64> = plate
+                .iter()
+                .filter(|e| e.side == side && e.kind == kind)
+                .map(|e| value_at(time, v, e.time))
+                .filter(|x| x.is_finite())
+                .collect();
+            if at.is_empty() {
+                continue;
+            }
+            at.sort_by(f64::total_cmp);
+            let m = at.len();
+            let med = if m % 2 == 1 {
+                at[m / 2]
+            } else {
+                0.5 * (at[m / 2 - 1] + at[m / 2])
+            };
+            own.push((side, kind, med, m));
+        }
+    }
+    for side in Side::BOTH {
+        for kind in [EventKind::FootStrike, EventKind::FootOff] {
+            if speed_of(side, kind).is_none() {
+                continue;
+            }
+            let pick = own
+                .iter()
+                .find(|o| o.0 == side && o.1 == kind)
+                .or_else(|| own.iter().find(|o| o.0 != side && o.1 == kind));
+            if let Some(&(from, _, level, count)) = pick {
+                cal.levels.push(CalibrationLevel {
+                    side,
+                    kind,
+                    value: level,
+                    plate_events: count,
+                    from_side: from,
+                });
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(zeni.len());
+    for e in zeni {
+        let level = cal
+            .levels
+            .iter()
+            .find(|l| l.side == e.side && l.kind == e.kind);
+        let moved = match (level, speed_of(e.side, e.kind)) {
+            (Some(l), Some(v)) => nearest_crossing(
+                time,
+                v,
+                l.value,
+                e.kind == EventKind::FootOff,
+                e.time,
+                opts.half_window_s,
+            ),
+            _ => None,
+        };
+        match moved {
+            Some(t) => {
+                cal.refined += 1;
+                out.push(GaitEvent { time: t, ..*e });
+            }
+            None => {
+                if level.is_some() {
+                    cal.kept_zeni += 1;
+                }
+                out.push(*e);
+            }
+        }
+    }
+    sort_events(&mut out);
+    Ok((out, cal))
+}
+
 /// Inputs of the kinematic route, for [`detect`].
 #[derive(Debug, Clone, Copy)]
 pub struct KinematicInput<'a> {
@@ -420,6 +662,10 @@ pub struct KinematicInput<'a> {
     pub pelvis_x: &'a [f64],
     /// Heel and toe x of each foot.
     pub feet: &'a [FootMarkers<'a>],
+    /// Heel and toe in the sagittal plane (progression, vertical) of each foot, for the
+    /// plate-calibrated refinement ([`calibrated_kinematics`], used when plate force is given
+    /// too); empty: Zeni's events as they are.
+    pub sagittal: &'a [FootSagittal<'a>],
     /// Options.
     pub options: KinematicOptions,
 }
@@ -457,7 +703,14 @@ pub fn detect(
     let plates = || inp.plates.map(|(f, th)| from_plates(f, th)).transpose();
     let kin = || {
         inp.kinematics
-            .map(|k| from_kinematics(k.time, k.pelvis_x, k.feet, k.options))
+            .map(|k| -> Result<Vec<GaitEvent>, GaitError> {
+                let zeni = from_kinematics(k.time, k.pelvis_x, k.feet, k.options)?;
+                let plate = match inp.plates {
+                    Some((f, th)) if !k.sagittal.is_empty() => from_plates(f, th)?,
+                    _ => return Ok(zeni),
+                };
+                Ok(calibrated_kinematics(k.time, &zeni, &plate, k.sagittal, k.options)?.0)
+            })
             .transpose()
     };
     let absent = |what: &str| {

@@ -3,9 +3,9 @@
 
 use myodyn_gait::cycles::{cycles, interp, normalise, Cycle, Quantity, SideSeries, N_POINTS};
 use myodyn_gait::events::{
-    detect, events_csv, from_kinematics, from_labelled, from_plates, EventInputs, EventKind,
-    EventSource, FootForce, FootMarkers, GaitEvent, KinematicInput, KinematicOptions,
-    LabelledEvent, PlateThresholds, SourceChoice,
+    calibrated_kinematics, detect, events_csv, from_kinematics, from_labelled, from_plates,
+    EventInputs, EventKind, EventSource, FootForce, FootMarkers, FootSagittal, GaitEvent,
+    KinematicInput, KinematicOptions, LabelledEvent, PlateThresholds, SourceChoice,
 };
 use myodyn_gait::spatiotemporal::{spatiotemporal, Heel, COLUMNS};
 use myodyn_gait::Side;
@@ -392,6 +392,7 @@ fn zeni_extrema_on_a_sinusoidal_gait() {
         time: &time,
         pelvis_x: &pelvis,
         feet: &feet,
+        sagittal: &[],
         options: KinematicOptions::default(),
     };
     let both = EventInputs {
@@ -570,4 +571,179 @@ fn spatiotemporal_parameters_of_a_regular_walk() {
             && s2.cycles[0].values[8].is_nan()
             && (s2.cycles[0].values[1] - 1.2).abs() < 1e-9
     );
+}
+
+/// The plate-calibrated kinematic events: Zeni's anchors (as in the test above) moved to where the
+/// heel's sagittal speed (foot strike) and the toe's height above its lowest (foot off) pass
+/// their values at the plate's events; the right foot, without a plate event, uses the left's.
+#[test]
+fn plate_calibrated_kinematic_events_on_a_sinusoidal_gait() {
+    let time: Vec<f64> = (0..=320).map(|i| i as f64 / 100.0).collect();
+    let pelvis: Vec<f64> = time.iter().map(|t| 1.3 * t).collect();
+    let zeni_x = |shift: f64| -> (Vec<f64>, Vec<f64>) {
+        let h = time
+            .iter()
+            .zip(&pelvis)
+            .map(|(t, p)| p + 0.3 * (2.0 * PI * (t - 0.2 - shift)).cos())
+            .collect();
+        let o = time
+            .iter()
+            .zip(&pelvis)
+            .map(|(t, p)| p - 0.3 * (2.0 * PI * (t - 0.8 - shift)).cos())
+            .collect();
+        (h, o)
+    };
+    // heel: speed 1 − cos 2π(t − τ) along x (at rest at τ + k); toe: height 0.05 (1 − cos 2π(t − τo))
+    // above the floor at 0.06 m (the right toe marker sits 0.02 m higher: its own lowest is used)
+    let sag = |tau: f64, tau_o: f64, floor: f64| -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let h = time
+            .iter()
+            .map(|t| [(t - tau) - (2.0 * PI * (t - tau)).sin() / (2.0 * PI), 0.05])
+            .collect();
+        let o = time
+            .iter()
+            .map(|t| [0.0, floor + 0.05 * (1.0 - (2.0 * PI * (t - tau_o)).cos())])
+            .collect();
+        (h, o)
+    };
+    let ((lh, lt), (rh, rt)) = (zeni_x(0.0), zeni_x(0.5));
+    let feet = [
+        FootMarkers {
+            side: Side::Left,
+            heel_x: &lh,
+            toe_x: &lt,
+        },
+        FootMarkers {
+            side: Side::Right,
+            heel_x: &rh,
+            toe_x: &rt,
+        },
+    ];
+    let ((lhs, lts), (rhs, rts)) = (sag(0.2, 0.75, 0.06), sag(0.7, 0.25, 0.08));
+    let sagittal = [
+        FootSagittal {
+            side: Side::Left,
+            heel: &lhs,
+            toe: &lts,
+        },
+        FootSagittal {
+            side: Side::Right,
+            heel: &rhs,
+            toe: &rts,
+        },
+    ];
+    let zeni = from_kinematics(&time, &pelvis, &feet, KinematicOptions::default()).unwrap();
+    // the plate: left foot strike 30 ms before the heel is at rest, foot off 30 ms after the toe's lowest
+    let plate = [
+        GaitEvent {
+            source: EventSource::Plates,
+            ..ev(1.17, Side::Left, EventKind::FootStrike)
+        },
+        GaitEvent {
+            source: EventSource::Plates,
+            ..ev(1.78, Side::Left, EventKind::FootOff)
+        },
+    ];
+    let (e, cal) =
+        calibrated_kinematics(&time, &zeni, &plate, &sagittal, KinematicOptions::default())
+            .unwrap();
+    let times = |s: Side, k: EventKind| -> Vec<f64> {
+        e.iter()
+            .filter(|x| x.side == s && x.kind == k)
+            .map(|x| x.time)
+            .collect()
+    };
+    let close = |got: Vec<f64>, want: &[f64]| {
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 2e-3, "{got:?} vs {want:?}");
+        }
+    };
+    close(
+        times(Side::Left, EventKind::FootStrike),
+        &[0.17, 1.17, 2.17],
+    );
+    close(
+        times(Side::Right, EventKind::FootStrike),
+        &[0.67, 1.67, 2.67],
+    );
+    close(times(Side::Left, EventKind::FootOff), &[0.78, 1.78, 2.78]);
+    close(times(Side::Right, EventKind::FootOff), &[0.28, 1.28, 2.28]);
+    assert!(e.iter().all(|x| x.source == EventSource::Kinematics));
+    assert_eq!(
+        (cal.levels.len(), cal.refined, cal.kept_zeni),
+        (4, zeni.len(), 0)
+    );
+    let right_fs = cal
+        .levels
+        .iter()
+        .find(|l| l.side == Side::Right && l.kind == EventKind::FootStrike)
+        .unwrap();
+    assert_eq!((right_fs.from_side, right_fs.plate_events), (Side::Left, 1));
+    // no plate event: Zeni's events unchanged, no level
+    let (same, none) =
+        calibrated_kinematics(&time, &zeni, &[], &sagittal, KinematicOptions::default()).unwrap();
+    assert_eq!((same, none.levels.len()), (zeni.clone(), 0));
+    // through detect: plates with the kinematic route refine; without sagittal markers, Zeni
+    let fz: Vec<f64> = time
+        .iter()
+        .map(|&t| {
+            if (1.165..1.785).contains(&t) {
+                100.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let valid = vec![true; time.len()];
+    let ff = [FootForce {
+        side: Side::Left,
+        time: &time,
+        fz: &fz,
+        valid: &valid,
+    }];
+    let plates = Some((&ff[..], PlateThresholds::default()));
+    let kin = |sagittal| KinematicInput {
+        time: &time,
+        pelvis_x: &pelvis,
+        feet: &feet,
+        sagittal,
+        options: KinematicOptions::default(),
+    };
+    let (d, src) = detect(
+        SourceChoice::Kinematics,
+        &EventInputs {
+            plates,
+            kinematics: Some(kin(&sagittal)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!((d.len(), src), (zeni.len(), EventSource::Kinematics));
+    assert_ne!(d, zeni);
+    let (d, _) = detect(
+        SourceChoice::Kinematics,
+        &EventInputs {
+            plates,
+            kinematics: Some(kin(&[])),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(d, zeni);
+    // a sagittal series of the wrong length is an error naming it
+    let err = calibrated_kinematics(
+        &time,
+        &zeni,
+        &plate,
+        &[FootSagittal {
+            side: Side::Left,
+            heel: &lhs[..10],
+            toe: &lts,
+        }],
+        KinematicOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("left heel"), "{err}");
 }

@@ -162,6 +162,7 @@ fn kinematic_events_match_the_files_within_zenis_bias() {
                 time: &m.time,
                 pelvis_x: &sacrum,
                 feet: &feet,
+                sagittal: &[],
                 options: KinematicOptions::default(),
             }),
             ..Default::default()
