@@ -336,11 +336,22 @@ fn check_in_browser(page: &Path, t1: f64, t2: f64) {
     assert!(diff as f64 > 0.005 * total as f64, "the figure looks the same at both times: {diff} of {total} pixels differ");
 }
 
-fn example_gait_tables(name: &str, t1: f64, t2: f64) {
+/// `reference`: `(foot strike times, s; frame period, s)` of the trial from its source, each of
+/// which the run's foot strikes must match within one frame (none: no reference events).
+fn example_gait_tables(name: &str, t1: f64, t2: f64, reference: Option<(&[f64], f64)>) {
     let Some((dir, r)) = run_example(name) else { return };
     let out = dir.path().join("out");
     for f in ["events.csv", "gait_cycles.csv", "gait_cycles_mean.csv", "report.html"] {
         assert!(out.join(f).is_file(), "{name}: {f} not written");
+    }
+    if let Some((strikes, dt)) = reference {
+        let (_, ev) = csv(&out.join("events.csv"));
+        let ours: Vec<f64> = ev.iter().filter(|r| r[2] == "foot_strike").map(|r| r[0].parse().unwrap()).collect();
+        assert_eq!(ours.len(), strikes.len(), "{name}: foot strikes {ours:?}, reference {strikes:?}");
+        for (a, b) in ours.iter().zip(strikes) {
+            println!("{name}: foot strike {a:.4} s, reference {b:.4} s: {:+.2} frames", (a - b) / dt);
+            assert!((a - b).abs() <= dt, "{name}: foot strike {a} s against the reference {b} s");
+        }
     }
     let g = r.gait.as_ref().expect("gait cycles");
     println!("{name}: events from {}, cycles {:?}", g.source, g.cycles);
@@ -364,12 +375,16 @@ fn example_gait_tables(name: &str, t1: f64, t2: f64) {
 
 #[test]
 fn winter_example_writes_gait_tables_and_a_report_that_renders() {
-    example_gait_tables("winter", 0.4, 0.9);
+    // Winter's book: right foot strikes at frames 28 and 97 (69.9 Hz, t = (frame − 1) / rate);
+    // measured with the plate-calibrated kinematic events: −0.9 and −0.8 frames
+    let dt = 1.0 / 69.9;
+    example_gait_tables("winter", 0.4, 0.9, Some((&[27.0 * dt, 96.0 * dt], dt)));
 }
 
 #[test]
 fn opensim_gait_example_writes_gait_tables_and_a_report_that_renders() {
-    example_gait_tables("opensim_gait", 0.7, 1.3);
+    // events from its two plates; the example has no reference events of its own
+    example_gait_tables("opensim_gait", 0.7, 1.3, None);
 }
 
 /// A jump has no gait cycles: no cycle tables, the reason in summary.json, and a report with
