@@ -1450,6 +1450,9 @@ impl TrialJump {
     }
 }
 
+/// summary.json → gait → why, for the jumps (body12, body44).
+pub const JUMP_NO_GAIT: &str = "a jump has no gait cycles (no foot strike to foot strike of one side): no events.csv, gait_cycles.csv, gait_cycles_mean.csv or spatiotemporal.csv; the phases are support and flight";
+
 /// `(body12 study) => (its files staged in out)`: the trial stage, then body12's analysis with
 /// that body mass and those phases.
 pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet) -> Result<crate::runner::Staged> {
@@ -1481,6 +1484,20 @@ pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet)
         }
     }
     stage_jump(&r, out, cfg.plots, path)?;
+    // the stick figure: body12's segments, the measured ground reaction at its CoP on the floor
+    // in the support frames
+    let floor = r.summary.get("ground_height_m").and_then(|v| v.as_f64()).unwrap_or(0.0);
+    let grf = (0..r.planar.time.len())
+        .map(|f| {
+            let (g, c) = (r.grf_measured[f], r.cop_measured[f]);
+            if r.planar.contact[f] && g[0].is_finite() && g[1].is_finite() && c.is_finite() {
+                vec![myodyn_report::html::GrfVector { cop: [c, floor, 0.0], force: [g[0], g[1], 0.0] }]
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    let stick = crate::run::planar_stick(&r.planar, grf);
     let s = &r.summary;
     let report = format!(
         "body12 on {}: body mass {:.2} kg ({}), take-off {:.4} s, landing {:.4} s\n  flight g = {:.3} m/s², angular-momentum drift {:.3} kg m²/s, GRF RMS {:.1} N ({:.1} % of the push-off peak)\n",
@@ -1500,5 +1517,8 @@ pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet)
         body_mass: Some((trial.body_mass_kg, trial.body_mass_source.clone())),
         phases: trial.phase_rows(),
         nan_tables: vec!["ground_reaction.csv", "muscle_forces.csv", "muscle_activations.csv", "joint_reactions_muscles.csv", "muscle_geometry.csv", "muscle_status.csv"],
+        gait: None,
+        no_gait: Some(JUMP_NO_GAIT.into()),
+        stick: Some(stick),
     })
 }

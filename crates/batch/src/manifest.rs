@@ -154,6 +154,7 @@ const PATH_KEYS: &[&[&str]] = &[
     &["scale", "static"],
     &["scale", "marker_set"],
     &["scale", "ik_tasks"],
+    &["output", "normal_band"],
 ];
 
 fn valid_id(id: &str) -> bool {

@@ -143,21 +143,65 @@ fn main() {
     }
 }
 
+/// The end-of-run summary: phases and cycles found, peak moments per kg, body mass and its
+/// source, the number of warnings (listed after it on stderr).
+fn run_summary(r: &runner::RunOutcome) -> String {
+    let mut t = String::from("summary:\n");
+    if let Some((m, src)) = &r.body_mass {
+        t.push_str(&format!("  body mass {m:.2} kg ({src})\n"));
+    }
+    for p in &r.phases {
+        // the planar leg's stance / swing are its plate force on or off (a foot on the floor
+        // beside the plates is not in swing): said so, the gait events being the cycles' own
+        let kind = match p.kind.as_str() {
+            "stance" => "plate contact",
+            "swing" => "no plate contact",
+            k => k,
+        };
+        t.push_str(&format!("  {kind}{} {:.4}–{:.4} s\n", p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
+    }
+    match &r.gait {
+        Some(g) => {
+            for (side, n, k) in &g.cycles {
+                t.push_str(&format!("  gait: {n} {side} cycle(s) from {} events, {k} with kinetics (stance on a plate)\n", g.source));
+            }
+        }
+        None => match &r.no_gait_why {
+            Some(why) => t.push_str(&format!("  gait: no gait cycles: {why}\n")),
+            None => t.push_str("  gait: no gait cycles computed for this run\n"),
+        },
+    }
+    if !r.peaks_per_kg.is_empty() {
+        t.push_str("  peak joint moments (N·m/kg, min / max):\n");
+        for (n, lo, hi) in &r.peaks_per_kg {
+            t.push_str(&format!("    {n:<28} {lo:+8.3} / {hi:+8.3}\n"));
+        }
+    }
+    t.push_str(&format!("  {} warning(s){}\n", r.warnings.len(), if r.warnings.is_empty() { "" } else { " (below)" }));
+    t
+}
+
 fn real_main(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Run { study, out } => {
             let s = Study::load(&study)?;
-            let r = runner::run(&s, &study, &out, None)?;
+            // a spinner with the stage and the elapsed time (drawn only on a terminal)
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}").unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()));
+            bar.enable_steady_tick(std::time::Duration::from_millis(120));
+            let mut progress = |stage: &str, done: usize, total: usize| {
+                if done < total {
+                    bar.set_message(format!("{}: {stage}", study.display()));
+                }
+            };
+            let r = runner::run(&s, &study, &out, Some(&mut progress));
+            bar.finish_and_clear();
+            let r = r?;
             let mut text = r.report.clone();
-            if let Some((m, src)) = &r.body_mass {
-                text.push_str(&format!("  body mass {m:.2} kg ({src})\n"));
-            }
-            for p in &r.phases {
-                text.push_str(&format!("  {}{} {:.4}–{:.4} s\n", p.kind, p.side.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), p.start_s, p.end_s));
-            }
             for f in &r.files {
                 text.push_str(&format!("  wrote {}\n", f.display()));
             }
+            text.push_str(&run_summary(&r));
             emit(&text);
             for w in &r.warnings {
                 eprintln!("warning: {w}");
@@ -262,4 +306,44 @@ fn batch_summary(dir: &std::path::Path, r: &serde_json::Value) -> Result<()> {
 fn emit(s: &str) {
     use std::io::Write;
     let _ = std::io::stdout().write_all(s.as_bytes());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(gait: Option<runner::GaitSummary>, why: Option<&str>) -> runner::RunOutcome {
+        runner::RunOutcome {
+            family: myodyn_analysis::study::Family::Leg3,
+            files: Vec::new(),
+            warnings: vec!["a warning".into()],
+            body_mass: Some((77.5, "PROCESSING:Bodymass".into())),
+            phases: vec![
+                runner::PhaseRow { kind: "swing".into(), side: Some("left".into()), start_s: 0.62, end_s: 2.69 },
+                runner::PhaseRow { kind: "stance".into(), side: Some("left".into()), start_s: 2.7, end_s: 3.38 },
+            ],
+            report: String::new(),
+            gait,
+            no_gait_why: why.map(str::to_string),
+            peaks_per_kg: vec![("knee_moment".into(), -0.5, 1.25)],
+        }
+    }
+
+    /// The end-of-run summary says what the run found: the cycles per side and where the events
+    /// came from, or why there are none (summary.json's reason, not a bare pointer to it).
+    #[test]
+    fn run_summary_says_cycles_or_why_not() {
+        let g = runner::GaitSummary { source: "c3d".into(), cycles: vec![("left".into(), 3, 1)] };
+        let s = run_summary(&outcome(Some(g), None));
+        assert!(s.contains("body mass 77.50 kg (PROCESSING:Bodymass)"), "{s}");
+        assert!(s.contains("gait: 3 left cycle(s) from c3d events, 1 with kinetics"), "{s}");
+        // the leg's phases are plate contact, not the gait's stance and swing
+        assert!(s.contains("no plate contact (left) 0.6200–2.6900 s") && s.contains("  plate contact (left) 2.7000–3.3800 s"), "{s}");
+        assert!(!s.lines().any(|l| l.starts_with("  swing") || l.starts_with("  stance")), "{s}");
+        assert!(s.contains("knee_moment") && s.contains("+1.250") && s.contains("1 warning(s) (below)"), "{s}");
+        let s = run_summary(&outcome(None, Some("a jump has no gait cycles")));
+        assert!(s.contains("gait: no gait cycles: a jump has no gait cycles"), "{s}");
+        let s = run_summary(&outcome(None, None));
+        assert!(s.contains("gait: no gait cycles computed for this run"), "{s}");
+    }
 }
