@@ -17,7 +17,7 @@
 //! * [`StaticOptimization`] computes muscle paths, OpenSim-style Static Optimization (Σaᵖ with
 //!   reserve/residual actuators) and JointReaction with the muscle forces.
 //! * [`PathGeometry`] computes muscle–tendon lengths, speeds and moment arms with wrapping over
-//!   `WrapCylinder` and `WrapSphere` as OpenSim 4.6 does ([`wrap`]); [`MuscleAnalysis`] reports them
+//!   `WrapCylinder`, `WrapSphere` and `WrapEllipsoid` as OpenSim 4.6 does ([`wrap`]); [`MuscleAnalysis`] reports them
 //!   per frame. [`curves`] builds Millard2012's curves from a muscle's parameters.
 //!
 //! Units are SI with radians inside; angles in degrees in files are converted on reading.
@@ -37,6 +37,7 @@ pub mod muscle_analysis;
 pub mod so;
 pub mod spline;
 pub mod wrap;
+pub mod wrap_ellipsoid;
 
 pub use curves::{BezierCurve, MillardCurves, MillardMuscle};
 pub use dynamics::{AppliedLoad, BodyState, Dynamics, JointState};

@@ -23,10 +23,12 @@
 //!   segment is in line with the centre (within 1e-5) OpenSim reuses the previous frame's tangent
 //!   points, which this crate (no memory between frames) reports as no wrap.
 //!
-//! `WrapEllipsoid` and `WrapTorus` are read but refused by name when a muscle path uses them
-//! ([`crate::PathGeometry::update`] errors): this crate does not reproduce them. The
-//! `method` of a `PathWrap` (hybrid / midpoint / axial) only concerns ellipsoids in OpenSim; it is
-//! read and checked.
+//! * `WrapEllipsoid` (any `quadrant`, `active`, `method` hybrid / midpoint / axial): OpenSim's
+//!   `WrapEllipsoid::wrapLine`, see [`crate::wrap_ellipsoid`].
+//!
+//! `WrapTorus` (and any other wrap object) is read but refused by name when a muscle path uses
+//! it ([`crate::PathGeometry::update`] errors, the message says "not supported"): this crate
+//! does not reproduce it. The `method` of a `PathWrap` only concerns ellipsoids in OpenSim.
 //!
 //! # Length and moment arm
 //! The path is the active points with each wrap's two tangent points inserted (fixed, while the
@@ -57,7 +59,12 @@ pub enum WrapShape {
         /// Radius, m.
         radius: f64,
     },
-    /// A wrap object this crate reads but does not compute (`WrapEllipsoid`, `WrapTorus`, …):
+    /// `WrapEllipsoid`, centred on the wrap frame's origin (see [`crate::wrap_ellipsoid`]).
+    Ellipsoid {
+        /// Semi-axes along the wrap frame's x, y, z, m.
+        dims: [f64; 3],
+    },
+    /// A wrap object this crate reads but does not compute (`WrapTorus`, …):
     /// a path using it is refused.
     Unsupported {
         /// Element tag.
@@ -187,6 +194,13 @@ pub(crate) fn parse_wrap_objects(
                     return Err(invalid(w, format!("radius {radius} must be > 0")));
                 }
                 WrapShape::Sphere { radius }
+            }
+            "WrapEllipsoid" => {
+                let d = numbers("dimensions", 3, &[1.0, 1.0, 1.0])?;
+                if d.iter().any(|&x| x <= 0.0) {
+                    return Err(invalid(w, format!("dimensions {d:?} must all be > 0")));
+                }
+                WrapShape::Ellipsoid { dims: [d[0], d[1], d[2]] }
             }
             other => WrapShape::Unsupported { kind: other.to_string() },
         };
@@ -764,8 +778,8 @@ pub(crate) fn apply_wraps<B: BodyPoses>(
                 return Err(OsimError::Data {
                     source_name: format!("muscle '{muscle}'"),
                     message: format!(
-                        "its path wraps over <{kind}> '{}' (line {}); only WrapCylinder and WrapSphere \
-                         are computed (as OpenSim 4.6 does): its length and moment arms would be wrong",
+                        "its path wraps over <{kind}> '{}' (line {}), which is not supported: only WrapCylinder, \
+                         WrapSphere and WrapEllipsoid are computed (as OpenSim 4.6 does): its length and moment arms would be wrong",
                         wo.name, wo.line
                     ),
                 });
@@ -809,6 +823,9 @@ pub(crate) fn apply_wraps<B: BodyPoses>(
                     let (code, hit) = match wo.shape {
                         WrapShape::Cylinder { radius, length } => cylinder_wrap(&a, &b, radius, length, wo.quadrant, single),
                         WrapShape::Sphere { radius } => sphere_wrap(&a, &b, radius, wo.quadrant),
+                        WrapShape::Ellipsoid { dims } => {
+                            crate::wrap_ellipsoid::ellipsoid_wrap(&a, &b, &V3::from(dims), wo.quadrant, w.method)
+                        }
                         WrapShape::Unsupported { .. } => unreachable!("unsupported shapes refused above"),
                     };
                     res = code;

@@ -281,14 +281,14 @@ fn coaxial_cylinder_moment_arm_is_its_radius() {
 
 #[test]
 fn unsupported_wrap_objects_are_refused_by_name() {
-    let ell = r#"<WrapEllipsoid name="ell"><dimensions>0.05 0.05 0.1</dimensions></WrapEllipsoid>"#;
+    let ell = r#"<WrapTorus name="ell"><inner_radius>0.01</inner_radius><outer_radius>0.05</outer_radius></WrapTorus>"#;
     let m = pendulum(r#"<PathWrap name="pw"><wrap_object>ell</wrap_object></PathWrap>"#, ell);
-    assert!(m.warnings.iter().any(|w| w.element == "WrapEllipsoid" && w.name == "ell"), "{:?}", m.warnings);
+    assert!(m.warnings.iter().any(|w| w.element == "WrapTorus" && w.name == "ell"), "{:?}", m.warnings);
     let mut d = Dynamics::new(&m);
     let mut g = PathGeometry::new(&m);
     d.kinematics(&[0.0], &[0.0], &[0.0]);
     let e = g.update(&d, &[0.0], &[0.0]).unwrap_err().to_string();
-    assert!(e.contains("WrapEllipsoid") && e.contains("'ell'") && e.contains("'m'"), "{e}");
+    assert!(e.contains("<WrapTorus>") && e.contains("not supported") && e.contains("'ell'") && e.contains("'m'"), "{e}");
     // A PathWrap naming no wrap object, a bad quadrant and a bad method are errors.
     let cases = [
         (pendulum_err(r#"<PathWrap name="pw"><wrap_object>nothing</wrap_object></PathWrap>"#, CYL), "nothing"),
@@ -401,5 +401,42 @@ fn wrap_fixture_matches_opensim() {
     for (k, (el, er, n)) in &worst {
         assert!(*el < 1e-9 && *er < 1e-9, "{k}: {el} {er}");
         assert!(*n >= 5, "{k} wraps at only {n} poses");
+    }
+}
+
+/// The WrapEllipsoid fixture of `tools/golden/osim_wrap_ellipsoid.py` (quadrants all, −y, +z;
+/// methods hybrid, midpoint, axial; an ellipsoid on the moving body; an ellipsoid and a cylinder
+/// on one path) against OpenSim 4.6: lengths to 1e-9 m at every pose, each muscle wrapped at
+/// several poses; moment arms against OpenSim's MomentArmSolver and the lengthening speed.
+#[test]
+fn wrap_ellipsoid_fixture_matches_opensim() {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden"));
+    let model = OsimModel::from_file(dir.join("wrap_ellipsoid.osim")).unwrap();
+    let mut d = Dynamics::new(&model);
+    let mut g = PathGeometry::new(&model);
+    // muscle -> (max |ΔL|, max |Δr| vs MomentArmSolver, max |Δr| vs −speed, poses wrapped)
+    let mut worst: std::collections::BTreeMap<String, (f64, f64, f64, usize)> = Default::default();
+    for row in golden("osim_wrap_ellipsoid.csv") {
+        let q: f64 = row[0].parse().unwrap();
+        let m = model.muscles.iter().position(|x| x.name == row[1]).unwrap();
+        let (l, r, rs): (f64, f64, f64) = (row[2].parse().unwrap(), row[3].parse().unwrap(), row[4].parse().unwrap());
+        d.kinematics(&[q], &[0.0], &[0.0]);
+        g.update(&d, &[q], &[0.0]).unwrap();
+        let w = worst.entry(row[1].clone()).or_insert((0.0, 0.0, 0.0, 0));
+        w.0 = w.0.max((g.length[m] - l).abs());
+        w.1 = w.1.max((g.moment_arm[m][0] - r).abs());
+        w.2 = w.2.max((g.moment_arm[m][0] - rs).abs());
+        let p = &model.muscles[m].path;
+        let a = d.bodies[p[0].body].point(&p[0].location);
+        let b = d.bodies[p[1].body].point(&p[1].location);
+        w.3 += ((l - (b - a).norm()).abs() > 1e-9) as usize;
+    }
+    for (k, (el, er, es, n)) in &worst {
+        println!("{k}: wrapped at {n} of 121 poses, max |ΔL| {el:.2e} m, max |Δr| {er:.2e} m (MomentArmSolver), {es:.2e} m (−speed)");
+    }
+    assert_eq!(worst.len(), 7);
+    for (k, (el, er, es, n)) in &worst {
+        assert!(*el < 1e-9 && *er < 1e-9 && *es < 1e-9, "{k}: length {el}, moment arm {er} / {es}");
+        assert!(*n >= 5 && *n < 121, "{k} wraps at {n} poses");
     }
 }
