@@ -10,10 +10,18 @@ each, frames OpenSim solves that myodyn does not, and per-column correlation r a
 difference over the frames both solve (muscle paths: wrapping is not modelled by this
 branch, so r is a path-geometry figure too).
 
+Issue 15's criteria are printed as `JUDGED` lines: over the frames both solve, every muscle whose
+OpenSim peak |force| exceeds 5 % of its max_isometric_force must have r >= 0.95 and RMS <= 5 % of
+max_isometric_force; with --jr (OpenSim's JointReaction, all joints, on child, in ground, on its
+SO forces, beside myodyn's), every reaction column's RMS difference must be <= 5 % of its OpenSim
+peak, the peak floored at 5 % of the largest peak of the same kind (forces: the largest force
+column; moments: the largest moment column; point columns are not compared).
+
 Usage (repository root, private venv):
     .venv-tools/bin/python bench/opensim/compare_so.py MODEL COORDS [--loads X.xml]
-        [--cutoff 6] [--actuators A.xml] [--start T0] [--end T1]
+        [--cutoff 6] [--actuators A.xml] [--start T0] [--end T1] [--jr] [--keep DIR]
 """
+import xml.etree.ElementTree as ET
 import argparse, os, re, subprocess, sys, tempfile, shutil, time
 import numpy as np
 
@@ -42,6 +50,8 @@ def main():
     ap.add_argument("--loads"); ap.add_argument("--cutoff", type=float, default=6.0)
     ap.add_argument("--actuators"); ap.add_argument("--start", type=float); ap.add_argument("--end", type=float)
     ap.add_argument("--myodyn", default="target/release/examples/run_so")
+    ap.add_argument("--jr", action="store_true", help="also compare JointReaction (OpenSim: a second AnalyzeTool on its SO forces)")
+    ap.add_argument("--keep", help="copy OpenSim's and myodyn's force files and OpenSim's log into this directory")
     a = ap.parse_args()
     model, coords = os.path.abspath(a.model), os.path.abspath(a.coords)
     loads = os.path.abspath(a.loads) if a.loads else None
@@ -79,11 +89,27 @@ def main():
     version = (re.findall(r"OPENSIM_VERSION (\S+)", log) or ["?"])[0]
     failed_osim = sorted(float(x) for x in re.findall(r"could not find a solution at time = ([-+]?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)", log))
     lo, do = read_sto(f"{work}/cmp_StaticOptimization_force.sto")
+    t_jr = 0.0
+    if a.jr:
+        jr_xml = f"""<JointReaction name="JointReaction"><on>true</on><start_time>{t0}</start_time>
+  <end_time>{t1}</end_time><step_interval>1</step_interval><in_degrees>true</in_degrees>
+  <forces_file>{work}/cmp_StaticOptimization_force.sto</forces_file><joint_names>all</joint_names>
+  <apply_on_bodies>child</apply_on_bodies><express_in_frame>ground</express_in_frame></JointReaction>"""
+        with open(f"{work}/setup_jr.xml", "w") as f:
+            f.write(xml.replace(so_xml, jr_xml).replace('name="cmp"', 'name="cmpjr"'))
+        t = time.perf_counter()
+        p2 = subprocess.run([sys.executable, f"{work}/run.py", f"{work}/setup_jr.xml"], cwd=work, capture_output=True, text=True)
+        t_jr = time.perf_counter() - t
+        if p2.returncode != 0:
+            print((p2.stdout + p2.stderr)[-3000:]); sys.exit(2)
+        jrf = [f for f in os.listdir(work) if f.startswith("cmpjr") and "JointReaction" in f and f.endswith(".sto")][0]
+        ljo, djo = read_sto(f"{work}/{jrf}")
     exe = a.myodyn
     if not os.path.exists(exe):
         subprocess.run(["cargo", "build", "--release", "-p", "myodyn-osim", "--example", "run_so"], check=True)
     t = time.perf_counter()
-    r = subprocess.run([exe, model, coords, loads or "-", str(a.cutoff), acts or "-", f"{work}/my.sto", str(t0), str(t1)],
+    r = subprocess.run([exe, model, coords, loads or "-", str(a.cutoff), acts or "-", f"{work}/my.sto", str(t0), str(t1)]
+                       + ([f"{work}/my_jr.sto"] if a.jr else []),
                        capture_output=True, text=True)
     t_my = time.perf_counter() - t
     if r.returncode != 0:
@@ -110,12 +136,70 @@ def main():
     rs.sort(key=lambda v: (np.nan_to_num(v[0], nan=2.0)))
     for rr, lab, rms, mx in rs[:12]:
         print(f"  {lab:28s} r {rr:7.4f}  RMS {rms:9.3f}  (OpenSim max {mx:.1f})")
+    # Issue 15's muscle criterion.
+    fmax = {}
+    for el in ET.parse(model).getroot().iter():
+        mi = el.find("max_isometric_force")
+        if mi is not None and el.get("name"):
+            fmax[el.get("name")] = float(mi.text)
+    judged, fails, worst = 0, [], None
+    for c, lab in enumerate(lo[1:], 1):
+        if lab not in fmax or lab not in lm:
+            continue
+        x = do[[i for i, _ in both], c]; y = dm[[j for _, j in both], lm.index(lab)]
+        if np.max(np.abs(x)) <= 0.05 * fmax[lab]:
+            continue
+        judged += 1
+        rr = np.corrcoef(x, y)[0, 1] if np.std(x) > 1e-9 and np.std(y) > 1e-9 else float("nan")
+        rms = np.sqrt(np.mean((x - y) ** 2)) / fmax[lab]
+        if not (rr >= 0.95 and rms <= 0.05):
+            fails.append((lab, rr, rms))
+        score = min(np.nan_to_num(rr, nan=-1.0), 0.95 + (0.05 - rms))
+        if worst is None or score < worst[0]:
+            worst = (score, lab, rr, rms, np.max(np.abs(x)) / fmax[lab])
+    print(f"JUDGED muscles (OpenSim peak > 5 % of max isometric force): {judged}; meeting r >= 0.95 and RMS <= 5 % F0: "
+          f"{judged - len(fails)}; worst {worst[1] if worst else '-'} (r {worst[2] if worst else float('nan'):.4f}, "
+          f"RMS {100 * (worst[3] if worst else 0):.2f} % F0, OpenSim peak {100 * (worst[4] if worst else 0):.0f} % F0)")
+    for lab, rr, rms in fails[:10]:
+        print(f"  FAILS {lab}: r {rr:.4f}, RMS {100 * rms:.2f} % F0")
+    jr_missed = []
+    if a.jr:
+        ljm, djm = read_sto(f"{work}/my_jr.sto")
+        tolj = 0.5 * np.median(np.diff(djo[:, 0])) if len(djo) > 1 else 1e-6
+        pr = [(i, j) for i, tt in enumerate(djo[:, 0]) for j in np.nonzero(np.abs(djm[:, 0] - tt) < tolj)[0][:1]]
+        okt = set(round(do[i, 0], 6) for i, _ in both)
+        pr = [(i, j) for i, j in pr if round(djo[i, 0], 6) in okt and np.all(np.isfinite(djm[j, 1:]))]
+        cols = [(c, lab) for c, lab in enumerate(ljo[1:], 1) if lab in ljm and lab[-2] in "fm"]
+        peaks = {lab: np.max(np.abs(djo[[i for i, _ in pr], c])) for c, lab in cols}
+        big = {k: max([v for l, v in peaks.items() if l[-2] == k] or [0.0]) for k in "fm"}
+        jr_rows = []
+        for c, lab in cols:
+            x = djo[[i for i, _ in pr], c]; y = djm[[j for _, j in pr], ljm.index(lab)]
+            ref = max(peaks[lab], 0.05 * big[lab[-2]])
+            rms = np.sqrt(np.mean((x - y) ** 2))
+            jr_rows.append((rms / ref if ref > 0 else 0.0, lab, rms, peaks[lab]))
+        jr_rows.sort(reverse=True)
+        jr_missed = [v for v in jr_rows if v[0] > 0.05]
+        print(f"JUDGED JointReaction columns: {len(jr_rows)} over {len(pr)} frames; within 5 % of the (floored) peak: "
+              f"{len(jr_rows) - len(jr_missed)}; worst {jr_rows[0][1]} RMS {jr_rows[0][2]:.3f} = {100 * jr_rows[0][0]:.2f} % "
+              f"(OpenSim peak {jr_rows[0][3]:.1f}); OpenSim JR {t_jr:.1f} s")
+        for v in jr_rows[:6]:
+            print(f"  {v[1]:40s} RMS {v[2]:10.3f}  {100 * v[0]:6.2f} % of floored peak (peak {v[3]:.1f})")
     if skipped:
         print(f"  OpenSim columns not in myodyn's output (external loads are not actuators): {len(skipped)}, e.g. {skipped[:3]}")
     finite = [v[0] for v in rs if np.isfinite(v[0])]
     if finite:
         print(f"  columns: {len(rs)}; r min {min(finite):.4f}, median {np.median(finite):.4f}; columns with r >= 0.95: "
               f"{sum(1 for v in finite if v >= 0.95)} of {len(finite)}")
+    if a.keep:
+        os.makedirs(a.keep, exist_ok=True)
+        shutil.copy(f"{work}/cmp_StaticOptimization_force.sto", f"{a.keep}/osim_so_force.sto")
+        shutil.copy(f"{work}/my.sto", f"{a.keep}/my_so_force.sto")
+        if a.jr:
+            shutil.copy(f"{work}/{jrf}", f"{a.keep}/osim_jr.sto")
+            shutil.copy(f"{work}/my_jr.sto", f"{a.keep}/my_jr.sto")
+        with open(f"{a.keep}/osim_so.log", "w") as f:
+            f.write(log)
     shutil.rmtree(work)
     sys.exit(1 if missed else 0)
 

@@ -1,8 +1,9 @@
 //! Static optimization with the library, as OpenSim's AnalyzeTool + StaticOptimization is run:
-//! `run_so MODEL.osim COORDINATES.mot LOADS.xml|- CUTOFF_HZ ACTUATORS.xml|- OUT.sto [START END]`
+//! `run_so MODEL.osim COORDINATES.mot LOADS.xml|- CUTOFF_HZ ACTUATORS.xml|- OUT.sto [START END [JR.sto]]`
 //! (ID with `processing = "opensim"`, then SO with p = 2 and the model's force set). Writes the
 //! muscle and actuator forces (NaN in frames not solved) of the frames inside [START, END]
-//! (half a sample of tolerance) and prints `frames solved: k of n`. Used by
+//! (half a sample of tolerance) and prints `frames solved: k of n`; with `JR.sto`, also the
+//! joint reactions (on child, in ground; NaN in frames not solved). Used by
 //! bench/opensim/compare_so.py.
 use myodyn_osim::{
     half_sample, run_id, window_frames, ActuatorSet, CoordinateTable, ExternalLoads, IdOptions,
@@ -19,8 +20,8 @@ fn main() {
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let a: Vec<String> = std::env::args().skip(1).collect();
-    if a.len() != 6 && a.len() != 8 {
-        return Err("usage: run_so MODEL COORDS LOADS|- CUTOFF ACTUATORS|- OUT.sto [START END]".into());
+    if !(6..=9).contains(&a.len()) || a.len() == 7 {
+        return Err("usage: run_so MODEL COORDS LOADS|- CUTOFF ACTUATORS|- OUT.sto [START END [JR.sto]]".into());
     }
     let model = OsimModel::from_file(&a[0])?;
     let st = myodyn_mocap::sto::read(std::path::Path::new(&a[1]))?;
@@ -38,7 +39,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     let r = so.run(&id, loads.as_ref(), &SoOptions::default())?;
     let secs = t0.elapsed().as_secs_f64();
-    let (s, e) = if a.len() == 8 { (Some(a[6].parse()?), Some(a[7].parse()?)) } else { (None, None) };
+    let (s, e) = if a.len() >= 8 { (Some(a[6].parse()?), Some(a[7].parse()?)) } else { (None, None) };
     let frames = window_frames(&r.time, s, e, half_sample(&r.time));
     let solved = frames.clone().filter(|&k| r.solved[k]).count();
     println!("frames solved: {solved} of {} ({:.2} s for ID + SO of {} frames)", frames.len(), secs, r.time.len());
@@ -50,12 +51,24 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(&a[5])?);
     writeln!(f, "Static Optimization forces\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader", frames.len(), r.labels.len() + 1)?;
     writeln!(f, "time\t{}", r.labels.join("\t"))?;
-    for k in frames {
+    for k in frames.clone() {
         write!(f, "{:.10}", r.time[k])?;
         for c in &r.forces {
             write!(f, "\t{:.10e}", c[k])?;
         }
         writeln!(f)?;
+    }
+    if let Some(jr) = a.get(8) {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(jr)?);
+        writeln!(f, "Joint reactions\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader", frames.len(), r.reaction_labels.len() + 1)?;
+        writeln!(f, "time\t{}", r.reaction_labels.join("\t"))?;
+        for k in frames {
+            write!(f, "{:.10}", r.time[k])?;
+            for c in &r.reactions {
+                write!(f, "\t{:.10e}", c[k])?;
+            }
+            writeln!(f)?;
+        }
     }
     Ok(())
 }
