@@ -50,6 +50,8 @@ def main():
     ap.add_argument("--loads"); ap.add_argument("--cutoff", type=float, default=6.0)
     ap.add_argument("--actuators"); ap.add_argument("--start", type=float); ap.add_argument("--end", type=float)
     ap.add_argument("--myodyn", default="target/release/examples/run_so")
+    ap.add_argument("--osim-tol", type=float, default=1e-4, help="OpenSim's optimizer_convergence_criterion (its example's 1e-4)")
+    ap.add_argument("--osim-maxit", type=int, default=100, help="OpenSim's optimizer_max_iterations (its example's 100)")
     ap.add_argument("--jr", action="store_true", help="also compare JointReaction (OpenSim: a second AnalyzeTool on its SO forces)")
     ap.add_argument("--keep", help="copy OpenSim's and myodyn's force files and OpenSim's log into this directory")
     a = ap.parse_args()
@@ -64,8 +66,8 @@ def main():
   <end_time>{t1}</end_time><step_interval>1</step_interval><in_degrees>true</in_degrees>
   <use_model_force_set>true</use_model_force_set><activation_exponent>2</activation_exponent>
   <use_muscle_physiology>true</use_muscle_physiology>
-  <optimizer_convergence_criterion>0.0001</optimizer_convergence_criterion>
-  <optimizer_max_iterations>100</optimizer_max_iterations></StaticOptimization>"""
+  <optimizer_convergence_criterion>{a.osim_tol}</optimizer_convergence_criterion>
+  <optimizer_max_iterations>{a.osim_maxit}</optimizer_max_iterations></StaticOptimization>"""
     xml = f"""<?xml version="1.0" encoding="UTF-8" ?>
 <OpenSimDocument Version="40000"><AnalyzeTool name="cmp">
   <model_file>{model}</model_file><replace_force_set>false</replace_force_set>
@@ -195,6 +197,7 @@ def main():
         os.makedirs(a.keep, exist_ok=True)
         shutil.copy(f"{work}/cmp_StaticOptimization_force.sto", f"{a.keep}/osim_so_force.sto")
         shutil.copy(f"{work}/my.sto", f"{a.keep}/my_so_force.sto")
+        shutil.copy(f"{work}/cmp_StaticOptimization_activation.sto", f"{a.keep}/osim_so_activation.sto")
         if a.jr:
             shutil.copy(f"{work}/{jrf}", f"{a.keep}/osim_jr.sto")
             shutil.copy(f"{work}/my_jr.sto", f"{a.keep}/my_jr.sto")

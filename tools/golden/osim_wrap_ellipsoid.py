@@ -3,10 +3,12 @@
 
 The fixture (written by this script, `<outdir>/wrap_ellipsoid.osim`): an arm on a pin joint about
 ground z; on ground four WrapEllipsoids (semi-axes of arm26's humeral-head ellipsoids, rotated):
-quadrant all, quadrant -y, quadrant +z and one on the arm itself; a WrapCylinder; seven Thelen
+quadrant all, quadrant -y, quadrant +z and one on the arm itself; a WrapCylinder on ground and one on the arm; eight Thelen
 muscles from ground to the arm whose straight lines cross the ellipsoids over part of the
-motion: one per ellipsoid with method hybrid, one with midpoint and one with axial, and one over
-an ellipsoid and the cylinder (OpenSim's multi-wrap iteration). For q from -1.5 to 1.5 rad (121
+motion: one per ellipsoid with method hybrid, one with midpoint and one with axial, one over
+an ellipsoid and the cylinder (OpenSim's multi-wrap iteration), and one with a via point on the
+arm over a cylinder on the arm, the arm's ellipsoid and the ground's cylinder (like arm26's TRIlong:
+a tangent point and a path point on one body). For q from -1.5 to 1.5 rad (121
 values, stepped in order on one State): each muscle's `getLength`, `computeMomentArm(q)`
 (MomentArmSolver) and minus its lengthening speed at u = 1 (the moment arm of the path OpenSim's
 force production uses).
@@ -24,12 +26,14 @@ import opensim as osim
 outdir = os.path.abspath(sys.argv[1])
 
 
-def muscle(name, o, i, wraps, method="hybrid", obody="/ground"):
+def muscle(name, o, i, wraps, method="hybrid", obody="/ground", via=None):
+    vp = f'<PathPoint name="{name}_v"><socket_parent_frame>/bodyset/arm</socket_parent_frame><location>{via}</location></PathPoint>' if via else ""
     pw = "".join(f'<PathWrap name="pw{k}"><wrap_object>{w}</wrap_object><method>{method}</method><range>-1 -1</range></PathWrap>'
                  for k, w in enumerate(wraps))
     return f"""
 <Thelen2003Muscle name="{name}"><GeometryPath name="path"><PathPointSet><objects>
 <PathPoint name="{name}_o"><socket_parent_frame>{obody}</socket_parent_frame><location>{o}</location></PathPoint>
+{vp}
 <PathPoint name="{name}_i"><socket_parent_frame>/bodyset/arm</socket_parent_frame><location>{i}</location></PathPoint>
 </objects></PathPointSet><PathWrapSet><objects>{pw}</objects></PathWrapSet></GeometryPath>
 <max_isometric_force>100</max_isometric_force><optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.1</tendon_slack_length>
@@ -46,6 +50,7 @@ xml = f"""<?xml version="1.0" encoding="UTF-8" ?>
 </objects></WrapObjectSet></Ground>
 <BodySet><objects><Body name="arm"><mass>1</mass><mass_center>0.1 0 0</mass_center><inertia>0.01 0.01 0.01 0 0 0</inertia>
 <WrapObjectSet><objects>
+<WrapCylinder name="cyl_arm"><xyz_body_rotation>1.2 0.3 0</xyz_body_rotation><translation>0.12 0.0 0</translation><quadrant>all</quadrant><radius>0.012</radius><length>0.2</length></WrapCylinder>
 <WrapEllipsoid name="ell_arm"><xyz_body_rotation>0.2 0.1 -0.4</xyz_body_rotation><translation>0.0 0.0 0.0</translation><quadrant>all</quadrant><dimensions>0.03 0.025 0.02</dimensions></WrapEllipsoid>
 </objects></WrapObjectSet></Body></objects></BodySet>
 <JointSet><objects><PinJoint name="pin"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/arm</socket_child_frame>
@@ -58,6 +63,7 @@ xml = f"""<?xml version="1.0" encoding="UTF-8" ?>
 {muscle("m_axial", "-0.2 0.01 0.004", "0.2 0.005 -0.003", ["ell_all"], "axial")}
 {muscle("m_arm", "-0.15 0.02 0.01", "0.1 -0.01 -0.005", ["ell_arm"])}
 {muscle("m_two", "-0.2 0.02 0.01", "0.25 0.01 -0.01", ["ell_all", "cyl"])}
+{muscle("m_three", "-0.2 0.02 0.01", "0.2 0.005 -0.01", ["cyl_arm", "ell_arm", "cyl"], via="0.06 0.03 0.0")}
 </objects></ForceSet></Model></OpenSimDocument>
 """
 fixture = os.path.join(outdir, "wrap_ellipsoid.osim")

@@ -432,6 +432,8 @@ pub struct PathGeometry {
     pub speed: Vec<f64>,
     /// `moment_arm[muscle][coordinate]` (m; −∂L/∂q).
     pub moment_arm: Vec<Vec<f64>>,
+    /// Per coordinate: the lengthening speed's coefficient (scratch of [`PathGeometry::update`]).
+    speed_arm: Vec<f64>,
 }
 
 /// Body poses of a [`Dynamics`] after [`Dynamics::kinematics`], for the wrapping code.
@@ -469,6 +471,7 @@ impl PathGeometry {
             length: vec![0.0; model.muscles.len()],
             speed: vec![0.0; model.muscles.len()],
             moment_arm: vec![vec![0.0; model.coordinates.len()]; model.muscles.len()],
+            speed_arm: vec![0.0; model.coordinates.len()],
         }
     }
 
@@ -524,15 +527,18 @@ impl PathGeometry {
     }
 
     /// Unit vectors of the straight segments entering and leaving entry `k` of the current path
-    /// (zero at the ends and along a wrap surface).
+    /// (zero at the ends, along a wrap surface and between two points on one body: as OpenSim's
+    /// `GeometryPath::produceForces`, which applies no force along a segment whose ends share a
+    /// body; the pair would cancel, except that OpenSim's directions come from the ground
+    /// positions it cached, which for a tangent point may lag its final place).
     fn directions(path: &[PathEntry], k: usize) -> (Vector3<f64>, Vector3<f64>) {
         let n = path.len();
-        let uin = if k > 0 && !on_surface(path, k - 1) {
+        let uin = if k > 0 && !on_surface(path, k - 1) && path[k - 1].body != path[k].body {
             (path[k].gpos - path[k - 1].gpos).normalize()
         } else {
             Vector3::zeros()
         };
-        let uout = if k + 1 < n && !on_surface(path, k) {
+        let uout = if k + 1 < n && !on_surface(path, k) && path[k + 1].body != path[k].body {
             (path[k + 1].gpos - path[k].gpos).normalize()
         } else {
             Vector3::zeros()
@@ -567,16 +573,30 @@ impl PathGeometry {
             self.length[m] = path_length(&self.path);
             let ma = &mut self.moment_arm[m];
             ma.iter_mut().for_each(|x| *x = 0.0);
+            let sa = &mut self.speed_arm;
+            sa.iter_mut().for_each(|x| *x = 0.0);
             for k in 0..n {
                 let (uin, uout) = Self::directions(&self.path, k);
                 let f = uout - uin;
+                // OpenSim's lengthening speed: Σ over every segment (the wrap surface's chord and
+                // same-body segments included) of its cached direction · the ends' velocity
+                // difference.
+                // (A chord of zero length, a wrap whose tangent points coincide, adds nothing.)
+                let seg = |a: usize, b: usize| {
+                    let d = self.path[b].gpos - self.path[a].gpos;
+                    if d.norm() < f64::EPSILON { Vector3::zeros() } else { d.normalize() }
+                };
+                let fs = if k + 1 < n { seg(k, k + 1) } else { Vector3::zeros() }
+                    - if k > 0 { seg(k - 1, k) } else { Vector3::zeros() };
                 let e = self.path[k];
                 for &ji in &self.chains[e.body] {
                     let jt = &model.joints[ji];
                     let js = &d.joints[ji];
                     let rel = e.pos - js.origin;
                     for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
-                        ma[c] += f.dot(&(js.jw[slot].cross(&rel) + js.jv[slot]));
+                        let dp = js.jw[slot].cross(&rel) + js.jv[slot];
+                        ma[c] += f.dot(&dp);
+                        sa[c] += fs.dot(&dp);
                     }
                 }
                 if let EntryKind::Point(i) = e.kind {
@@ -587,12 +607,13 @@ impl PathGeometry {
                             if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
                                 let (_, d1, _) = func.eval(q[*c]);
                                 ma[*c] += f.dot(&(r.column(a) * d1));
+                                sa[*c] += fs.dot(&(r.column(a) * d1));
                             }
                         }
                     }
                 }
             }
-            self.speed[m] = -ma.iter().zip(u).map(|(r, u)| r * u).sum::<f64>();
+            self.speed[m] = -sa.iter().zip(u).map(|(r, u)| r * u).sum::<f64>();
         }
         Ok(())
     }

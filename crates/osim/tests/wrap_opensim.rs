@@ -406,37 +406,47 @@ fn wrap_fixture_matches_opensim() {
 
 /// The WrapEllipsoid fixture of `tools/golden/osim_wrap_ellipsoid.py` (quadrants all, −y, +z;
 /// methods hybrid, midpoint, axial; an ellipsoid on the moving body; an ellipsoid and a cylinder
-/// on one path) against OpenSim 4.6: lengths to 1e-9 m at every pose, each muscle wrapped at
-/// several poses; moment arms against OpenSim's MomentArmSolver and the lengthening speed.
+/// on one path; three wraps and a via point on the arm) against OpenSim 4.6: lengths to 1e-9 m at
+/// every pose, each muscle wrapped at several poses; moment arms against OpenSim's
+/// MomentArmSolver (no force along a segment whose ends share a body) and its lengthening speed.
 #[test]
 fn wrap_ellipsoid_fixture_matches_opensim() {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden"));
     let model = OsimModel::from_file(dir.join("wrap_ellipsoid.osim")).unwrap();
     let mut d = Dynamics::new(&model);
     let mut g = PathGeometry::new(&model);
-    // muscle -> (max |ΔL|, max |Δr| vs MomentArmSolver, max |Δr| vs −speed, poses wrapped)
-    let mut worst: std::collections::BTreeMap<String, (f64, f64, f64, usize)> = Default::default();
+    // muscle -> (max |ΔL|, max |Δr| vs MomentArmSolver, max |Δr| vs −speed, poses wrapped,
+    // max |Δ lengthening speed| at q̇ = 1)
+    let mut worst: std::collections::BTreeMap<String, (f64, f64, f64, usize, f64)> = Default::default();
     for row in golden("osim_wrap_ellipsoid.csv") {
         let q: f64 = row[0].parse().unwrap();
         let m = model.muscles.iter().position(|x| x.name == row[1]).unwrap();
         let (l, r, rs): (f64, f64, f64) = (row[2].parse().unwrap(), row[3].parse().unwrap(), row[4].parse().unwrap());
-        d.kinematics(&[q], &[0.0], &[0.0]);
-        g.update(&d, &[q], &[0.0]).unwrap();
-        let w = worst.entry(row[1].clone()).or_insert((0.0, 0.0, 0.0, 0));
+        d.kinematics(&[q], &[1.0], &[0.0]);
+        g.update(&d, &[q], &[1.0]).unwrap();
+        let w = worst.entry(row[1].clone()).or_insert((0.0, 0.0, 0.0, 0, 0.0));
+        w.4 = w.4.max((g.speed[m] + rs).abs());
         w.0 = w.0.max((g.length[m] - l).abs());
         w.1 = w.1.max((g.moment_arm[m][0] - r).abs());
-        w.2 = w.2.max((g.moment_arm[m][0] - rs).abs());
+        // OpenSim's lengthening speed also sums along segments whose ends share a body, with
+        // its cached ground positions, which lag a tangent point's final place after the
+        // multi-wrap passes (m_three): compared only where its two routes agree.
+        if (r - rs).abs() < 1e-9 {
+            w.2 = w.2.max((g.moment_arm[m][0] - rs).abs());
+        }
+        // Wrapped where the path is longer than the polyline through its points.
         let p = &model.muscles[m].path;
-        let a = d.bodies[p[0].body].point(&p[0].location);
-        let b = d.bodies[p[1].body].point(&p[1].location);
-        w.3 += ((l - (b - a).norm()).abs() > 1e-9) as usize;
+        let at = |i: usize| d.bodies[p[i].body].point(&p[i].location);
+        let straight: f64 = (1..p.len()).map(|i| (at(i) - at(i - 1)).norm()).sum();
+        w.3 += ((l - straight).abs() > 1e-9) as usize;
     }
-    for (k, (el, er, es, n)) in &worst {
-        println!("{k}: wrapped at {n} of 121 poses, max |ΔL| {el:.2e} m, max |Δr| {er:.2e} m (MomentArmSolver), {es:.2e} m (−speed)");
+    for (k, (el, er, es, n, ev)) in &worst {
+        println!("{k}: wrapped at {n} of 121 poses, max |ΔL| {el:.2e} m, max |Δr| {er:.2e} m (MomentArmSolver), {es:.2e} m (−speed); speed {ev:.2e} m/s");
     }
-    assert_eq!(worst.len(), 7);
-    for (k, (el, er, es, n)) in &worst {
-        assert!(*el < 1e-9 && *er < 1e-9 && *es < 1e-9, "{k}: length {el}, moment arm {er} / {es}");
-        assert!(*n >= 5 && *n < 121, "{k} wraps at {n} poses");
+    assert_eq!(worst.len(), 8);
+    for (k, (el, er, es, n, ev)) in &worst {
+        assert!(*el < 1e-9 && *er < 1e-9 && *es < 1e-9 && *ev < 1e-9, "{k}: length {el}, moment arm {er} / {es}, speed {ev}");
+        assert!(*n >= 5, "{k} wraps at {n} poses");
+        assert!(*n < 121 || k == "m_three", "{k} wraps at every pose: no transition tested");
     }
 }
