@@ -54,6 +54,8 @@ def main():
     ap.add_argument("--osim-maxit", type=int, default=100, help="OpenSim's optimizer_max_iterations (its example's 100)")
     ap.add_argument("--jr", action="store_true", help="also compare JointReaction (OpenSim: a second AnalyzeTool on its SO forces)")
     ap.add_argument("--keep", help="copy OpenSim's and myodyn's force files and OpenSim's log into this directory")
+    ap.add_argument("--osim-cache", help="keep OpenSim's results (and its setups) in this directory and reuse them when the "
+                    "setups are the same (OpenSim's SO on Rajagopal takes minutes); its timings are then the cached run's")
     a = ap.parse_args()
     model, coords = os.path.abspath(a.model), os.path.abspath(a.coords)
     loads = os.path.abspath(a.loads) if a.loads else None
@@ -82,12 +84,27 @@ def main():
         f.write(xml)
     with open(f"{work}/run.py", "w") as f:
         f.write(OSIM)
-    t = time.perf_counter()
-    p = subprocess.run([sys.executable, f"{work}/run.py", f"{work}/setup.xml"], cwd=work, capture_output=True, text=True)
-    t_osim = time.perf_counter() - t
-    log = p.stdout + p.stderr
-    if p.returncode != 0:
-        print(log[-3000:]); sys.exit(2)
+    cache = os.path.abspath(a.osim_cache) if a.osim_cache else None
+    if cache:
+        # setups name the temporary folder: compare them with it blanked out
+        key = xml.replace(work, "@WORK@") + ("JR" if a.jr else "")
+        hit = os.path.exists(f"{cache}/key.txt") and open(f"{cache}/key.txt").read() == key
+        if hit:
+            for f in os.listdir(cache):
+                if f.endswith(".sto"):
+                    shutil.copy(f"{cache}/{f}", work)
+            log = open(f"{cache}/log.txt").read()
+            t_osim, t_jr_cached = (float(v) for v in open(f"{cache}/times.txt").read().split())
+            print(f"OpenSim results reused from {cache}")
+    else:
+        hit = False
+    if not hit:
+        t = time.perf_counter()
+        p = subprocess.run([sys.executable, f"{work}/run.py", f"{work}/setup.xml"], cwd=work, capture_output=True, text=True)
+        t_osim = time.perf_counter() - t
+        log = p.stdout + p.stderr
+        if p.returncode != 0:
+            print(log[-3000:]); sys.exit(2)
     version = (re.findall(r"OPENSIM_VERSION (\S+)", log) or ["?"])[0]
     failed_osim = sorted(float(x) for x in re.findall(r"could not find a solution at time = ([-+]?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)", log))
     lo, do = read_sto(f"{work}/cmp_StaticOptimization_force.sto")
@@ -99,13 +116,24 @@ def main():
   <apply_on_bodies>child</apply_on_bodies><express_in_frame>ground</express_in_frame></JointReaction>"""
         with open(f"{work}/setup_jr.xml", "w") as f:
             f.write(xml.replace(so_xml, jr_xml).replace('name="cmp"', 'name="cmpjr"'))
-        t = time.perf_counter()
-        p2 = subprocess.run([sys.executable, f"{work}/run.py", f"{work}/setup_jr.xml"], cwd=work, capture_output=True, text=True)
-        t_jr = time.perf_counter() - t
-        if p2.returncode != 0:
-            print((p2.stdout + p2.stderr)[-3000:]); sys.exit(2)
+        if hit:
+            t_jr = t_jr_cached
+        else:
+            t = time.perf_counter()
+            p2 = subprocess.run([sys.executable, f"{work}/run.py", f"{work}/setup_jr.xml"], cwd=work, capture_output=True, text=True)
+            t_jr = time.perf_counter() - t
+            if p2.returncode != 0:
+                print((p2.stdout + p2.stderr)[-3000:]); sys.exit(2)
         jrf = [f for f in os.listdir(work) if f.startswith("cmpjr") and "JointReaction" in f and f.endswith(".sto")][0]
         ljo, djo = read_sto(f"{work}/{jrf}")
+    if cache and not hit:
+        os.makedirs(cache, exist_ok=True)
+        for f in os.listdir(work):
+            if f.endswith(".sto"):
+                shutil.copy(f"{work}/{f}", cache)
+        open(f"{cache}/log.txt", "w").write(log)
+        open(f"{cache}/times.txt", "w").write(f"{t_osim} {t_jr}")
+        open(f"{cache}/key.txt", "w").write(key)
     exe = a.myodyn
     if not os.path.exists(exe):
         subprocess.run(["cargo", "build", "--release", "-p", "myodyn-osim", "--example", "run_so"], check=True)
@@ -136,6 +164,18 @@ def main():
         rr = np.corrcoef(x, y)[0, 1] if np.std(x) > 1e-9 and np.std(y) > 1e-9 else float("nan")
         rs.append((rr, lab, np.sqrt(np.mean((x - y) ** 2)), np.max(np.abs(x))))
     rs.sort(key=lambda v: (np.nan_to_num(v[0], nan=2.0)))
+    # The objective Σ aᵖ (p = 2) of each side's solution over the frames both solve, the actuators
+    # OpenSim's activation file lists: myodyn's lower with the constraints met means OpenSim's
+    # optimizer stopped short of the optimum (its convergence criterion), not a different problem.
+    la_o, da_o = read_sto(f"{work}/cmp_StaticOptimization_activation.sto")
+    if os.path.exists(f"{work}/my.sto.activation.sto"):
+        la_m, da_m = read_sto(f"{work}/my.sto.activation.sto")
+        common = [l for l in la_o[1:] if l in la_m]
+        po = np.array([np.sum(da_o[i, [la_o.index(l) for l in common]] ** 2) for i, _ in both])
+        pm = np.array([np.sum(da_m[j, [la_m.index(l) for l in common]] ** 2) for _, j in both])
+        if len(po):
+            print(f"  objective Σa² over {len(common)} actuators, frames both solve: myodyn / OpenSim median {np.median(pm / po):.4f}, "
+                  f"range {np.min(pm / po):.4f}–{np.max(pm / po):.4f} (myodyn lower in {int(np.sum(pm < po))} of {len(po)} frames)")
     for rr, lab, rms, mx in rs[:12]:
         print(f"  {lab:28s} r {rr:7.4f}  RMS {rms:9.3f}  (OpenSim max {mx:.1f})")
     # Issue 15's muscle criterion.
@@ -197,6 +237,8 @@ def main():
         os.makedirs(a.keep, exist_ok=True)
         shutil.copy(f"{work}/cmp_StaticOptimization_force.sto", f"{a.keep}/osim_so_force.sto")
         shutil.copy(f"{work}/my.sto", f"{a.keep}/my_so_force.sto")
+        if os.path.exists(f"{work}/my.sto.activation.sto"):
+            shutil.copy(f"{work}/my.sto.activation.sto", f"{a.keep}/my_so_activation.sto")
         shutil.copy(f"{work}/cmp_StaticOptimization_activation.sto", f"{a.keep}/osim_so_activation.sto")
         if a.jr:
             shutil.copy(f"{work}/{jrf}", f"{a.keep}/osim_jr.sto")

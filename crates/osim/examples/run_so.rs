@@ -2,7 +2,7 @@
 //! `run_so MODEL.osim COORDINATES.mot LOADS.xml|- CUTOFF_HZ ACTUATORS.xml|- OUT.sto [START END [JR.sto]]`
 //! (ID with `processing = "opensim"`, then SO with p = 2 and the model's force set). Writes the
 //! muscle and actuator forces (NaN in frames not solved) of the frames inside [START, END]
-//! (half a sample of tolerance) and prints `frames solved: k of n`; with `JR.sto`, also the
+//! (half a sample of tolerance), the activations and controls in OUT.sto.activation.sto, and prints `frames solved: k of n`; with `JR.sto`, also the
 //! joint reactions (on child, in ground; NaN in frames not solved). Used by
 //! bench/opensim/compare_so.py.
 use myodyn_osim::{
@@ -58,6 +58,18 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         }
         writeln!(f)?;
     }
+    // The activations / controls beside it (OUT.sto.activation.sto), for the objective check.
+    let mut f = std::io::BufWriter::new(std::fs::File::create(format!("{}.activation.sto", a[5]))?);
+    writeln!(f, "Static Optimization activations\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader", frames.len(), r.labels.len() + 1)?;
+    writeln!(f, "time\t{}", r.labels.join("\t"))?;
+    for k in frames.clone() {
+        write!(f, "{:.10}", r.time[k])?;
+        for c in &r.activations {
+            write!(f, "\t{:.10e}", c[k])?;
+        }
+        writeln!(f)?;
+    }
+    drop(f);
     if let Some(jr) = a.get(8) {
         let mut f = std::io::BufWriter::new(std::fs::File::create(jr)?);
         writeln!(f, "Joint reactions\nversion=1\nnRows={}\nnColumns={}\ninDegrees=no\nendheader", frames.len(), r.reaction_labels.len() + 1)?;

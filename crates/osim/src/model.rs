@@ -308,6 +308,10 @@ pub struct OsimModel {
     /// The model's own enabled `CoordinateActuator`s (OpenSim SO's `use_model_force_set`);
     /// zero force in inverse dynamics (no controls), as in OpenSim.
     pub coordinate_actuators: Vec<Actuator>,
+    /// The `name` of every element of the model's ForceSet, enabled or not, modelled or not
+    /// (an actuator file's element of the same name is skipped, as OpenSim's `ForceSet::append`
+    /// does).
+    pub force_names: Vec<String>,
     /// Elements present in the file but not modelled whose absence cannot change inverse
     /// dynamics, static optimization or joint reactions (console-level notes).
     pub warnings: Vec<Warning>,
@@ -1050,6 +1054,7 @@ impl OsimModel {
         // Forces: muscles and coordinate actuators as data, everything else reported.
         let mut muscles = Vec::new();
         let mut coordinate_actuators = Vec::new();
+        let mut force_names = Vec::new();
         let mut blockers = Vec::new();
         let block = |n: Node, msg: &str, id: bool, so: bool| Blocker {
             warning: cx.warn(n, msg),
@@ -1061,6 +1066,7 @@ impl OsimModel {
         if let Some(fs) = force_set.and_then(|x| child(x, "objects")) {
             for f in elements(fs) {
                 let tag = f.tag_name().name();
+                force_names.push(f.attribute("name").unwrap_or("").to_string());
                 let kind = match tag {
                     "Millard2012EquilibriumMuscle" => MuscleKind::Millard2012Equilibrium,
                     "Thelen2003Muscle" => MuscleKind::Thelen2003,
@@ -1188,6 +1194,7 @@ impl OsimModel {
             wrap_objects,
             couplers,
             coordinate_actuators,
+            force_names,
             warnings,
             blockers,
         })

@@ -107,6 +107,10 @@ pub struct Actuator {
 pub struct ActuatorSet {
     /// Enabled actuators in file order.
     pub actuators: Vec<Actuator>,
+    /// Elements skipped because the model's ForceSet already has one of that name (OpenSim's
+    /// `ForceSet::append`, which AnalyzeTool uses for `force_set_files`, skips them silently,
+    /// keeping the model's; e.g. Rajagopal's `elbow_flex_r` in `rra_actuators.xml`).
+    pub warnings: Vec<Warning>,
 }
 
 impl ActuatorSet {
@@ -235,10 +239,23 @@ impl ActuatorSet {
         };
         let objects = child_elem(set, "objects").expect("found above");
         let mut actuators = Vec::new();
+        let mut warnings = Vec::new();
         for a in objects.children().filter(|c| c.is_element()) {
             let tag_owned = new_tag(a.tag_name().name());
             let tag = tag_owned.as_str();
             let name = a.attribute("name").unwrap_or("").to_string();
+            if model.force_names.contains(&name) {
+                warnings.push(Warning {
+                    line: line(a),
+                    element: a.tag_name().name().into(),
+                    name,
+                    message: format!(
+                        "the model already has a force named so (OpenSim keeps the model's and \
+                         skips this one); ignored ({file})"
+                    ),
+                });
+                continue;
+            }
             let disabled = boolean(a, "isDisabled", false)? || !boolean(a, "appliesForce", true)?;
             let kind =
                 match tag {
@@ -310,7 +327,7 @@ impl ActuatorSet {
                 control_range: [lo, hi],
             });
         }
-        Ok(ActuatorSet { actuators })
+        Ok(ActuatorSet { actuators, warnings })
     }
 }
 
@@ -721,7 +738,7 @@ impl<'m> StaticOptimization<'m> {
         let muscles: Vec<usize> = (0..model.muscles.len())
             .filter(|&m| model.muscles[m].applies_force)
             .collect();
-        let warnings = Vec::new();
+        let warnings = actuators.warnings.clone();
         let models = muscles.iter().map(|&m| MuscleModel::new(&model.muscles[m]).map_err(|e| e.to_string())).collect();
         let acts = if opts.use_model_force_set {
             model.coordinate_actuators.iter().chain(&actuators.actuators).cloned().collect()

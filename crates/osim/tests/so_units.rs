@@ -188,4 +188,18 @@ fn actuator_set_reads_the_example_and_rejects_bad_input() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("optimal_force"), "{e}");
+    // An element named as a force of the model is skipped, the model's kept (OpenSim's
+    // ForceSet::append), with a warning naming it and its line.
+    let dup = format!(
+        r#"<OpenSimDocument><ForceSet><objects>
+<CoordinateActuator name="{}"><coordinate>hip_flexion_r</coordinate></CoordinateActuator>
+<CoordinateActuator name="extra"><coordinate>hip_flexion_r</coordinate></CoordinateActuator></objects></ForceSet></OpenSimDocument>"#,
+        m.muscles[0].name
+    );
+    let a = ActuatorSet::from_str_named(&dup, "acts.xml", &m).unwrap();
+    assert_eq!(a.actuators.iter().map(|a| a.name.as_str()).collect::<Vec<_>>(), ["extra"]);
+    assert_eq!(a.warnings.len(), 1);
+    assert_eq!((a.warnings[0].line, a.warnings[0].name.as_str()), (2, m.muscles[0].name.as_str()));
+    let so = myodyn_osim::StaticOptimization::new(&m, &a);
+    assert_eq!(so.warnings, a.warnings);
 }
