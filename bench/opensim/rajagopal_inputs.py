@@ -6,12 +6,13 @@ Models/Rajagopal/Rajagopal2016.osim as its `../generic_unscaled.osim`) into a te
 runs OpenSim's ScaleTool with `Scale/scale_setup_walk_scaleOnly.xml` (85.07 kg, static_walk_1)
 and its InverseKinematicsTool with `IK/ik_setup_walk.xml` on the scaled model, and writes to OUT:
 `subject_scaled_walk.osim`, `ik_output_walk.mot`, `grf_walk.xml` (datafile made absolute) and
-the RRA actuator file. Nothing is written beside the shared data.
+the RRA actuator file `rra_actuators.xml` and `weak_reserves.xml` (the same with its
+CoordinateActuator reserves at 10 N·m per unit control). Nothing is written beside the shared data.
 
 Usage (repository root):
     /work/main/.venv-tools/bin/python bench/opensim/rajagopal_inputs.py ../shared/data/opensim-models OUT
 """
-import os, shutil, subprocess, sys, tempfile
+import os, re, shutil, subprocess, sys, tempfile
 
 RUN = r'''
 import os, opensim as osim
@@ -41,5 +42,12 @@ grf = open(f"{src}/Pipelines/Rajagopal/ID/grf_walk.xml").read()
 grf = grf.replace("../ExpData/grf_walk.mot", f"{src}/Pipelines/Rajagopal/ExpData/grf_walk.mot")
 grf = grf.replace("../IK/results_walk/ik_output_walk.mot", f"{out}/ik_output_walk.mot")
 open(f"{out}/grf_walk.xml", "w").write(grf)
+# A stricter SO input: the same actuators with the CoordinateActuator reserves at 10 N·m per unit
+# control (RRA's are 500-1000, so strong that SO leaves most muscles near their minimum).
+acts = open(f"{out}/rra_actuators.xml").read()
+acts = re.sub(r"<CoordinateActuator name=.*?</CoordinateActuator>",
+              lambda m: re.sub(r"<optimal_force>[^<]*</optimal_force>", "<optimal_force>10</optimal_force>", m.group(0)),
+              acts, flags=re.S)
+open(f"{out}/weak_reserves.xml", "w").write(acts)
 shutil.rmtree(work)
 print("written", sorted(os.listdir(out)))

@@ -125,6 +125,8 @@ impl ActuatorSet {
     /// (`body_B` → bodyA, `body_A` → bodyB, axis = −`direction_A`), `<GeneralizedForce>` →
     /// CoordinateActuator; their `min_force`/`max_force` are not control bounds (controls
     /// stay unbounded, as OpenSim reads them). Control bounds accept `Inf`, `infinity`.
+    /// A `PointActuator` without `force_is_global` (in the element or its `<defaults>`) acts in
+    /// ground, as OpenSim 4.6's AnalyzeTool applies it (measured; its property default says body).
     pub fn from_file(path: impl AsRef<Path>, model: &OsimModel) -> Result<Self> {
         let path = path.as_ref();
         Self::from_str_named(&read_file(path)?, &path.display().to_string(), model)
@@ -269,7 +271,11 @@ impl ActuatorSet {
                             point: vec3(a, "point", [0.0; 3])?,
                             point_is_global: boolean(a, "point_is_global", false)?,
                             direction: if old { -d / d.norm() } else { d / d.norm() },
-                            force_is_global: old || boolean(a, "force_is_global", false)?,
+                            // Absent `force_is_global` (element and `<defaults>`): OpenSim 4.6 SO and JointReaction apply
+                            // the direction in ground (measured with AnalyzeTool on Rajagopal's rra_actuators.xml:
+                            // its pelvis FX..FZ match ground directions to 1e-3 N, body ones 2 N off; with
+                            // `<force_is_global>false</force_is_global>` written out, body directions to 1e-3 N).
+                            force_is_global: old || boolean(a, "force_is_global", true)?,
                         }
                     }
                     "TorqueActuator" => {

@@ -202,4 +202,19 @@ fn actuator_set_reads_the_example_and_rejects_bad_input() {
     assert_eq!((a.warnings[0].line, a.warnings[0].name.as_str()), (2, m.muscles[0].name.as_str()));
     let so = myodyn_osim::StaticOptimization::new(&m, &a);
     assert_eq!(so.warnings, a.warnings);
+    // A PointActuator without force_is_global acts in ground (OpenSim 4.6's AnalyzeTool on
+    // Rajagopal's rra_actuators.xml, see bench/opensim/README.md); written out, it is read.
+    let pa = |flag: &str| {
+        format!(
+            r#"<OpenSimDocument Version="30000"><ForceSet><objects><PointActuator name="FX"><body>pelvis</body>
+<direction>1 0 0</direction>{flag}</PointActuator></objects></ForceSet></OpenSimDocument>"#
+        )
+    };
+    for (flag, global) in [("", true), ("<force_is_global>false</force_is_global>", false), ("<force_is_global>true</force_is_global>", true)] {
+        let a = ActuatorSet::from_str_named(&pa(flag), "acts.xml", &m).unwrap();
+        assert!(
+            matches!(a.actuators[0].kind, ActuatorKind::Point { force_is_global, point_is_global: false, .. } if force_is_global == global),
+            "{flag}"
+        );
+    }
 }
