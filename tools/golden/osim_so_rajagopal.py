@@ -8,8 +8,7 @@ were not skipped); its pelvis PointActuators keep their missing `force_is_global
 
 1. OpenSim's IK of the walking trial on the model its ScaleTool makes (rajagopal_inputs.py),
    0.4-0.9 s (its Coupled patella coordinates in radians) -> rajagopal_motion.mot
-2. The actuator file -> rajagopal_reserves.xml
-3. AnalyzeTool + StaticOptimization (p = 2, muscle physiology, the model's force set plus the
+2. AnalyzeTool + StaticOptimization (p = 2, muscle physiology, the model's force set plus the
    file, OpenSim's default optimizer settings, 6 Hz coordinates, no external loads),
    0.6-0.7 s -> osim_so_rajagopal.sto (forces) and osim_so_rajagopal_activation.sto
 
@@ -39,7 +38,7 @@ acts = open(f"{data}/Pipelines/Rajagopal/RRA/walk/rra_actuators.xml").read()
 acts = re.sub(r"<CoordinateActuator name=.*?</CoordinateActuator>",
               lambda m: re.sub(r"<optimal_force>[^<]*</optimal_force>", "<optimal_force>20</optimal_force>", m.group(0)),
               acts, flags=re.S)
-reserves = f"{out}/rajagopal_reserves.xml"
+reserves = f"{work}/rajagopal_reserves.xml"  # the test makes the same from the shared file
 with open(reserves, "w") as f:
     f.write(acts)
 os.chdir(work)  # opensim.log goes here
@@ -69,7 +68,7 @@ for kind, name in [("force", "osim_so_rajagopal.sto"), ("activation", "osim_so_r
     labels, times = list(t.getColumnLabels()), list(t.getIndependentColumn())
     with open(f"{out}/{name}", "w") as f:
         f.write(f"{name}\nversion=1\nnRows={len(times)}\nnColumns={len(labels)+1}\ninDegrees=no\n")
-        f.write(f"# tool: OpenSim {osim.__version__} (Python package) AnalyzeTool + StaticOptimization (p=2, muscle physiology, model force set + rajagopal_reserves.xml, default optimizer settings), 6 Hz coordinates, 0.6-0.7 s, {kind}s; {t_so:.2f} s on this machine\n")
+        f.write(f"# tool: OpenSim {osim.__version__} (Python package) AnalyzeTool + StaticOptimization (p=2, muscle physiology, model force set + RRA/walk/rra_actuators.xml with CoordinateActuator optimal_force 20, default optimizer settings), 6 Hz coordinates, 0.6-0.7 s, {kind}s; {t_so:.2f} s on this machine\n")
         f.write(f"# command: /work/main/.venv-tools/bin/python tools/golden/osim_so_rajagopal.py {sys.argv[1]} {sys.argv[2]}\nendheader\n")
         f.write("time\t" + "\t".join(labels) + "\n")
         for i, ti in enumerate(times):

@@ -20,6 +20,24 @@ fn corr(a: &[f64], b: &[f64]) -> f64 {
     sab / (saa * sbb).sqrt()
 }
 
+/// `xml` with the `<optimal_force>` of every `<CoordinateActuator>` element set to `value`.
+fn reserves_at(xml: &str, value: &str) -> String {
+    let mut out = String::new();
+    let mut rest = xml;
+    while let Some(a) = rest.find("<CoordinateActuator ") {
+        let b = a + rest[a..].find("</CoordinateActuator>").unwrap();
+        let block = &rest[a..b];
+        let (i, j) = (block.find("<optimal_force>").unwrap(), block.find("</optimal_force>").unwrap());
+        out.push_str(&rest[..a]);
+        out.push_str(&block[..i + "<optimal_force>".len()]);
+        out.push_str(value);
+        out.push_str(&block[j..]);
+        rest = &rest[b..];
+    }
+    out.push_str(rest);
+    out
+}
+
 #[test]
 fn rajagopal_so_matches_opensim() {
     let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/opensim-models/Models/Rajagopal/Rajagopal2016.osim"));
@@ -32,7 +50,10 @@ fn rajagopal_so_matches_opensim() {
     let st = myodyn_mocap::sto::read(&golden.join("rajagopal_motion.mot")).unwrap();
     let (coords, _) = CoordinateTable::from_storage(&model, &st).unwrap();
     let id = run_id(&model, &coords, None, &IdOptions { processing: Processing::OpenSim { cutoff_hz: Some(6.0) } }).unwrap();
-    let acts = ActuatorSet::from_file(golden.join("rajagopal_reserves.xml"), &model).unwrap();
+    // The pipeline's RRA actuators with each CoordinateActuator's optimal_force set to 20 (as the
+    // golden script does), read from the shared file.
+    let rra = path.parent().unwrap().join("../../Pipelines/Rajagopal/RRA/walk/rra_actuators.xml");
+    let acts = ActuatorSet::from_str_named(&reserves_at(&std::fs::read_to_string(&rra).unwrap(), "20"), "rra_actuators.xml", &model).unwrap();
     let skipped: Vec<&str> = acts.warnings.iter().map(|w| w.name.as_str()).collect();
     assert_eq!(skipped, ["elbow_flex_r", "pro_sup_r", "elbow_flex_l", "pro_sup_l"]);
     let so = StaticOptimization::new(&model, &acts);
