@@ -457,6 +457,9 @@ pub struct PathGeometry {
     pub moment_arm: Vec<Vec<f64>>,
     /// Per coordinate: the lengthening speed's coefficient (scratch of [`PathGeometry::update`]).
     speed_arm: Vec<f64>,
+    /// Each muscle's current path as the last [`PathGeometry::update`] found it (for
+    /// [`PathGeometry::push_loads_of_update`]: the reactions reuse the wrapping just computed).
+    paths: Vec<Vec<PathEntry>>,
 }
 
 /// Body poses of a [`Dynamics`] after [`Dynamics::kinematics`], for the wrapping code.
@@ -495,6 +498,7 @@ impl PathGeometry {
             speed: vec![0.0; model.muscles.len()],
             moment_arm: vec![vec![0.0; model.coordinates.len()]; model.muscles.len()],
             speed_arm: vec![0.0; model.coordinates.len()],
+            paths: vec![Vec::with_capacity(Self::max_points(model)); model.muscles.len()],
         }
     }
 
@@ -593,6 +597,8 @@ impl PathGeometry {
                     });
                 }
             }
+            self.paths[m].clear();
+            self.paths[m].extend_from_slice(&self.path);
             self.length[m] = path_length(&self.path);
             let ma = &mut self.moment_arm[m];
             ma.iter_mut().for_each(|x| *x = 0.0);
@@ -639,6 +645,22 @@ impl PathGeometry {
             self.speed[m] = -sa.iter().zip(u).map(|(r, u)| r * u).sum::<f64>();
         }
         Ok(())
+    }
+
+    /// As [`PathGeometry::push_loads`] on the path the last [`PathGeometry::update`] computed
+    /// for muscle `m` (the same poses: no second wrapping pass).
+    pub fn push_loads_of_update(&self, m: usize, t: f64, out: &mut [AppliedLoad], k: &mut usize) {
+        let path = &self.paths[m];
+        for i in 0..path.len() {
+            let (uin, uout) = Self::directions(path, i);
+            out[*k] = AppliedLoad {
+                body: path[i].body,
+                force: (uout - uin) * t,
+                point: path[i].pos,
+                torque: Vector3::zeros(),
+            };
+            *k += 1;
+        }
     }
 
     /// Appends the loads of muscle `m` with tension `t` (N) at the points of its current path
@@ -1128,9 +1150,9 @@ impl<'m> StaticOptimization<'m> {
                 l.evaluate(id.time[k], &dynm, &mut applied[..next]);
                 nl = next;
             }
+            // (The poses are those `geo.update` used above: its paths are reused.)
             for (j, &m) in self.muscles.iter().enumerate() {
-                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl)
-                    .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
+                geo.push_loads_of_update(m, out.forces[j][k], &mut applied, &mut nl);
             }
             for (a, act) in acts.iter().enumerate() {
                 let f = out.forces[nm + a][k];
