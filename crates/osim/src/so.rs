@@ -107,6 +107,10 @@ pub struct Actuator {
 pub struct ActuatorSet {
     /// Enabled actuators in file order.
     pub actuators: Vec<Actuator>,
+    /// Elements skipped because the model's ForceSet already has one of that name (OpenSim's
+    /// `ForceSet::append`, which AnalyzeTool uses for `force_set_files`, skips them silently,
+    /// keeping the model's; e.g. Rajagopal's `elbow_flex_r` in `rra_actuators.xml`).
+    pub warnings: Vec<Warning>,
 }
 
 impl ActuatorSet {
@@ -121,6 +125,8 @@ impl ActuatorSet {
     /// (`body_B` → bodyA, `body_A` → bodyB, axis = −`direction_A`), `<GeneralizedForce>` →
     /// CoordinateActuator; their `min_force`/`max_force` are not control bounds (controls
     /// stay unbounded, as OpenSim reads them). Control bounds accept `Inf`, `infinity`.
+    /// A `PointActuator` without `force_is_global` (in the element or its `<defaults>`) acts in
+    /// ground, as OpenSim 4.6's AnalyzeTool applies it (measured; its property default says body).
     pub fn from_file(path: impl AsRef<Path>, model: &OsimModel) -> Result<Self> {
         let path = path.as_ref();
         Self::from_str_named(&read_file(path)?, &path.display().to_string(), model)
@@ -235,10 +241,23 @@ impl ActuatorSet {
         };
         let objects = child_elem(set, "objects").expect("found above");
         let mut actuators = Vec::new();
+        let mut warnings = Vec::new();
         for a in objects.children().filter(|c| c.is_element()) {
             let tag_owned = new_tag(a.tag_name().name());
             let tag = tag_owned.as_str();
             let name = a.attribute("name").unwrap_or("").to_string();
+            if model.force_names.contains(&name) {
+                warnings.push(Warning {
+                    line: line(a),
+                    element: a.tag_name().name().into(),
+                    name,
+                    message: format!(
+                        "the model already has a force named so (OpenSim keeps the model's and \
+                         skips this one); ignored ({file})"
+                    ),
+                });
+                continue;
+            }
             let disabled = boolean(a, "isDisabled", false)? || !boolean(a, "appliesForce", true)?;
             let kind =
                 match tag {
@@ -252,7 +271,11 @@ impl ActuatorSet {
                             point: vec3(a, "point", [0.0; 3])?,
                             point_is_global: boolean(a, "point_is_global", false)?,
                             direction: if old { -d / d.norm() } else { d / d.norm() },
-                            force_is_global: old || boolean(a, "force_is_global", false)?,
+                            // Absent `force_is_global` (element and `<defaults>`): OpenSim 4.6 SO and JointReaction apply
+                            // the direction in ground (measured with AnalyzeTool on Rajagopal's rra_actuators.xml:
+                            // its pelvis FX..FZ match ground directions to 1e-3 N, body ones 2 N off; with
+                            // `<force_is_global>false</force_is_global>` written out, body directions to 1e-3 N).
+                            force_is_global: old || boolean(a, "force_is_global", true)?,
                         }
                     }
                     "TorqueActuator" => {
@@ -310,7 +333,7 @@ impl ActuatorSet {
                 control_range: [lo, hi],
             });
         }
-        Ok(ActuatorSet { actuators })
+        Ok(ActuatorSet { actuators, warnings })
     }
 }
 
@@ -432,6 +455,11 @@ pub struct PathGeometry {
     pub speed: Vec<f64>,
     /// `moment_arm[muscle][coordinate]` (m; −∂L/∂q).
     pub moment_arm: Vec<Vec<f64>>,
+    /// Per coordinate: the lengthening speed's coefficient (scratch of [`PathGeometry::update`]).
+    speed_arm: Vec<f64>,
+    /// Each muscle's current path as the last [`PathGeometry::update`] found it (for
+    /// [`PathGeometry::push_loads_of_update`]: the reactions reuse the wrapping just computed).
+    paths: Vec<Vec<PathEntry>>,
 }
 
 /// Body poses of a [`Dynamics`] after [`Dynamics::kinematics`], for the wrapping code.
@@ -469,6 +497,8 @@ impl PathGeometry {
             length: vec![0.0; model.muscles.len()],
             speed: vec![0.0; model.muscles.len()],
             moment_arm: vec![vec![0.0; model.coordinates.len()]; model.muscles.len()],
+            speed_arm: vec![0.0; model.coordinates.len()],
+            paths: vec![Vec::with_capacity(Self::max_points(model)); model.muscles.len()],
         }
     }
 
@@ -524,15 +554,18 @@ impl PathGeometry {
     }
 
     /// Unit vectors of the straight segments entering and leaving entry `k` of the current path
-    /// (zero at the ends and along a wrap surface).
+    /// (zero at the ends, along a wrap surface and between two points on one body: as OpenSim's
+    /// `GeometryPath::produceForces`, which applies no force along a segment whose ends share a
+    /// body; the pair would cancel, except that OpenSim's directions come from the ground
+    /// positions it cached, which for a tangent point may lag its final place).
     fn directions(path: &[PathEntry], k: usize) -> (Vector3<f64>, Vector3<f64>) {
         let n = path.len();
-        let uin = if k > 0 && !on_surface(path, k - 1) {
+        let uin = if k > 0 && !on_surface(path, k - 1) && path[k - 1].body != path[k].body {
             (path[k].gpos - path[k - 1].gpos).normalize()
         } else {
             Vector3::zeros()
         };
-        let uout = if k + 1 < n && !on_surface(path, k) {
+        let uout = if k + 1 < n && !on_surface(path, k) && path[k + 1].body != path[k].body {
             (path[k + 1].gpos - path[k].gpos).normalize()
         } else {
             Vector3::zeros()
@@ -564,19 +597,35 @@ impl PathGeometry {
                     });
                 }
             }
+            self.paths[m].clear();
+            self.paths[m].extend_from_slice(&self.path);
             self.length[m] = path_length(&self.path);
             let ma = &mut self.moment_arm[m];
             ma.iter_mut().for_each(|x| *x = 0.0);
+            let sa = &mut self.speed_arm;
+            sa.iter_mut().for_each(|x| *x = 0.0);
             for k in 0..n {
                 let (uin, uout) = Self::directions(&self.path, k);
                 let f = uout - uin;
+                // OpenSim's lengthening speed: Σ over every segment (the wrap surface's chord and
+                // same-body segments included) of its cached direction · the ends' velocity
+                // difference.
+                // (A chord of zero length, a wrap whose tangent points coincide, adds nothing.)
+                let seg = |a: usize, b: usize| {
+                    let d = self.path[b].gpos - self.path[a].gpos;
+                    if d.norm() < f64::EPSILON { Vector3::zeros() } else { d.normalize() }
+                };
+                let fs = if k + 1 < n { seg(k, k + 1) } else { Vector3::zeros() }
+                    - if k > 0 { seg(k - 1, k) } else { Vector3::zeros() };
                 let e = self.path[k];
                 for &ji in &self.chains[e.body] {
                     let jt = &model.joints[ji];
                     let js = &d.joints[ji];
                     let rel = e.pos - js.origin;
                     for (slot, &c) in jt.coordinates.iter().enumerate().take(6) {
-                        ma[c] += f.dot(&(js.jw[slot].cross(&rel) + js.jv[slot]));
+                        let dp = js.jw[slot].cross(&rel) + js.jv[slot];
+                        ma[c] += f.dot(&dp);
+                        sa[c] += fs.dot(&dp);
                     }
                 }
                 if let EntryKind::Point(i) = e.kind {
@@ -587,14 +636,31 @@ impl PathGeometry {
                             if let (Some(c), func) = (&xyz[a].0, &xyz[a].1) {
                                 let (_, d1, _) = func.eval(q[*c]);
                                 ma[*c] += f.dot(&(r.column(a) * d1));
+                                sa[*c] += fs.dot(&(r.column(a) * d1));
                             }
                         }
                     }
                 }
             }
-            self.speed[m] = -ma.iter().zip(u).map(|(r, u)| r * u).sum::<f64>();
+            self.speed[m] = -sa.iter().zip(u).map(|(r, u)| r * u).sum::<f64>();
         }
         Ok(())
+    }
+
+    /// As [`PathGeometry::push_loads`] on the path the last [`PathGeometry::update`] computed
+    /// for muscle `m` (the same poses: no second wrapping pass).
+    pub fn push_loads_of_update(&self, m: usize, t: f64, out: &mut [AppliedLoad], k: &mut usize) {
+        let path = &self.paths[m];
+        for i in 0..path.len() {
+            let (uin, uout) = Self::directions(path, i);
+            out[*k] = AppliedLoad {
+                body: path[i].body,
+                force: (uout - uin) * t,
+                point: path[i].pos,
+                torque: Vector3::zeros(),
+            };
+            *k += 1;
+        }
     }
 
     /// Appends the loads of muscle `m` with tension `t` (N) at the points of its current path
@@ -700,7 +766,7 @@ impl<'m> StaticOptimization<'m> {
         let muscles: Vec<usize> = (0..model.muscles.len())
             .filter(|&m| model.muscles[m].applies_force)
             .collect();
-        let warnings = Vec::new();
+        let warnings = actuators.warnings.clone();
         let models = muscles.iter().map(|&m| MuscleModel::new(&model.muscles[m]).map_err(|e| e.to_string())).collect();
         let acts = if opts.use_model_force_set {
             model.coordinate_actuators.iter().chain(&actuators.actuators).cloned().collect()
@@ -1084,9 +1150,9 @@ impl<'m> StaticOptimization<'m> {
                 l.evaluate(id.time[k], &dynm, &mut applied[..next]);
                 nl = next;
             }
+            // (The poses are those `geo.update` used above: its paths are reused.)
             for (j, &m) in self.muscles.iter().enumerate() {
-                geo.push_loads(&dynm, m, &qf, out.forces[j][k], &mut applied, &mut nl)
-                    .map_err(|e| err(format!("frame {k} (t = {} s): {e}", id.time[k])))?;
+                geo.push_loads_of_update(m, out.forces[j][k], &mut applied, &mut nl);
             }
             for (a, act) in acts.iter().enumerate() {
                 let f = out.forces[nm + a][k];
