@@ -824,6 +824,13 @@ pub fn apply_scale(
                 *length *= l(2);
             }
             WrapShape::Sphere { radius } => *radius *= s.sum() / 3.0,
+            // each semi-axis by the scaled length of its own axis in the body (OpenSim's
+            // WrapEllipsoid::extendScale, as WrapCylinder's radius and length above)
+            WrapShape::Ellipsoid { dims } => {
+                for (k, d) in dims.iter_mut().enumerate() {
+                    *d *= l(k);
+                }
+            }
             WrapShape::Unsupported { kind } => rep.warnings.push(format!(
                 "<{kind}> '{}': not scaled (this wrap object is not modelled)",
                 w.name
