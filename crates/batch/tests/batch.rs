@@ -250,7 +250,8 @@ fn parquet_tables_read_back_with_their_columns_and_rows() {
         let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
         for (k, (_, f)) in row.get_column_iter().enumerate() {
             if let parquet::record::Field::Double(x) = f {
-                assert_eq!(*x, first[k].parse::<f64>().unwrap(), "{name}, column {}", cols[k]);
+                // bit for bit (an SD of one cycle is NaN in both)
+                assert_eq!(x.to_bits(), first[k].parse::<f64>().unwrap().to_bits(), "{name}, column {}: {x} vs {}", cols[k], first[k]);
             }
         }
     }
