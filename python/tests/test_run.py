@@ -43,6 +43,9 @@ def test_run_equals_cli_byte_for_byte(study, at_repo, tmp_path):
             a, b = json.loads(data), json.loads(res.files[name])
             for k in ("timings_s", "analysis_time_s"):
                 a.pop(k, None), b.pop(k, None)
+            for d in (a, b):
+                if isinstance(d.get("scale"), dict):
+                    d["scale"].pop("time_s", None)
             assert a == b
         else:
             assert res.files[name] == data, f"{name} differs from the CLI's"

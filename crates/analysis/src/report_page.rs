@@ -187,9 +187,19 @@ pub fn stage_report(study: &Study, set: &mut OutputSet, title: &str, summary: &s
         series.extend(clinical_time_plots(t));
     }
     series.extend(table_plots(set, &mut notes));
+    // the page's summary without the run's timings, so that a report is the same file for the
+    // same inputs (as every table is; summary.json keeps them)
+    let mut summary = summary.clone();
+    if let Some(m) = summary.as_object_mut() {
+        m.remove("analysis_time_s");
+        m.remove("timings_s");
+        if let Some(sc) = m.get_mut("scale").and_then(|v| v.as_object_mut()) {
+            sc.remove("time_s");
+        }
+    }
     let mut data = ReportData {
         title: title.to_string(),
-        summary: summary.clone(),
+        summary,
         warnings: warnings.iter().cloned().chain(notes.iter().cloned()).collect(),
         series,
         cycle_plots: gait.map(cycle_plots).unwrap_or_default(),
