@@ -57,8 +57,9 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Write `DIR/dataset/` for `trials` (`(id, subject)`, manifest order); returns the tables.
-pub fn write_dataset(out: &Path, trials: &[(&str, &str)]) -> Result<Vec<String>, String> {
+/// Write `DIR/dataset/` for `trials` (`(id, subject)`, manifest order) on `threads` threads
+/// (one table each at a time); returns the tables.
+pub fn write_dataset(out: &Path, trials: &[(&str, &str)], threads: usize) -> Result<Vec<String>, String> {
     let tmp = out.join(".dataset.tmp");
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
@@ -80,14 +81,46 @@ pub fn write_dataset(out: &Path, trials: &[(&str, &str)]) -> Result<Vec<String>,
         }
         per_trial.push(has);
     }
-    let mut written = Vec::new();
-    for (j, name) in names.iter().enumerate() {
+    // The tables are independent: `threads` of them are gathered at a time (each with its own
+    // fixed buffers), largest first; the list of what was written keeps the tables' order.
+    let files_of = |j: usize| -> Vec<(usize, PathBuf)> {
         let j = j as u16;
-        let files: Vec<(usize, PathBuf)> = per_trial.iter().enumerate().filter(|(_, t)| t.contains(&j)).map(|(k, _)| (k, out.join("trials").join(trials[k].0).join(name))).collect();
-        gather(&tmp, name, trials, &files)?;
+        per_trial.iter().enumerate().filter(|(_, t)| t.contains(&j)).map(|(k, _)| (k, out.join("trials").join(trials[k].0).join(&names[j as usize]))).collect()
+    };
+    let mut order: Vec<(u64, usize)> = (0..names.len()).map(|j| (files_of(j).iter().map(|(_, p)| std::fs::metadata(p).map_or(0, |m| m.len())).sum::<u64>(), j)).collect();
+    order.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<Result<(), String>>>> = std::sync::Mutex::new(vec![None; names.len()]);
+    let work = || loop {
+        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let Some(&(_, j)) = order.get(k) else { break };
+        let name = &names[j];
+        let files = files_of(j);
+        let r = gather(&tmp, name, trials, &files).and_then(|_| if name == "gait_cycles_mean.csv" { gait_means(&tmp, trials, &files) } else { Ok(()) });
+        let failed = r.is_err();
+        results.lock().unwrap_or_else(|e| e.into_inner())[j] = Some(r);
+        if failed {
+            // the others stop at their next table
+            next.store(order.len(), std::sync::atomic::Ordering::Relaxed);
+        }
+    };
+    std::thread::scope(|s| {
+        for _ in 1..threads.clamp(1, names.len().max(1)) {
+            s.spawn(work);
+        }
+        work();
+    });
+    let results = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    if let Some(Some(Err(e))) = results.iter().find(|r| matches!(r, Some(Err(_)))) {
+        return Err(e.clone());
+    }
+    let mut written = Vec::new();
+    for (name, r) in names.iter().zip(&results) {
+        if r.is_none() {
+            return Err(format!("{}: dataset table {name} was not written", out.display()));
+        }
         written.push(name.clone());
         if name == "gait_cycles_mean.csv" {
-            gait_means(&tmp, trials, &files)?;
             written.push("gait_cycles_mean_by_subject.csv".into());
             written.push("gait_cycles_mean_all.csv".into());
         }

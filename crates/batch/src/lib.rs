@@ -11,9 +11,10 @@
 //! Layout of `DIR`: `trials/<id>/` (one `runner::run` output each), `failed/<id>.json`,
 //! `shards/<I>-of-<N>.json`, `dataset/`, `batch_report.json`.
 //!
-//! Within-trial parallelism: `myodyn_par::join` runs both halves on the calling thread when
-//! no `myodyn_par::Session` is open, so batch threads never share its single worker; the
-//! batch never opens a session (the caller must not either).
+//! Within-trial parallelism: off. A batch calls `myodyn_par::disable_sessions()` before its
+//! trials run, so an analysis's `Session` (the OpenSim run opens one) opens nothing and
+//! `myodyn_par::join` runs both halves on the calling thread: batch threads never share the
+//! single spinning worker, which would otherwise take a core from them.
 
 #![warn(missing_docs)]
 
@@ -153,7 +154,7 @@ pub fn run_batch(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
     let path = out.join("shards").join(format!("{}.json", opts.shard.name()));
     write_json(&path, &report)?;
     if opts.shard.count == 1 {
-        finish(out, std::slice::from_ref(&report))?;
+        finish(out, std::slice::from_ref(&report), opts.jobs.max(1))?;
     }
     Ok(report)
 }
@@ -211,11 +212,11 @@ pub fn merge(out: &Path) -> Result<serde_json::Value, BatchError> {
     let Some((_, set)) = complete.pop() else {
         return Err(format!("{}: no complete set of shard reports: {}", dir.display(), if incomplete.is_empty() { "none found".to_string() } else { incomplete.join("; ") }));
     };
-    finish(out, &set)
+    finish(out, &set, std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 /// `(shard reports) => (DIR/dataset, DIR/batch_report.json)`.
-fn finish(out: &Path, reports: &[ShardReport]) -> Result<serde_json::Value, BatchError> {
+fn finish(out: &Path, reports: &[ShardReport], threads: usize) -> Result<serde_json::Value, BatchError> {
     let mut trials: Vec<&TrialRecord> = reports.iter().flat_map(|r| r.trials.iter()).collect();
     trials.sort_by_key(|t| t.index);
     let n = reports.first().map_or(0, |r| r.manifest_trials);
@@ -223,7 +224,7 @@ fn finish(out: &Path, reports: &[ShardReport]) -> Result<serde_json::Value, Batc
         return Err(format!("{}: the shard reports cover {} of the manifest's {n} trials", out.display(), trials.len()));
     }
     let ok: Vec<(&str, &str)> = trials.iter().filter(|t| t.status != TrialStatus::Failed).map(|t| (t.id.as_str(), t.subject.as_str())).collect();
-    let tables = dataset::write_dataset(out, &ok)?;
+    let tables = dataset::write_dataset(out, &ok, threads)?;
     let failed: Vec<serde_json::Value> = trials.iter().filter(|t| t.status == TrialStatus::Failed).map(|t| serde_json::json!({"id": t.id, "error": t.error})).collect();
     let warnings: serde_json::Map<String, serde_json::Value> = trials.iter().filter(|t| !t.warnings.is_empty()).map(|t| (t.id.clone(), serde_json::json!(t.warnings))).collect();
     let r0 = &reports[0];

@@ -90,22 +90,39 @@ fn run_worker(w: &'static Worker) {
 /// whole run (e.g. a command-line analysis), as early as possible: the worker needs about a
 /// millisecond to be running the first time.
 #[must_use = "the session ends when this guard is dropped"]
-pub struct Session(());
+pub struct Session(bool);
+
+/// Set by [`disable_sessions`].
+static SESSIONS_DISABLED: AtomicBool = AtomicBool::new(false);
+
+/// From now on in this process, [`Session::start`] opens nothing and [`join`] runs both halves
+/// on the calling thread. For callers that run several analyses on threads of their own (the
+/// batch): the spinning worker would otherwise take a core from them while any of their
+/// analyses has a session open.
+pub fn disable_sessions() {
+    SESSIONS_DISABLED.store(true, Ordering::Release);
+}
 
 impl Session {
-    /// Opens a session (starting the worker on first use).
+    /// Opens a session (starting the worker on first use), unless [`disable_sessions`] was
+    /// called.
     pub fn start() -> Session {
+        if SESSIONS_DISABLED.load(Ordering::Acquire) {
+            return Session(false);
+        }
         let w = worker();
         w.sessions.fetch_add(1, Ordering::AcqRel);
         let _g = w.park.lock().unwrap_or_else(|e| e.into_inner());
         w.wake.notify_all();
-        Session(())
+        Session(true)
     }
 }
 
 impl Drop for Session {
     fn drop(&mut self) {
-        worker().sessions.fetch_sub(1, Ordering::AcqRel);
+        if self.0 {
+            worker().sessions.fetch_sub(1, Ordering::AcqRel);
+        }
     }
 }
 
@@ -144,7 +161,7 @@ where
     RB: Send,
 {
     let Some(w) = WORKER.get().copied() else { return sequential(a, b) };
-    if w.sessions.load(Ordering::Acquire) == 0 {
+    if w.sessions.load(Ordering::Acquire) == 0 || SESSIONS_DISABLED.load(Ordering::Acquire) {
         return sequential(a, b);
     }
     let Ok(owner) = w.owner.try_lock() else { return sequential(a, b) };
