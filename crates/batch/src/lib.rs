@@ -11,7 +11,7 @@
 //! Layout of `DIR`: `trials/<id>/` (one `runner::run` output each), `failed/<id>.json`,
 //! `shards/<I>-of-<N>.json`, `dataset/`, `batch_report.json`.
 //!
-//! Within-trial parallelism: off. A batch calls `myodyn_par::disable_sessions()` before its
+//! Within-trial parallelism: off. A batch holds a `myodyn_par::sessions_off()` guard while its
 //! trials run, so an analysis's `Session` (the OpenSim run opens one) opens nothing and
 //! `myodyn_par::join` runs both halves on the calling thread: batch threads never share the
 //! single spinning worker, which would otherwise take a core from them.

@@ -71,7 +71,7 @@ pub fn run_shard(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
     std::fs::create_dir_all(out.join("trials"))?;
     std::fs::create_dir_all(out.join("failed"))?;
     // the trials run on this function's threads: no within-trial worker spinning beside them
-    myodyn_par::disable_sessions();
+    let _no_sessions = myodyn_par::sessions_off();
     let next = AtomicUsize::new(0);
     let mut records: Vec<Option<TrialRecord>> = vec![None; mine.len()];
     let mut st = Progress { total: mine.len(), ..Default::default() };

@@ -92,22 +92,33 @@ fn run_worker(w: &'static Worker) {
 #[must_use = "the session ends when this guard is dropped"]
 pub struct Session(bool);
 
-/// Set by [`disable_sessions`].
-static SESSIONS_DISABLED: AtomicBool = AtomicBool::new(false);
+/// How many [`SessionsOff`] guards are alive.
+static SESSIONS_OFF: AtomicUsize = AtomicUsize::new(0);
 
-/// From now on in this process, [`Session::start`] opens nothing and [`join`] runs both halves
+/// While alive (in this process), [`Session::start`] opens nothing and [`join`] runs both halves
 /// on the calling thread. For callers that run several analyses on threads of their own (the
 /// batch): the spinning worker would otherwise take a core from them while any of their
 /// analyses has a session open.
-pub fn disable_sessions() {
-    SESSIONS_DISABLED.store(true, Ordering::Release);
+#[must_use = "sessions are back on when this guard is dropped"]
+pub struct SessionsOff(());
+
+/// Turns sessions off until the guard is dropped (see [`SessionsOff`]).
+pub fn sessions_off() -> SessionsOff {
+    SESSIONS_OFF.fetch_add(1, Ordering::AcqRel);
+    SessionsOff(())
+}
+
+impl Drop for SessionsOff {
+    fn drop(&mut self) {
+        SESSIONS_OFF.fetch_sub(1, Ordering::AcqRel);
+    }
 }
 
 impl Session {
-    /// Opens a session (starting the worker on first use), unless [`disable_sessions`] was
-    /// called.
+    /// Opens a session (starting the worker on first use), unless a [`SessionsOff`] guard is
+    /// alive.
     pub fn start() -> Session {
-        if SESSIONS_DISABLED.load(Ordering::Acquire) {
+        if SESSIONS_OFF.load(Ordering::Acquire) > 0 {
             return Session(false);
         }
         let w = worker();
@@ -161,7 +172,7 @@ where
     RB: Send,
 {
     let Some(w) = WORKER.get().copied() else { return sequential(a, b) };
-    if w.sessions.load(Ordering::Acquire) == 0 || SESSIONS_DISABLED.load(Ordering::Acquire) {
+    if w.sessions.load(Ordering::Acquire) == 0 || SESSIONS_OFF.load(Ordering::Acquire) > 0 {
         return sequential(a, b);
     }
     let Ok(owner) = w.owner.try_lock() else { return sequential(a, b) };
