@@ -67,3 +67,17 @@ pub enum OsimError {
 
 /// Result alias.
 pub type Result<T> = std::result::Result<T, OsimError>;
+
+impl OsimError {
+    /// [`OsimError::Invalid`] at node `n` of `doc`: its 1-based line, tag and `name` attribute.
+    pub(crate) fn at(doc: &roxmltree::Document, file: &str, n: roxmltree::Node, message: String) -> Self {
+        OsimError::Invalid {
+            file: file.into(),
+            line: doc.text_pos_at(n.range().start).row,
+            element: n.tag_name().name().into(),
+            name: n.attribute("name").unwrap_or("").into(),
+            message,
+        }
+    }
+}
+

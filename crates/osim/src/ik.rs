@@ -94,13 +94,7 @@ impl IkTasks {
             message: e.to_string(),
         })?;
         let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
-        let invalid = |n: roxmltree::Node, msg: String| OsimError::Invalid {
-            file: file.into(),
-            line: line(n),
-            element: n.tag_name().name().into(),
-            name: n.attribute("name").unwrap_or("").into(),
-            message: msg,
-        };
+        let invalid = |n: roxmltree::Node, msg: String| OsimError::at(&doc, file, n, msg);
         let set = doc
             .descendants()
             .find(|n| n.is_element() && n.tag_name().name() == "IKTaskSet")

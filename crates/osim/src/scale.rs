@@ -200,13 +200,7 @@ impl ScaleSetup {
             message: e.to_string(),
         })?;
         let line = |n: Node| doc.text_pos_at(n.range().start).row;
-        let invalid = |n: Node, msg: String| OsimError::Invalid {
-            file: file.into(),
-            line: line(n),
-            element: n.tag_name().name().into(),
-            name: n.attribute("name").unwrap_or("").into(),
-            message: msg,
-        };
+        let invalid = |n: Node, msg: String| OsimError::at(&doc, file, n, msg);
         let tool = doc
             .descendants()
             .find(|n| n.is_element() && n.tag_name().name() == "ScaleTool")
@@ -387,14 +381,7 @@ pub fn update_marker_set(model: &mut OsimModel, path: &Path) -> Result<usize> {
         file: file.clone(),
         message: e.to_string(),
     })?;
-    let line = |n: Node| doc.text_pos_at(n.range().start).row;
-    let invalid = |n: Node, msg: String| OsimError::Invalid {
-        file: file.clone(),
-        line: line(n),
-        element: n.tag_name().name().into(),
-        name: n.attribute("name").unwrap_or("").into(),
-        message: msg,
-    };
+    let invalid = |n: Node, msg: String| OsimError::at(&doc, &file, n, msg);
     let set = doc
         .descendants()
         .find(|n| n.is_element() && n.tag_name().name() == "MarkerSet")

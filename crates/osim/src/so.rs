@@ -139,13 +139,7 @@ impl ActuatorSet {
             message: e.to_string(),
         })?;
         let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
-        let invalid = |n: roxmltree::Node, msg: String| OsimError::Invalid {
-            file: file.into(),
-            line: line(n),
-            element: n.tag_name().name().into(),
-            name: n.attribute("name").unwrap_or("").into(),
-            message: msg,
-        };
+        let invalid = |n: roxmltree::Node, msg: String| OsimError::at(&doc, file, n, msg);
         let root = doc.root_element();
         let version: u32 = if root.tag_name().name() == "OpenSimDocument" {
             root.attribute("Version").and_then(|v| v.parse().ok()).unwrap_or(0)
