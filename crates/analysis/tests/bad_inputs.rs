@@ -1,20 +1,12 @@
 //! Issue 13's list of inputs that used to run to exit 0 with meaningless results: each now gives
 //! an error (nothing written) or a warning (in summary.json → warnings) that names the problem.
+mod common;
+use common::data;
 use myodyn_analysis::runner;
 use myodyn_analysis::study::Study;
 use std::path::{Path, PathBuf};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
-fn data(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(DATA).join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIPPED (data absent): {}", p.display());
-        None
-    }
-}
 
 fn winter_study(trc: &Path, mot: &Path, extra_forces: &str, extra: &str) -> String {
     format!(

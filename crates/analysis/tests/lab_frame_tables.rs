@@ -2,22 +2,14 @@
 //! (Z up and walking along −X; Y up and walking diagonally, 30° off the axes) gives the joint
 //! moments of the original file, because the frame found from the data (the table's mean
 //! loaded force for up, the hip's travel for forward) rotates markers and forces back together.
+mod common;
+use common::data;
 use myodyn_analysis::runner;
 use myodyn_analysis::study::Study;
 use myodyn_mocap::{MarkerSet, Storage};
 use std::path::{Path, PathBuf};
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
-fn data(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(DATA).join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIPPED (data absent): {}", p.display());
-        None
-    }
-}
 
 fn study(trc: &Path, mot: &Path, extra: &str) -> String {
     format!(

@@ -1,6 +1,8 @@
 //! Issue 13 end to end: a lab's own Vicon walk (Z up, walking along −Y, one plate struck by the
 //! left foot) straight from its C3D into the pinned planar-leg study. The sagittal moments per
 //! kg over the left stance on the plate follow Plug-in Gait's moments stored in the same file.
+mod common;
+use common::run_text as run;
 use myodyn_lab::agreement::{pig_agreement, point_component, stance_mask, ISSUE13_THRESHOLDS};
 use std::path::{Path, PathBuf};
 
@@ -34,14 +36,6 @@ file = "{f}"
     )
 }
 
-fn run(text: &str) -> (tempfile::TempDir, myodyn_analysis::runner::RunOutcome) {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("study.toml");
-    std::fs::write(&p, text).unwrap();
-    let s = myodyn_analysis::study::Study::load(&p).unwrap();
-    let r = myodyn_analysis::runner::run(&s, &p, &dir.path().join("out"), None).unwrap();
-    (dir, r)
-}
 
 fn column(csv: &str, name: &str) -> Vec<f64> {
     let mut l = csv.lines();
