@@ -3,7 +3,7 @@
 //! Peer figure (issue 6): Pinocchio's C++ RNEA, 2.36 µs per frame on an equivalent 12-DOF planar
 //! model without reactions.
 //!
-//! `CARGO_TARGET_DIR=... cargo bench -p myodyn --bench body12_id -- --warm-up-time 1 --measurement-time 3`
+//! `CARGO_TARGET_DIR=... cargo bench -p myodyn-analysis --features bench --bench body12_id -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use myodyn_analysis::jump::{contact_for, ContactMode};

@@ -5,7 +5,7 @@
 //! absent. Peer figures (issue 4): SciPy SLSQP 1.08 ms (p = 3), Clarabel 350–650 µs per solve,
 //! OpenSim Static Optimization 21–49 ms per frame (18 muscles).
 //!
-//! `CARGO_TARGET_DIR=... cargo bench -p myodyn --bench muscles -- --warm-up-time 1 --measurement-time 3`
+//! `CARGO_TARGET_DIR=... cargo bench -p myodyn-analysis --features bench --bench muscles -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use myodyn_analysis::muscles::{MuscleFrame, MuscleOptions, MuscleStage};

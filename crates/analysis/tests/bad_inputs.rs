@@ -1,6 +1,6 @@
 //! Issue 13's list of inputs that used to run to exit 0 with meaningless results: each now gives
 //! an error (nothing written) or a warning (in summary.json → warnings) that names the problem.
-mod common;
+use crate::common;
 use common::data;
 use myodyn_analysis::runner;
 use myodyn_analysis::study::Study;

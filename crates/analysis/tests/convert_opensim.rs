@@ -3,7 +3,7 @@
 //! progressing along +X, its plate on the left foot, the vertical force along +Y, the per-foot
 //! columns and the ExternalLoads file as OpenSim's ID tool reads them, nothing written on error.
 //! The files are checked against OpenSim 4.6 itself by bench/opensim/convert_check.py.
-mod common;
+use crate::common;
 use common::data;
 use myodyn_analysis::cmd_c3d::{convert as convert_lab, convert_opensim, opensim_foot_columns, OpenSimOptions};
 use myodyn_mocap::{c3d, sto, trc};

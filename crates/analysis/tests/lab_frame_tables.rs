@@ -2,7 +2,7 @@
 //! (Z up and walking along −X; Y up and walking diagonally, 30° off the axes) gives the joint
 //! moments of the original file, because the frame found from the data (the table's mean
 //! loaded force for up, the hip's travel for forward) rotates markers and forces back together.
-mod common;
+use crate::common;
 use common::data;
 use myodyn_analysis::runner;
 use myodyn_analysis::study::Study;

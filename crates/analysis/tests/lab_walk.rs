@@ -1,7 +1,7 @@
 //! Issue 13 end to end: a lab's own Vicon walk (Z up, walking along −Y, one plate struck by the
 //! left foot) straight from its C3D into the pinned planar-leg study. The sagittal moments per
 //! kg over the left stance on the plate follow Plug-in Gait's moments stored in the same file.
-mod common;
+use crate::common;
 use common::run_text as run;
 use myodyn_lab::agreement::{pig_agreement, point_component, stance_mask, ISSUE13_THRESHOLDS};
 use std::path::{Path, PathBuf};

@@ -5,7 +5,7 @@
 use myodyn_kinematics::*;
 use nalgebra::{Matrix3, Vector3};
 
-mod common;
+use crate::common;
 use common::{legs_problem, Rng};
 
 const L: [f64; 3] = [0.42, 0.40, 0.15];

@@ -1,6 +1,6 @@
 //! Every C3D sample with force plates: the lab frame found and the plate assignments (printed
 //! for the report; asserted where the files' own documentation or events say the answer).
-mod common;
+use crate::common;
 use myodyn_lab::feet::{assign_plates, ContactSide, FeetOptions};
 use myodyn_lab::frame::{resolve_lab_frame, FrameOptions};
 use myodyn_lab::plates::plates_from_c3d;

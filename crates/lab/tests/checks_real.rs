@@ -1,5 +1,5 @@
 //! Plausibility checks on the real files.
-mod common;
+use crate::common;
 use common::*;
 use myodyn_lab::checks::{require_above, rigid_length_variation, segment_length, time_overlap, SegmentMarkers, FOOT, SHANK, THIGH};
 

@@ -1,7 +1,7 @@
 //! The Motion Analysis vertical jump (Z up; plate 1 = left foot, plate 2 = right foot; its
 //! right-foot markers RHEE / R.TO move with the shank), and constructed both-feet / neither /
 //! event-disagreement cases on the Vicon walk.
-mod common;
+use crate::common;
 use common::*;
 use myodyn_lab::feet::ContactSide;
 use myodyn_lab::frame::{AxisSource, FrameOptions};

@@ -4,7 +4,7 @@
 //! Plug-in Gait moments stored in the Vicon walk within issue 13's thresholds by
 //! [`pig_agreement`]. The same computation in Python/SciPy/ezc3d is
 //! bench/lab_walk/pig_compare.py (r 0.990 / 0.971 / 0.969, RMS 0.092 / 0.157 / 0.210 N·m/kg).
-mod common;
+use crate::common;
 use common::*;
 use myodyn_lab::agreement::{pig_agreement, point_component, stance_mask, G, ISSUE13_THRESHOLDS};
 use myodyn_lab::feet::vertical_force;

@@ -1,6 +1,6 @@
 //! Labs already in the analysis axes (Winter's walk, the ISB running benchmark: x forward,
 //! y up, planar) keep them exactly; without plates the vertical comes from the markers.
-mod common;
+use crate::common;
 use common::*;
 use myodyn_lab::frame::{resolve_lab_frame, AxisSource, FrameOptions, FrameSource};
 use myodyn_lab::presets::{best_preset, PLANAR_RIGHT_LEG};

@@ -1,6 +1,6 @@
 //! The c3d.org Vicon walk (issue 13): Z-up lab, walking along −Y, one plate struck by the left
 //! foot (event `Left-FP`), PROCESSING:Bodymass 77.625 kg, Plug-in Gait moments stored.
-mod common;
+use crate::common;
 use common::*;
 use myodyn_lab::feet::ContactSide;
 use myodyn_lab::frame::{resolve_lab_frame, AxisSource, AxisSpec, FrameOptions, FrameSource};

@@ -1,6 +1,6 @@
 //! Per-frame load-sharing and geometry benchmarks.
 //!
-//! Run: `CARGO_TARGET_DIR=… cargo bench -p myodyn-muscle --bench sharing -- --warm-up-time 1 --measurement-time 3`
+//! Run: `CARGO_TARGET_DIR=… cargo bench -p myodyn-muscle --features bench --bench sharing -- --warm-up-time 1 --measurement-time 3`
 use criterion::{criterion_group, criterion_main, Criterion as Bench};
 use myodyn_muscle::leg9::leg9_poses;
 use myodyn_muscle::sharing::{Criterion, FrameResult, LoadSharing};

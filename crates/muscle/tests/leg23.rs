@@ -3,7 +3,7 @@
 //! (golden file), signs, R = −∂ℓ/∂φ by finite differences, the B-column virtual-power identity,
 //! scaling, the bilateral doubling and the lower-trunk / pelvis angle.
 #![allow(clippy::needless_range_loop)]
-mod common;
+use crate::common;
 use common::Rng;
 use myodyn_muscle::leg23::{self, leg23_poses, raw_table, N_MUSCLES};
 use myodyn_muscle::{leg23 as build, BodyVel, ForceScaling, Leg23Scale, MuscleSet};

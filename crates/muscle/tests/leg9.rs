@@ -1,7 +1,7 @@
 //! The leg9 set: transcription from the .osim file, frame conversion vs OpenSim's own moment
 //! arms (golden file), moment-arm signs, finite differences, scaling.
 #![allow(clippy::needless_range_loop)]
-mod common;
+use crate::common;
 use myodyn_muscle::leg9::{self, leg9_poses, raw_table, FOOT, PELVIS, SHANK, THIGH};
 use myodyn_muscle::{leg9 as build, ForceScaling, Leg9Scale, MuscleSet};
 

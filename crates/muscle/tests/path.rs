@@ -1,5 +1,5 @@
 //! Path geometry: moment arms vs finite differences, B-column virtual power, velocities.
-mod common;
+use crate::common;
 use common::Rng;
 use myodyn_muscle::{BodyPose, BodyVel, MusclePath, PathPoint};
 

@@ -1,7 +1,7 @@
 //! Load sharing: KKT conditions checked here, agreement with Clarabel, infeasibility decided by
 //! the independent LP, pseudo-inverse, min-max, warm starts, and the muscle-level engine on leg9.
 #![allow(clippy::needless_range_loop)]
-mod common;
+use crate::common;
 use common::Rng;
 use myodyn_muscle::leg9::leg9_poses;
 use myodyn_muscle::sharing::lp;

@@ -13,7 +13,7 @@
 //! Per-frame cost = the reported time / the element count (criterion's throughput, elements =
 //! frames). Needs ../shared/data; prints "SKIPPED (data absent)" and benches nothing without it.
 //!
-//! `cargo bench -p myodyn-natural3d --bench consistency_real -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p myodyn-natural3d --features bench --bench consistency_real -- --warm-up-time 1 --measurement-time 3`
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use myodyn_kinematics::ConsistencyProblem;
 use myodyn_natural3d::body44::{foot_forces_from_external_loads, run_legs, LegsOptions, Subject};

@@ -1,6 +1,6 @@
 //! Correctness tests of the Dormand–Prince 5(4) integrator.
 
-mod common;
+use crate::common;
 use common::*;
 use myodyn_ode::*;
 

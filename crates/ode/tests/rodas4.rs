@@ -1,6 +1,6 @@
 //! Tests of the stiff integrator RODAS4.
 
-mod common;
+use crate::common;
 use common::*;
 use myodyn_ode::*;
 

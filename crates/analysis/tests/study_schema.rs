@@ -1,0 +1,104 @@
+//! The study schema: documented keys, errors, old spellings. Unit tests of src/study.rs once; here because the library's
+//! own test harness is off (it would compile the crate a second time: docs/BUILD.md).
+
+use myodyn_analysis::study::*;
+use std::path::{Path, PathBuf};
+const BASE: &str = r#"
+[subject]
+mass_kg = 56.7
+[model]
+builtin = "leg3"
+[model.segments.thigh]
+mass = 5.67
+[markers]
+file = "walk.trc"
+landmarks = { hip = "hip", knee = "knee", ankle = "ankle", toe = "mt5" }
+cutoff_hz = 6.0
+[forces]
+file = "walk_grf.mot"
+segment = "foot"
+cutoff_hz = "none"
+[inverse_dynamics]
+formulation = "natural"
+"#;
+#[test]
+fn parses_the_documented_keys_and_resolves_paths() {
+    let s = Study::from_str(BASE, Path::new("/data/study.toml")).unwrap();
+    assert_eq!(s.markers.file, PathBuf::from("/data/walk.trc"));
+    assert_eq!(s.markers.cutoff_hz, Cutoff::Hz(6.0));
+    assert_eq!(s.forces.as_ref().unwrap().cutoff_hz, Some(Cutoff::None));
+    assert_eq!(s.family, Family::Leg3);
+    assert_eq!(s.threshold_n(), DEFAULT_THRESHOLD_N);
+    assert_eq!(s.model.segments["thigh"].mass, Some(5.67));
+}
+#[test]
+fn unknown_keys_and_bad_values_are_errors() {
+    let e = Study::from_str(&BASE.replace("order = 2", "").replace("cutoff_hz = 6.0", "cutof_hz = 6.0"), Path::new("s.toml")).unwrap_err();
+    assert!(e.to_string().contains("cutof_hz"), "{e}");
+    let e = Study::from_str(&BASE.replace("\"natural\"", "\"lagrange\""), Path::new("s.toml")).unwrap_err();
+    assert!(e.to_string().contains("lagrange"), "{e}");
+    let e = Study::from_str(&BASE.replace("cutoff_hz = 6.0", "cutoff_hz = \"auto\""), Path::new("s.toml")).unwrap_err();
+    assert!(e.to_string().contains("auto"), "{e}");
+}
+#[test]
+fn old_spellings_name_the_new_key() {
+    let p = Path::new("s.toml");
+    for (old, new) in [
+        (BASE.replace("mass_kg = 56.7", "mass = 56.7"), "[subject] mass_kg"),
+        (BASE.replace("cutoff_hz = 6.0", "cutoff_hz = 6.0\nplane = \"xz\""), "[lab] vertical"),
+        (BASE.replace("segment = \"foot\"", "segment = \"foot\"\ncontact_threshold_n = 10"), "[forces] threshold_n"),
+        (format!("{BASE}[jump]\nfile = \"j.c3d\"\n"), "[markers] file and [forces] file"),
+        (format!("{BASE}[processing]\ncutoff_hz = 8\n"), "[markers] cutoff_hz"),
+        (BASE.replace("builtin = \"leg3\"", "builtin = \"leg3\"\nmass_kg = 3"), "[subject] mass_kg"),
+    ] {
+        let e = Study::from_str(&old, p).unwrap_err();
+        assert_eq!(e.kind, myodyn_analysis::ErrorKind::Study);
+        assert!(e.to_string().contains("old spelling") && e.to_string().contains(new), "{e}");
+    }
+}
+#[test]
+fn keys_that_do_not_apply_to_the_model_are_errors() {
+    let p = Path::new("s.toml");
+    let jump = "[model]\nbuiltin = \"body12\"\n[markers]\nfile = \"j.c3d\"\n[forces]\nfile = \"j.c3d\"\n";
+    let s = Study::from_str(jump, p).unwrap();
+    assert_eq!(s.family, Family::Body12);
+    for (extra, needle) in [
+        ("[forward]\n", "[forward]"),
+        ("[coordinates]\nfile = \"a.mot\"\n", "[coordinates]"),
+        ("[output]\nclinical = true\n", "[output] clinical"),
+        ("[time]\nstart = 1.0\n", "[time]"),
+    ] {
+        let e = Study::from_str(&format!("{jump}{extra}"), p).unwrap_err().to_string();
+        assert!(e.contains(needle) && e.contains("does not apply"), "{extra}: {e}");
+    }
+    let e = Study::from_str(&jump.replace("file = \"j.c3d\"\n[forces]\nfile = \"j.c3d\"", "file = \"j.c3d\"\n[forces]\nfile = \"k.c3d\""), p).unwrap_err().to_string();
+    assert!(e.contains("same file"), "{e}");
+    let e = Study::from_str(&jump.replace("body12", "body44"), p).unwrap_err().to_string();
+    assert!(e.contains("plate_right_foot"), "{e}");
+    let e = Study::from_str(&format!("{BASE}[contact]\nheel_rise_m = 0.02\n"), p).unwrap_err().to_string();
+    assert!(e.contains("[contact]") && e.contains("leg3"), "{e}");
+    let e = Study::from_str(&BASE.replace("cutoff_hz = 6.0", "cutoff_hz = -1.0"), p).unwrap_err().to_string();
+    assert!(e.contains("cutoff_hz"), "{e}");
+    let e = Study::from_str(&BASE.replace("segment = \"foot\"", "segment = \"foot\"\nthreshold_n = -5"), p).unwrap_err().to_string();
+    assert!(e.contains("threshold_n"), "{e}");
+}
+#[test]
+fn events_and_report_keys() {
+    let p = Path::new("s.toml");
+    let s = Study::from_str(&format!("{BASE}[events]\nsource = \"kinematics\"\npelvis = [\"hip\"]\nheel = \"heel\"\n[output]\nreport = false\n"), p).unwrap();
+    assert_eq!(s.event_source(), myodyn_gait::events::SourceChoice::Kinematics);
+    assert!(!s.report());
+    assert!(Study::from_str(BASE, p).unwrap().report());
+    let e = Study::from_str(&format!("{BASE}[events]\nsource = \"force\"\n"), p).unwrap_err().to_string();
+    assert!(e.contains("[events] source") && e.contains("kinematics"), "{e}");
+    let e = Study::from_str(&format!("{BASE}[events]\npelvis = []\n"), p).unwrap_err().to_string();
+    assert!(e.contains("[events] pelvis"), "{e}");
+    let e = Study::from_str(&format!("{BASE}[output]\nreport = false\nnormal_band = \"n.csv\"\n"), p).unwrap_err().to_string();
+    assert!(e.contains("normal_band") && e.contains("report = false"), "{e}");
+    let jump = "[model]\nbuiltin = \"body12\"\n[markers]\nfile = \"j.c3d\"\n[forces]\nfile = \"j.c3d\"\n";
+    let e = Study::from_str(&format!("{jump}[events]\nsource = \"c3d\"\n"), p).unwrap_err().to_string();
+    assert!(e.contains("[events]") && e.contains("no gait cycles"), "{e}");
+    // a normal band path is relative to the study file
+    let s = Study::from_str(&format!("{BASE}[output]\nnormal_band = \"n.csv\"\n"), Path::new("/data/study.toml")).unwrap();
+    assert_eq!(s.output.unwrap().normal_band.unwrap(), PathBuf::from("/data/n.csv"));
+}
