@@ -313,6 +313,9 @@ fn max_diff<const D: usize>(a: &[Vec<[f64; D]>], b: &[Vec<[f64; D]>]) -> f64 {
     worst
 }
 
+// 40 frames of each noise level and seed (warm starts carried frame to frame): the dense
+// reference takes ~25 ms a frame in the test profile, and this comparison was 24 of the suite's
+// ~65 CPU-seconds at 120 frames. The criterion bench runs the long series.
 #[test]
 fn schur_route_equals_dense_reference_on_noisy_legs() {
     let dense = ConsistencyOptions {
@@ -327,13 +330,13 @@ fn schur_route_equals_dense_reference_on_noisy_legs() {
         (0.002, 5, false),
         (0.005, 6, false),
     ] {
-        let (pts, links, bodies) = legs_problem(120, sigma, seed, with_t12);
+        let (pts, links, bodies) = legs_problem(40, sigma, seed, with_t12);
         let t = std::time::Instant::now();
         let a = make_consistent(&pts, &links, &bodies, &fast).unwrap();
-        let t_fast = t.elapsed().as_secs_f64() / 120.0;
+        let t_fast = t.elapsed().as_secs_f64() / 40.0;
         let t = std::time::Instant::now();
         let b = make_consistent(&pts, &links, &bodies, &dense).unwrap();
-        let t_dense = t.elapsed().as_secs_f64() / 120.0;
+        let t_dense = t.elapsed().as_secs_f64() / 40.0;
         assert_eq!(a.after.len(), if with_t12 { 33 } else { 28 });
         let d = max_diff(&a.points, &b.points);
         eprintln!(
