@@ -495,11 +495,14 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     }
     // The loads are bound to the model (splines of every column) while the coordinates are
     // filtered and differentiated.
+    let mut grf_table: Option<myodyn_mocap::sto::Storage> = None;
     let (loads, processed) = myodyn_par::join(
         || -> Result<Option<ExternalLoads>> {
             let Some(f) = &study.forces else { return Ok(None) };
             let xml = f.loads.as_ref().ok_or_else(|| err!("[forces] loads is required with [model] osim"))?;
             let data = pre_grf.take().expect("read above when [forces] is given").map_err(|e| err!("{e}"))?;
+            // the stick figure's GRF vectors and the gait stage's plate forces read the same table
+            grf_table = Some(data.clone());
             let l = ExternalLoads::from_file_with_data(xml, &f.file, data, &model).map_err(|e| err!("{e}"))?;
             facts["external_loads"] = json!({"setup": xml.display().to_string(), "data": f.file.display().to_string(),
                 "forces": l.forces.iter().map(|x| json!({"name": x.name, "body": model.bodies[x.body].name})).collect::<Vec<_>>(),
@@ -647,7 +650,7 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
         Some(m) => (m, None),
         None => (model.total_mass(), Some((model.total_mass(), format!("{}: the sum of the model's body masses", study.model.osim.as_ref().map(|p| p.display().to_string()).unwrap_or_default())))),
     };
-    let (gait, stick) = gait_trial(study, &model, &id, mass, &mut warnings)?;
+    let (gait, stick) = gait_trial(study, &model, &id, mass, grf_table.as_ref(), &mut warnings)?;
     Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, warnings, model_warnings: model.warnings.iter().map(|w| format!("model: {w}")).collect(), analysis_s, total_s: t_start.elapsed().as_secs_f64(), gait, stick, model_mass })
 }
 
@@ -659,7 +662,7 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
 /// (dorsiflexion +). Moments: the ID generalized force turned into extensor / plantarflexor
 /// positive per kg; powers M·q̇ per kg. Plate force per foot: the ExternalLoads force applied
 /// to a body named `…_r` / `…_l`, its ground-Y (vertical) component.
-fn gait_trial(study: &Study, model: &myodyn_osim::OsimModel, id: &myodyn_osim::IdResult, mass: f64, warnings: &mut Vec<String>) -> Result<(Option<crate::gait_stage::GaitTrial>, Option<myodyn_report::html::StickFigure>)> {
+fn gait_trial(study: &Study, model: &myodyn_osim::OsimModel, id: &myodyn_osim::IdResult, mass: f64, grf_table: Option<&myodyn_mocap::sto::Storage>, warnings: &mut Vec<String>) -> Result<(Option<crate::gait_stage::GaitTrial>, Option<myodyn_report::html::StickFigure>)> {
     use crate::gait_stage::{FootPlate, GaitTrial, SideQuantities};
     use myodyn_gait::Side;
     let n = id.time.len();
@@ -725,8 +728,16 @@ fn gait_trial(study: &Study, model: &myodyn_osim::OsimModel, id: &myodyn_osim::I
     if let Some(f) = &study.forces {
         if let Some(xml) = &f.loads {
             let el = myodyn_mocap::external_loads::read(xml).map_err(|e| err!("{e}"))?;
-            let data = myodyn_mocap::sto::read(&f.file)?;
-            let cols = el.resolve(&data).map_err(|e| err!("{e}"))?;
+            // `[forces] file` as the run read it (read again only if it was not kept)
+            let read;
+            let data = match grf_table {
+                Some(d) => d,
+                None => {
+                    read = myodyn_mocap::sto::read(&f.file)?;
+                    &read
+                }
+            };
+            let cols = el.resolve(data).map_err(|e| err!("{e}"))?;
             for (ef, fc) in el.forces.iter().zip(&cols) {
                 if ef.is_disabled {
                     continue;

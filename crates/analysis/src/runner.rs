@@ -230,17 +230,19 @@ fn check_tables(set: &OutputSet, staged: &Staged) -> Result<()> {
     for name in set.files().iter().filter(|f| f.ends_with(".csv")) {
         let Some(text) = set.read_staged(name) else { continue };
         let nan_ok = staged.nan_tables.iter().any(|t| t == name);
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        // lines as `str::lines` gives them (a '\r' before a '\n' dropped), split at ',' by byte
+        let mut lines = text.as_bytes().split(|&c| c == b'\n').map(|l| l.strip_suffix(b"\r").unwrap_or(l));
+        let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+        lines.next();
         for (row, line) in lines.enumerate() {
-            for (col, field) in line.split(',').enumerate() {
-                let b = field.as_bytes();
+            for (col, b) in line.split(|&c| c == b',').enumerate() {
                 let digits_before_point = b.iter().take_while(|&&c| c != b'.' && c != b'e' && c != b'E').filter(|c| c.is_ascii_digit()).count();
                 let suspicious = digits_before_point >= 7 || b.iter().any(|c| c.is_ascii_alphabetic());
                 if !suspicious {
                     continue;
                 }
-                let Ok(v) = field.parse::<f64>() else { continue };
+                // split at ASCII bytes, so a field of UTF-8 text is UTF-8
+                let Ok(v) = std::str::from_utf8(b).unwrap_or("").parse::<f64>() else { continue };
                 let bad = if v.is_nan() { !nan_ok } else { v.abs() >= 1e6 };
                 if bad {
                     bail!(Check, "result check: {name}, column '{}', row {}: {v} ({}); nothing was written",

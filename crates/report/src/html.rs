@@ -333,6 +333,7 @@ impl ReportData {
 }
 
 /// A number for the page: 6 significant digits, NaN/∞ → null (a gap).
+#[cfg(test)]
 fn jnum(v: f64) -> Value {
     if !v.is_finite() {
         return Value::Null;
@@ -340,11 +341,50 @@ fn jnum(v: f64) -> Value {
     if v == 0.0 {
         return json!(0);
     }
-    let s = format!("{v:.5e}");
-    let r: f64 = s.parse().unwrap_or(v);
-    json!(r)
+    json!(round6(v))
 }
 
+/// `v` rounded to 6 significant digits: the f64 nearest to `format!("{v:.5e}")` (exact
+/// decimal rounding of `v`, ties to even). The report holds ~50 000 such numbers, and the
+/// exact formatter (Grisu with a Dragon fallback, then a parse) was a quarter of a whole run's
+/// time. Here: scale by an exact power of ten (one rounding, relative error ≤ 2⁻⁵³, so an
+/// absolute error below 1e-9 on the 6-digit mantissa), round to the integer mantissa `m`, and
+/// return `m · 10^(e−5)` as one multiplication or division by an exact power of ten (both
+/// operands exact, one correct rounding: the nearest f64 to the decimal, as a parse of it
+/// gives). Mantissas within 1e-6 of a rounding tie, and exponents whose power of ten is not
+/// exact in f64, take the exact formatter.
+fn round6(v: f64) -> f64 {
+    const POW10: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
+    let exact = |v: f64| -> f64 { format!("{v:.5e}").parse().unwrap_or(v) };
+    let a = v.abs();
+    let mut e = a.log10().floor() as i32;
+    for _ in 0..2 {
+        // mantissa = a · 10^(5 − e), in [1e5, 1e6) when e = floor(log10 a)
+        let k = 5 - e;
+        if !(-22..=22).contains(&k) {
+            return exact(v);
+        }
+        let m = if k >= 0 { a * POW10[k as usize] } else { a / POW10[(-k) as usize] };
+        if m < 1e5 {
+            e -= 1;
+            continue;
+        }
+        if m >= 1e6 {
+            e += 1;
+            continue;
+        }
+        let f = m.floor();
+        if (m - f - 0.5).abs() < 1e-6 {
+            return exact(v);
+        }
+        let digits = if m - f > 0.5 { f + 1.0 } else { f };
+        let r = if k >= 0 { digits / POW10[k as usize] } else { digits * POW10[(-k) as usize] };
+        return if v < 0.0 { -r } else { r };
+    }
+    exact(v)
+}
+
+#[cfg(test)]
 fn jvec(v: &[f64]) -> Value {
     Value::Array(v.iter().map(|&x| jnum(x)).collect())
 }
@@ -378,6 +418,8 @@ fn check_color(what: &str, c: &Option<String>) -> Result<Value, ReportError> {
     }
 }
 
+/// The page's data as a `Value` tree: the reference that [`data_text`] is checked against.
+#[cfg(test)]
 fn data_json(d: &ReportData) -> Result<Value, ReportError> {
     let mut series = Vec::new();
     for (pi, p) in d.series.iter().enumerate() {
@@ -516,6 +558,245 @@ fn data_json(d: &ReportData) -> Result<Value, ReportError> {
     )
 }
 
+/// Appends a page number (as [`jnum`]'s value serializes): `null`, `0`, or the 6-digit value in
+/// serde_json's own float format.
+fn push_num(out: &mut Vec<u8>, v: f64) {
+    use serde_json::ser::Formatter as _;
+    if !v.is_finite() {
+        out.extend_from_slice(b"null");
+        return;
+    }
+    if v == 0.0 {
+        out.push(b'0');
+        return;
+    }
+    let r = round6(v);
+    if !r.is_finite() {
+        out.extend_from_slice(b"null");
+        return;
+    }
+    let _ = serde_json::ser::CompactFormatter.write_f64(out, r);
+}
+
+fn push_nums(out: &mut Vec<u8>, v: impl IntoIterator<Item = f64>) {
+    out.push(b'[');
+    for (i, x) in v.into_iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        push_num(out, x);
+    }
+    out.push(b']');
+}
+
+/// Appends a value as serde_json writes it (compact).
+macro_rules! push_json {
+    ($out:expr, $v:expr) => {
+        serde_json::to_writer(&mut *$out, $v).expect("strings and JSON values always serialize")
+    };
+}
+
+/// Appends `,"key":`.
+fn push_key(out: &mut Vec<u8>, key: &str) {
+    out.extend_from_slice(b",\"");
+    out.extend_from_slice(key.as_bytes());
+    out.extend_from_slice(b"\":");
+}
+
+/// The page's data as compact JSON text: the bytes `data_json(d)?.to_string()` gives (the
+/// objects' keys in serde_json's sorted order, the numbers through [`jnum`]'s rounding and
+/// serde_json's float format), written directly instead of through a `Value` tree of ~50 000
+/// numbers; the same checks in the same order, so the same errors.
+fn data_text(d: &ReportData) -> Result<Vec<u8>, ReportError> {
+    let mut series = Vec::with_capacity(1 << 16);
+    series.push(b'[');
+    for (pi, p) in d.series.iter().enumerate() {
+        if pi > 0 {
+            series.push(b',');
+        }
+        series.extend_from_slice(b"{\"lines\":[");
+        for (li, l) in p.lines.iter().enumerate() {
+            let what = || format!("time-series plot {} '{}', line '{}'", pi + 1, p.title, l.name);
+            check_len(&what(), l.values.len(), p.time.len())?;
+            let color = check_color(&what(), &l.color)?;
+            if li > 0 {
+                series.push(b',');
+            }
+            series.extend_from_slice(b"{\"color\":");
+            push_json!(&mut series, &color);
+            push_key(&mut series, "dashed");
+            push_json!(&mut series, &l.dashed);
+            push_key(&mut series, "label");
+            match &l.label {
+                Some(x) => push_json!(&mut series, x.as_str()),
+                None => push_json!(&mut series, human_label(&l.name).as_str()),
+            }
+            push_key(&mut series, "y");
+            push_nums(&mut series, l.values.iter().copied());
+            series.push(b'}');
+        }
+        series.push(b']');
+        push_key(&mut series, "title");
+        push_json!(&mut series, p.title.as_str());
+        push_key(&mut series, "x");
+        push_nums(&mut series, p.time.iter().copied());
+        push_key(&mut series, "ylabel");
+        push_json!(&mut series, p.y_label.as_str());
+        series.push(b'}');
+    }
+    series.push(b']');
+    let mut cycles = Vec::with_capacity(1 << 14);
+    cycles.push(b'[');
+    for (pi, p) in d.cycle_plots.iter().enumerate() {
+        let name = format!("cycle plot {} '{}'", pi + 1, p.quantity);
+        if pi > 0 {
+            cycles.push(b',');
+        }
+        cycles.extend_from_slice(b"{\"curves\":[");
+        for (ci, c) in p.curves.iter().enumerate() {
+            check_len(&format!("{name}, curve '{}' mean", c.label), c.mean.len(), 101)?;
+            if let Some(sd) = &c.sd {
+                check_len(&format!("{name}, curve '{}' sd", c.label), sd.len(), 101)?;
+            }
+            let color = check_color(&format!("{name}, curve '{}'", c.label), &c.color)?;
+            if ci > 0 {
+                cycles.push(b',');
+            }
+            cycles.extend_from_slice(b"{\"color\":");
+            push_json!(&mut cycles, &color);
+            push_key(&mut cycles, "dashed");
+            push_json!(&mut cycles, &c.dashed);
+            push_key(&mut cycles, "label");
+            push_json!(&mut cycles, c.label.as_str());
+            push_key(&mut cycles, "sd");
+            match &c.sd {
+                Some(sd) => push_nums(&mut cycles, sd.iter().copied()),
+                None => cycles.extend_from_slice(b"null"),
+            }
+            push_key(&mut cycles, "y");
+            push_nums(&mut cycles, c.mean.iter().copied());
+            cycles.push(b'}');
+        }
+        cycles.push(b']');
+        push_key(&mut cycles, "normal");
+        match &p.normal {
+            Some(b) => {
+                check_len(&format!("{name}, normal band lower"), b.lower.len(), 101)?;
+                check_len(&format!("{name}, normal band upper"), b.upper.len(), 101)?;
+                cycles.extend_from_slice(b"{\"hi\":");
+                push_nums(&mut cycles, b.upper.iter().copied());
+                push_key(&mut cycles, "label");
+                push_json!(&mut cycles, b.label.as_str());
+                push_key(&mut cycles, "lo");
+                push_nums(&mut cycles, b.lower.iter().copied());
+                cycles.push(b'}');
+            }
+            None => cycles.extend_from_slice(b"null"),
+        }
+        push_key(&mut cycles, "title");
+        if p.title.is_empty() {
+            push_json!(&mut cycles, human_label(&p.quantity).as_str());
+        } else {
+            push_json!(&mut cycles, p.title.as_str());
+        }
+        push_key(&mut cycles, "ylabel");
+        push_json!(&mut cycles, human_label(&p.quantity).as_str());
+        cycles.push(b'}');
+    }
+    cycles.push(b']');
+    let mut stick = Vec::new();
+    match &d.stick {
+        None => stick.extend_from_slice(b"null"),
+        Some(s) => {
+            let nf = s.time.len();
+            if s.dims != 2 && s.dims != 3 {
+                return Err(ReportError::Input { input: "stick figure".into(), line: 0, message: format!("dims = {}, expected 2 or 3", s.dims) });
+            }
+            check_len("stick figure labels vs points", s.points.len(), s.labels.len())?;
+            for (i, p) in s.points.iter().enumerate() {
+                check_len(&format!("stick figure point '{}' frames", s.labels[i]), p.len(), nf)?;
+            }
+            for &(a, b) in &s.segments {
+                if a >= s.labels.len() || b >= s.labels.len() {
+                    return Err(ReportError::Input { input: "stick figure".into(), line: 0, message: format!("segment ({a}, {b}) names a point beyond the {} labels", s.labels.len()) });
+                }
+            }
+            if !s.grf.is_empty() {
+                check_len("stick figure grf frames", s.grf.len(), nf)?;
+            }
+            let k = s.dims as usize;
+            stick.reserve(nf * s.points.len() * k * 10 + 1024);
+            stick.extend_from_slice(b"{\"dims\":");
+            push_json!(&mut stick, &s.dims);
+            push_key(&mut stick, "grf");
+            stick.push(b'[');
+            for (fi, g) in s.grf.iter().enumerate() {
+                if fi > 0 {
+                    stick.push(b',');
+                }
+                stick.push(b'[');
+                for (vi, v) in g.iter().enumerate() {
+                    if vi > 0 {
+                        stick.push(b',');
+                    }
+                    push_nums(&mut stick, v.cop[..k].iter().chain(&v.force[..k]).copied());
+                }
+                stick.push(b']');
+            }
+            stick.push(b']');
+            push_key(&mut stick, "labels");
+            push_json!(&mut stick, &s.labels);
+            push_key(&mut stick, "pts");
+            stick.push(b'[');
+            for (pi, p) in s.points.iter().enumerate() {
+                if pi > 0 {
+                    stick.push(b',');
+                }
+                push_nums(&mut stick, p.iter().flat_map(|v| v[..k].iter().copied()));
+            }
+            stick.push(b']');
+            push_key(&mut stick, "seg");
+            stick.push(b'[');
+            for (si, &(a, b)) in s.segments.iter().enumerate() {
+                if si > 0 {
+                    stick.push(b',');
+                }
+                push_json!(&mut stick, &[a, b]);
+            }
+            stick.push(b']');
+            push_key(&mut stick, "t");
+            push_nums(&mut stick, s.time.iter().copied());
+            stick.push(b'}');
+        }
+    }
+    let mut out = Vec::with_capacity(cycles.len() + series.len() + stick.len() + 4096);
+    out.extend_from_slice(b"{\"cycles\":");
+    out.extend_from_slice(&cycles);
+    push_key(&mut out, "series");
+    out.extend_from_slice(&series);
+    push_key(&mut out, "stick");
+    out.extend_from_slice(&stick);
+    push_key(&mut out, "summary");
+    push_json!(&mut out, &d.summary);
+    push_key(&mut out, "title");
+    push_json!(&mut out, d.title.as_str());
+    push_key(&mut out, "warnings");
+    push_json!(&mut out, &d.warnings);
+    out.push(b'}');
+    Ok(out)
+}
+
+/// `data` made safe inside `<script>`: no `</` (written `<\/`), and U+2028/9 (line breaks to
+/// old parsers) escaped; returned as it is when it holds none of them (one scan, no copy).
+fn escape_script(data: String) -> String {
+    let b = data.as_bytes();
+    let needs = b.windows(2).any(|w| w == b"</") || b.windows(3).any(|w| w == "\u{2028}".as_bytes() || w == "\u{2029}".as_bytes());
+    if !needs {
+        return data;
+    }
+    data.replace("</", "<\\/").replace('\u{2028}', "\\u2028").replace('\u{2029}', "\\u2029")
+}
+
 fn escape_html(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -530,12 +811,9 @@ const SCRIPT: &str = include_str!("html/report.js");
 ///
 /// (report data) => (self-contained HTML)
 pub fn render_html(d: &ReportData) -> Result<String, ReportError> {
-    let data = data_json(d)?.to_string();
+    let data = String::from_utf8(data_text(d)?).expect("serde_json writes UTF-8");
     // inside <script>: no "</" may appear, and U+2028/9 are line breaks to old parsers
-    let data = data
-        .replace("</", "<\\/")
-        .replace('\u{2028}', "\\u2028")
-        .replace('\u{2029}', "\\u2029");
+    let data = escape_script(data);
     let (head, rest) = TEMPLATE
         .split_once("__TITLE__")
         .expect("template has __TITLE__");
@@ -549,6 +827,90 @@ pub fn render_html(d: &ReportData) -> Result<String, ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fast 6-digit rounding gives the exact formatter's number, bit for bit, over values
+    /// of every magnitude, near ties, near powers of ten, subnormals and the extremes.
+    #[test]
+    fn round6_is_the_exact_formatters_number() {
+        let exact = |v: f64| -> f64 { format!("{v:.5e}").parse().unwrap() };
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut vals = vec![1.0, -1.0, 0.1, 1e-300, 5e-324, f64::MAX, f64::MIN_POSITIVE, 999999.5, 999999.49999999, 123456.5, 0.1234565, 1.0e22, 1.0e23, 9.999995e-7, 1e-7, 99999.95];
+        for _ in 0..200_000 {
+            vals.push(f64::from_bits(next()));
+            // ordinary magnitudes, as the report's angles, moments and forces
+            let m = (next() % 1_000_000_000) as f64 / 1e3;
+            let e = (next() % 30) as i32 - 15;
+            vals.push(m * 10f64.powi(e));
+            // exact 7-digit ties and their neighbours
+            let t = (next() % 900_000 + 100_000) as f64 + 0.5;
+            let s = 10f64.powi((next() % 20) as i32 - 10);
+            vals.push(t * s);
+            vals.push(f64::from_bits((t * s).to_bits() + 1));
+            vals.push(f64::from_bits((t * s).to_bits() - 1));
+        }
+        for v in vals {
+            if !v.is_finite() || v == 0.0 {
+                continue;
+            }
+            assert_eq!(round6(v).to_bits(), exact(v).to_bits(), "{v:e}");
+        }
+    }
+
+    /// The directly written data are the bytes of the `Value` tree's serialization, for every
+    /// kind of content (gaps, ±0, ∞, colours, bands, both stick-figure views, text to escape),
+    /// and the script escaping is the three replacements'.
+    #[test]
+    fn data_text_is_the_value_trees_text() {
+        let wave = |n: usize, a: f64| -> Vec<f64> { (0..n).map(|i| a * (i as f64 * 0.37).sin() * 10f64.powi(i as i32 % 9 - 4)).collect() };
+        let mut y = wave(7, 3.0);
+        y[1] = f64::NAN;
+        y[2] = -0.0;
+        y[3] = f64::INFINITY;
+        y[4] = f64::MAX;
+        let curve = |sd: bool, c: Option<&str>| CycleCurve { label: "Left (\"2\" cycles)".into(), mean: wave(101, 2.0), sd: sd.then(|| wave(101, 0.5)), dashed: sd, color: c.map(str::to_string) };
+        for dims in [2u8, 3] {
+            let d = ReportData {
+                title: "walk <1> \u{2028}".into(),
+                summary: json!({"b": [1, 2.5, null], "a": {"z": "</script>", "y": -0.0}, "c": 1e-7}),
+                warnings: vec!["w \"1\"".into(), "ü\n".into()],
+                series: vec![
+                    TimeSeriesPlot { title: "a".into(), y_label: "b".into(), time: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06], lines: vec![Line::new("knee_flexion_deg", y.clone()), Line { label: Some("Right".into()), dashed: true, color: Some(RIGHT_COLOR.into()), ..Line::new("x", wave(7, -1.0)) }] },
+                    TimeSeriesPlot { title: String::new(), y_label: String::new(), time: vec![], lines: vec![] },
+                ],
+                cycle_plots: vec![
+                    CyclePlot { quantity: "knee_flexion_deg".into(), title: String::new(), curves: vec![curve(true, Some(LEFT_COLOR)), curve(false, None)], normal: Some(Band { label: "Normal (lab)".into(), lower: wave(101, 1.0), upper: wave(101, 4.0) }) },
+                    CyclePlot { quantity: "hip_power_w_per_kg".into(), title: "Hip".into(), curves: vec![], normal: None },
+                ],
+                stick: Some(StickFigure {
+                    time: vec![0.0, 0.5],
+                    labels: vec!["a".into(), "b\"".into()],
+                    points: vec![vec![[0.1, 0.2, 0.3], [f64::NAN, 1.0, 2.0]], vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.123456789]]],
+                    segments: vec![(0, 1)],
+                    grf: vec![vec![], vec![GrfVector { cop: [0.1, 0.0, -0.2], force: [10.0, 700.123456, -3.0] }, GrfVector { cop: [0.0; 3], force: [1.0; 3] }]],
+                    dims,
+                }),
+            };
+            let text = String::from_utf8(data_text(&d).unwrap()).unwrap();
+            assert_eq!(text, data_json(&d).unwrap().to_string());
+            let old = |s: &str| s.replace("</", "<\\/").replace('\u{2028}', "\\u2028").replace('\u{2029}', "\\u2029");
+            assert_eq!(escape_script(text.clone()), old(&text));
+        }
+        for t in ["", "plain", "a</b", "\u{2029}", "x\u{2028}y</", "<", "/<"] {
+            assert_eq!(escape_script(t.to_string()), t.replace("</", "<\\/").replace('\u{2028}', "\\u2028").replace('\u{2029}', "\\u2029"));
+        }
+        // the same error, from the same first check, as the tree
+        let mut bad = ReportData { cycle_plots: vec![CyclePlot { quantity: "q".into(), title: String::new(), curves: vec![CycleCurve { label: "L".into(), mean: vec![0.0; 100], sd: None, dashed: false, color: None }], normal: None }], ..Default::default() };
+        bad.series.push(TimeSeriesPlot { title: "t".into(), y_label: String::new(), time: vec![0.0], lines: vec![Line { color: Some("red".into()), ..Line::new("n", vec![0.0]) }] });
+        assert_eq!(data_text(&bad).unwrap_err().to_string(), data_json(&bad).unwrap_err().to_string());
+        bad.series.clear();
+        assert_eq!(data_text(&bad).unwrap_err().to_string(), data_json(&bad).unwrap_err().to_string());
+    }
 
     #[test]
     fn human_labels() {
