@@ -646,6 +646,11 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     obj.insert("files".into(), json!(files));
     outset.write_json("summary.json", &facts)?;
     let files = outset.files().iter().map(|f| outset.final_path(f)).collect();
+    // the staged CSVs' tables, for the report's plots (zmij's shortest form reads back exactly)
+    let so_tables = so_result.map(|(_, t)| t).unwrap_or_default();
+    for (stem, t) in id_tables.into_iter().chain(so_tables) {
+        outset.keep_table(&format!("{stem}.csv"), t);
+    }
     let (mass, model_mass) = match study.subject.mass_kg {
         Some(m) => (m, None),
         None => (model.total_mass(), Some((model.total_mass(), format!("{}: the sum of the model's body masses", study.model.osim.as_ref().map(|p| p.display().to_string()).unwrap_or_default())))),

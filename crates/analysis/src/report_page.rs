@@ -74,8 +74,20 @@ fn group_key(name: &str) -> &str {
 fn table_plots(set: &OutputSet, notes: &mut Vec<String>) -> Vec<TimeSeriesPlot> {
     let mut plots = Vec::new();
     for name in set.files().iter().filter(|f| f.ends_with(".csv") && !NOT_TIME_TABLES.contains(&f.as_str())) {
-        let Some(text) = set.read_staged(name) else { continue };
-        let Some((names, time, cols)) = parse_table(&text) else { continue };
+        // a table kept in memory is the staged CSV's numbers (as parse_table reads them back)
+        let (names, time, cols) = match set.kept_table(name) {
+            Some(t) => {
+                if t.columns.is_empty() || t.time.len() < 2 || t.columns.iter().any(|(_, v)| v.len() != t.time.len()) {
+                    continue;
+                }
+                (t.columns.iter().map(|(n, _)| n.trim().to_string()).collect::<Vec<_>>(), t.time.clone(), t.columns.iter().map(|(_, v)| v.clone()).collect::<Vec<_>>())
+            }
+            None => {
+                let Some(text) = set.read_staged(name) else { continue };
+                let Some(parsed) = parse_table(&text) else { continue };
+                parsed
+            }
+        };
         let shown = names.len().min(MAX_COLUMNS);
         if names.len() > MAX_COLUMNS {
             notes.push(format!("report: {name} has {} columns; its first {MAX_COLUMNS} are plotted (all are in the table)", names.len()));

@@ -15,7 +15,7 @@
 
 use crate::study::{Family, Study};
 use crate::{Context, Result};
-use myodyn_report::OutputSet;
+use myodyn_report::{OutputSet, Table};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -117,13 +117,28 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
     progress(study.family.name(), 1, 1);
     let mut staged = staged;
     let mut gait_why: Option<String> = None;
+    // The result check of the family's tables, made before the gait stage stages its own
+    // (checked after it); its error is returned after the gait stage's, as when every table
+    // was checked after it.
+    let mut nan_tables = staged.nan_tables.clone();
+    if staged.gait.is_some() {
+        nan_tables.extend(GAIT_NAN_TABLES);
+    }
+    let family_csvs: Vec<String> = set.files().iter().filter(|f| f.ends_with(".csv")).cloned().collect();
+    let family_check = check_files(&set, &family_csvs, &nan_tables);
     let gait = match &staged.gait {
         Some(trial) => {
             progress("gait cycles", 0, 1);
             let mut w = Vec::new();
             let g = crate::gait_stage::stage_gait(study, trial, &mut set, &mut w)?;
+            Some((g, w))
+        }
+        None => None,
+    };
+    let gait = match gait {
+        Some((g, w)) => {
             staged.warnings.extend(w);
-            staged.nan_tables.extend(["gait_cycles.csv", "gait_cycles_mean.csv", "spatiotemporal.csv"]);
+            staged.nan_tables.extend(GAIT_NAN_TABLES);
             progress("gait cycles", 1, 1);
             match g {
                 Ok(g) => Some(g),
@@ -135,7 +150,9 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
         }
         None => None,
     };
-    check_tables(&set, &staged)?;
+    family_check?;
+    let rest: Vec<String> = set.files().iter().filter(|f| f.ends_with(".csv") && !family_csvs.contains(f)).cloned().collect();
+    check_files(&set, &rest, &staged.nan_tables)?;
     let mut summary: serde_json::Map<String, serde_json::Value> = match set.read_staged("summary.json") {
         Some(t) => serde_json::from_str(&t).map_err(|e| err!("summary.json of the run is not JSON: {e}"))?,
         None => serde_json::Map::new(),
@@ -221,34 +238,90 @@ fn peaks_per_kg(set: &OutputSet, mass: Option<f64>) -> Vec<(String, f64, f64)> {
     acc
 }
 
-/// `(staged CSV tables) => ()`: any value ≥ 1e6 in magnitude, and NaN outside the tables whose
-/// per-frame status explains it, is an error naming the table, column and row.
-///
-/// A byte scan: a field is parsed only when it can be out of range (an exponent, a letter, or
-/// seven digits before the point), so the check costs little beside writing the tables.
-fn check_tables(set: &OutputSet, staged: &Staged) -> Result<()> {
-    for name in set.files().iter().filter(|f| f.ends_with(".csv")) {
+/// The gait stage's tables in which NaN is explained (a side's kinetics without a cycle on a plate).
+const GAIT_NAN_TABLES: [&str; 3] = ["gait_cycles.csv", "gait_cycles_mean.csv", "spatiotemporal.csv"];
+
+/// `(staged CSV tables named, in order) => ()`: any value ≥ 1e6 in magnitude, and NaN outside
+/// `nan_tables` (whose per-frame status explains it), is an error naming the table, column and
+/// row. A table kept in memory ([`OutputSet::kept_table`]) is checked on its numbers (the same
+/// verdict and message as on its text: the text reads back exactly, and a magnitude ≥ 1e6 is
+/// written with an exponent or seven digits before the point); the others on their text.
+fn check_files(set: &OutputSet, names: &[String], nan_tables: &[&str]) -> Result<()> {
+    for name in names {
+        let nan_ok = nan_tables.iter().any(|t| t == name);
+        if let Some(t) = set.kept_table(name) {
+            check_table(name, t, nan_ok)?;
+            continue;
+        }
         let Some(text) = set.read_staged(name) else { continue };
-        let nan_ok = staged.nan_tables.iter().any(|t| t == name);
-        // lines as `str::lines` gives them (a '\r' before a '\n' dropped), split at ',' by byte
-        let mut lines = text.as_bytes().split(|&c| c == b'\n').map(|l| l.strip_suffix(b"\r").unwrap_or(l));
-        let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
-        lines.next();
-        for (row, line) in lines.enumerate() {
-            for (col, b) in line.split(|&c| c == b',').enumerate() {
-                let digits_before_point = b.iter().take_while(|&&c| c != b'.' && c != b'e' && c != b'E').filter(|c| c.is_ascii_digit()).count();
-                let suspicious = digits_before_point >= 7 || b.iter().any(|c| c.is_ascii_alphabetic());
-                if !suspicious {
-                    continue;
+        check_text(name, &text, nan_ok)?;
+    }
+    Ok(())
+}
+
+fn check_failure(name: &str, column: &str, row: usize, v: f64) -> crate::Error {
+    err!(Check, "result check: {name}, column '{column}', row {row}: {v} ({}); nothing was written",
+        if v.is_nan() { "a NaN that no per-frame status explains" } else { "a magnitude of 1e6 or more is not a plausible joint load: check the units of the inputs" })
+}
+
+/// [`check_text`] on a kept table's numbers, row by row as the text is scanned.
+fn check_table(name: &str, t: &Table, nan_ok: bool) -> Result<()> {
+    let bad = |v: f64| if v.is_nan() { !nan_ok } else { v.abs() >= 1e6 };
+    for (r, &tm) in t.time.iter().enumerate() {
+        if bad(tm) {
+            return Err(check_failure(name, "time", r + 1, tm));
+        }
+        for (n, v) in &t.columns {
+            if let Some(&x) = v.get(r) {
+                if bad(x) {
+                    return Err(check_failure(name, n, r + 1, x));
                 }
-                // split at ASCII bytes, so a field of UTF-8 text is UTF-8
-                let Ok(v) = std::str::from_utf8(b).unwrap_or("").parse::<f64>() else { continue };
-                let bad = if v.is_nan() { !nan_ok } else { v.abs() >= 1e6 };
-                if bad {
-                    bail!(Check, "result check: {name}, column '{}', row {}: {v} ({}); nothing was written",
-                        header.get(col).copied().unwrap_or("?"), row + 1,
-                        if v.is_nan() { "a NaN that no per-frame status explains" } else { "a magnitude of 1e6 or more is not a plausible joint load: check the units of the inputs" });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One table of [`check_files`].
+///
+/// One pass over the bytes: a field is parsed only when it can be out of range (it has a
+/// letter, i.e. an exponent, NaN, inf or text, or seven digits before its decimal point), so
+/// the check costs little beside writing the tables. Lines are those of `str::lines` (a '\r'
+/// before a '\n' is not part of the field).
+fn check_text(name: &str, text: &str, nan_ok: bool) -> Result<()> {
+    let b = text.as_bytes();
+    let Some(head_end) = b.iter().position(|&c| c == b'\n') else { return Ok(()) };
+    let (mut row, mut col, mut start) = (0usize, 0usize, head_end + 1);
+    let (mut digits, mut before_point, mut letter) = (0u32, true, false);
+    for i in head_end + 1..=b.len() {
+        let c = if i < b.len() { b[i] } else { b'\n' };
+        if c == b',' || c == b'\n' {
+            if letter || digits >= 7 {
+                let end = if c == b'\n' && i < b.len() && i > start && b[i - 1] == b'\r' { i - 1 } else { i };
+                // fields end at ASCII bytes, so a field of UTF-8 text is UTF-8
+                if let Ok(v) = std::str::from_utf8(&b[start..end]).unwrap_or("").parse::<f64>() {
+                    let bad = if v.is_nan() { !nan_ok } else { v.abs() >= 1e6 };
+                    if bad {
+                        let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+                        return Err(check_failure(name, header.get(col).copied().unwrap_or("?"), row + 1, v));
+                    }
                 }
+            }
+            (digits, before_point, letter) = (0, true, false);
+            start = i + 1;
+            if c == b'\n' {
+                row += 1;
+                col = 0;
+            } else {
+                col += 1;
+            }
+        } else if c.is_ascii_alphabetic() {
+            letter = true;
+        } else if before_point {
+            if c == b'.' {
+                before_point = false;
+            } else if c.is_ascii_digit() {
+                digits += 1;
             }
         }
     }
@@ -263,4 +336,40 @@ pub fn provenance(study: &Study) -> Result<serde_json::Value> {
         inputs.push(json!({"file": p.display().to_string(), "bytes": bytes.len(), "xxh3_128": format!("{:032x}", xxhash_rust::xxh3::xxh3_128(&bytes))}));
     }
     Ok(json!({"myodyn_version": env!("CARGO_PKG_VERSION"), "study": serde_json::to_value(study)?, "inputs": inputs}))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{check_table, check_text};
+    use myodyn_report::Table;
+
+    /// The result check finds an implausible value or an unexplained NaN wherever it is written
+    /// (exponent or not, CRLF lines, last line without a newline), names its column and row, and
+    /// passes ordinary tables and explained NaN.
+    #[test]
+    fn check_text_finds_what_is_out_of_range() {
+        let ok = "time,a,b\n0,1.5,-999999.9\n0.01,2e-3,123456.789\n";
+        assert!(check_text("t.csv", ok, false).is_ok());
+        for (text, col, row) in [
+            ("time,a,b\n0,1.5,1000000.0\n", "b", 1),
+            ("time,a,b\n0,1.5,2\n0.1,-1.2e6,3\n", "a", 2),
+            ("time,a,b\r\n0,1,2\r\n0.1,3,1e7\r\n", "b", 2),
+            ("time,a,b\n0,1,2\n0.1,3,-12345678", "b", 2),
+            ("time,a,b\n0,NaN,2\n", "a", 1),
+        ] {
+            let e = check_text("t.csv", text, false).unwrap_err().to_string();
+            assert!(e.contains(&format!("column '{col}', row {row}")), "{text:?}: {e}");
+        }
+        assert!(check_text("t.csv", "time,a\n0,NaN\n", true).is_ok(), "explained NaN");
+        assert!(check_text("t.csv", "time,label\n0,knee\n", false).is_ok(), "text is not a number");
+        // a kept table gets the verdict and the message of its text
+        for (a, b, nan_ok) in [(1.5, 2.0, false), (1.5, 1e6, false), (-2e7, 3.0, false), (f64::NAN, 1.0, false), (f64::NAN, 1.0, true), (0.5, f64::INFINITY, false)] {
+            let mut t = Table::new("t", vec![0.0, 0.01]);
+            t.push("a", vec![0.25, a]);
+            t.push("b", vec![-1.0, b]);
+            let text = format!("time,a,b\n0,0.25,-1\n0.01,{},{}\n", zmij::Buffer::new().format(a), zmij::Buffer::new().format(b));
+            let (x, y) = (check_table("t.csv", &t, nan_ok), check_text("t.csv", &text, nan_ok));
+            assert_eq!(x.as_ref().err().map(|e| e.to_string()), y.as_ref().err().map(|e| e.to_string()), "{text}");
+        }
+    }
 }

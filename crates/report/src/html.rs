@@ -610,6 +610,7 @@ fn push_key(out: &mut Vec<u8>, key: &str) {
 fn data_text(d: &ReportData) -> Result<Vec<u8>, ReportError> {
     let mut series = Vec::with_capacity(1 << 16);
     series.push(b'[');
+    let mut prev_x: Option<(&[f64], usize, usize)> = None;
     for (pi, p) in d.series.iter().enumerate() {
         if pi > 0 {
             series.push(b',');
@@ -639,7 +640,13 @@ fn data_text(d: &ReportData) -> Result<Vec<u8>, ReportError> {
         push_key(&mut series, "title");
         push_json!(&mut series, p.title.as_str());
         push_key(&mut series, "x");
-        push_nums(&mut series, p.time.iter().copied());
+        // plots of one table share its time column: its text is written once and copied
+        let start = series.len();
+        match prev_x {
+            Some((t, a, b)) if t == p.time.as_slice() => series.extend_from_within(a..b),
+            _ => push_nums(&mut series, p.time.iter().copied()),
+        }
+        prev_x = Some((p.time.as_slice(), start, series.len()));
         push_key(&mut series, "ylabel");
         push_json!(&mut series, p.y_label.as_str());
         series.push(b'}');
@@ -882,6 +889,8 @@ mod tests {
                 series: vec![
                     TimeSeriesPlot { title: "a".into(), y_label: "b".into(), time: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06], lines: vec![Line::new("knee_flexion_deg", y.clone()), Line { label: Some("Right".into()), dashed: true, color: Some(RIGHT_COLOR.into()), ..Line::new("x", wave(7, -1.0)) }] },
                     TimeSeriesPlot { title: String::new(), y_label: String::new(), time: vec![], lines: vec![] },
+                    TimeSeriesPlot { title: "same time".into(), y_label: "c".into(), time: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06], lines: vec![Line::new("y", wave(7, 5.0))] },
+                    TimeSeriesPlot { title: "again".into(), y_label: "c".into(), time: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06], lines: vec![] },
                 ],
                 cycle_plots: vec![
                     CyclePlot { quantity: "knee_flexion_deg".into(), title: String::new(), curves: vec![curve(true, Some(LEFT_COLOR)), curve(false, None)], normal: Some(Band { label: "Normal (lab)".into(), lower: wave(101, 1.0), upper: wave(101, 4.0) }) },

@@ -149,6 +149,8 @@ pub struct OutputSet {
     dir: PathBuf,
     staging: PathBuf,
     files: Vec<String>,
+    /// Tables kept in memory beside their staged CSV (see [`OutputSet::keep_table`]).
+    tables: Vec<(String, Table)>,
     committed: bool,
 }
 
@@ -170,7 +172,7 @@ impl OutputSet {
             let _ = std::fs::remove_dir_all(&staging);
         }
         std::fs::create_dir_all(&staging).map_err(io_err(&staging))?;
-        Ok(Self { dir: dir.to_path_buf(), staging, files: Vec::new(), committed: false })
+        Ok(Self { dir: dir.to_path_buf(), staging, files: Vec::new(), tables: Vec::new(), committed: false })
     }
     /// Path a staged file will have once committed.
     pub fn final_path(&self, name: &str) -> PathBuf {
@@ -215,6 +217,7 @@ impl OutputSet {
     }
     /// Stage a text file.
     pub fn write_text(&mut self, name: &str, text: &str) -> Result<(), ReportError> {
+        self.tables.retain(|(n, _)| n != name);
         let p = self.staged_path(name);
         if let Some(parent) = p.parent() {
             std::fs::create_dir_all(parent).map_err(io_err(parent))?;
@@ -230,6 +233,20 @@ impl OutputSet {
     pub fn write_json(&mut self, name: &str, v: &serde_json::Value) -> Result<(), ReportError> {
         let s = serde_json::to_string_pretty(v).expect("serde_json values always serialize");
         self.write_text(name, &(s + "\n"))
+    }
+    /// Keep `t` in memory as the table of the staged CSV `name` (a caller that staged `name`
+    /// as `t`'s CSV, time column first, numbers in a form that reads back exactly), so that
+    /// later stages (the report's plots) take its numbers without parsing the text again.
+    /// Ignored for a name that is not staged.
+    pub fn keep_table(&mut self, name: &str, t: Table) {
+        if self.files.iter().any(|f| f == name) {
+            self.tables.retain(|(n, _)| n != name);
+            self.tables.push((name.to_string(), t));
+        }
+    }
+    /// The table kept for the staged CSV `name`, if any (see [`OutputSet::keep_table`]).
+    pub fn kept_table(&self, name: &str) -> Option<&Table> {
+        self.tables.iter().find(|(n, _)| n == name).map(|(_, t)| t)
     }
     /// Names of the files staged so far.
     pub fn files(&self) -> &[String] {
