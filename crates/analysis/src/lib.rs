@@ -13,6 +13,7 @@ pub mod demo;
 pub mod forward;
 pub mod gait_stage;
 pub mod jump;
+pub mod kernels;
 pub mod lab_trial;
 pub mod marker_map;
 pub mod muscles;

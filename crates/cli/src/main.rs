@@ -122,6 +122,17 @@ enum Cmd {
         #[arg(long, value_name = "DIR", conflicts_with_all = ["manifest", "glob"])]
         merge: Option<PathBuf>,
     },
+    /// Per-kernel timings of this (release) binary for bench/smoke/smoke.py: body12 per-frame
+    /// inverse dynamics, C3D reading, leg9 load sharing (writing its frames for SciPy SLSQP).
+    #[command(hide = true)]
+    Bench {
+        /// Also time reading this C3D file.
+        #[arg(long)]
+        c3d: Option<PathBuf>,
+        /// Also solve the leg9 load-sharing frames and write them here (tools/golden/muscle_slsqp.py's input).
+        #[arg(long)]
+        sharing_frames: Option<PathBuf>,
+    },
     /// The embedded default: a generated leg-raising trial (seed 003) analysed with both
     /// formulations; prints a comparison table.
     Demo {
@@ -239,6 +250,7 @@ fn real_main(cli: Cli) -> Result<()> {
             emit(&cmd_c3d::convert(&file, trc.as_deref(), mot.as_deref(), threshold)?)
         }
         Cmd::Demo { out } => emit(&demo::run(&out)?),
+        Cmd::Bench { c3d, sharing_frames } => emit(&myodyn_analysis::kernels::run(c3d.as_deref(), sharing_frames.as_deref())?),
         Cmd::Batch { manifest, out, jobs, shard, glob, template, dry_run, max_failed_frames, timeout_s, retry_failed, merge } => {
             if let Some(dir) = merge {
                 let r = myodyn_batch::merge(&dir).map_err(anyhow::Error::msg)?;
