@@ -188,17 +188,43 @@ fn cycle_plots(g: &GaitResult) -> Vec<CyclePlot> {
         .collect()
 }
 
-/// `(the run's staged outputs, summary, warnings, gait, stick figure) => (report.html staged;
-/// the warnings of the normal band: quantities it has that no plot shows)`.
-#[allow(clippy::too_many_arguments)]
-pub fn stage_report(study: &Study, set: &mut OutputSet, title: &str, summary: &serde_json::Value, warnings: &[String], trial: Option<&GaitTrial>, gait: Option<&GaitResult>, stick: Option<StickFigure>) -> Result<Vec<String>> {
+/// The page's plots over time (the trial's clinical quantities, then the staged tables'
+/// columns) and its notes about them (tables too wide to plot whole).
+pub fn time_plots(set: &OutputSet, trial: Option<&GaitTrial>) -> (Vec<TimeSeriesPlot>, Vec<String>) {
     let mut notes = Vec::new();
-    let mut band_warnings = Vec::new();
     let mut series = Vec::new();
     if let Some(t) = trial {
         series.extend(clinical_time_plots(t));
     }
     series.extend(table_plots(set, &mut notes));
+    (series, notes)
+}
+
+/// The page's plots over time already written as its `series` JSON
+/// ([`myodyn_report::html::series_json`] of [`time_plots`]), with their notes.
+pub struct PreparedSeries {
+    /// The `series` array text, or its error.
+    pub json: std::result::Result<Vec<u8>, myodyn_report::ReportError>,
+    /// The notes of [`time_plots`].
+    pub notes: Vec<String>,
+}
+
+/// `(the run's staged outputs, summary, warnings, gait, stick figure) => (report.html staged;
+/// the warnings of the normal band: quantities it has that no plot shows)`.
+#[allow(clippy::too_many_arguments)]
+///
+/// `series`: the plots over time made beforehand ([`time_plots`] then
+/// [`myodyn_report::html::series_json`], e.g. on the second core during the gait stage; the gait
+/// stage stages no table plotted over time); `None` makes them here. The same page either way.
+pub fn stage_report(study: &Study, set: &mut OutputSet, title: &str, summary: &serde_json::Value, warnings: &[String], trial: Option<&GaitTrial>, gait: Option<&GaitResult>, stick: Option<StickFigure>, series: Option<PreparedSeries>) -> Result<Vec<String>> {
+    let mut band_warnings = Vec::new();
+    let (series, notes, series_json) = match series {
+        Some(p) => (Vec::new(), p.notes, Some(p.json)),
+        None => {
+            let (s, n) = time_plots(set, trial);
+            (s, n, None)
+        }
+    };
     // the page's summary without the run's timings, so that a report is the same file for the
     // same inputs (as every table is; summary.json keeps them)
     let mut summary = summary.clone();
@@ -232,7 +258,11 @@ pub fn stage_report(study: &Study, set: &mut OutputSet, title: &str, summary: &s
             band_warnings.push(w);
         }
     }
-    let html = render_html(&data).map_err(|e| err!("report.html: {e}"))?;
+    let html = match series_json {
+        Some(j) => myodyn_report::html::render_html_with_series(&data, j),
+        None => render_html(&data),
+    }
+    .map_err(|e| err!("report.html: {e}"))?;
     set.write_text("report.html", &html)?;
     Ok(band_warnings)
 }

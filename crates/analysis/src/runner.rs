@@ -126,15 +126,20 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
     }
     let family_csvs: Vec<String> = set.files().iter().filter(|f| f.ends_with(".csv")).cloned().collect();
     let family_check = check_files(&set, &family_csvs, &nan_tables);
-    let gait = match &staged.gait {
-        Some(trial) => {
+    // The report's plots over time need only the family's tables: their JSON is written on the
+    // second core while this thread runs the gait stage.
+    let plots = study.report().then(|| crate::report_page::time_plots(&set, staged.gait.as_ref()));
+    let (gait, prepared) = myodyn_par::join(
+        || -> Result<Option<_>> {
+            let Some(trial) = &staged.gait else { return Ok(None) };
             progress("gait cycles", 0, 1);
             let mut w = Vec::new();
             let g = crate::gait_stage::stage_gait(study, trial, &mut set, &mut w)?;
-            Some((g, w))
-        }
-        None => None,
-    };
+            Ok(Some((g, w)))
+        },
+        || plots.map(|(p, notes)| crate::report_page::PreparedSeries { json: myodyn_report::html::series_json(&p), notes }),
+    );
+    let gait = gait?;
     let gait = match gait {
         Some((g, w)) => {
             staged.warnings.extend(w);
@@ -200,7 +205,7 @@ pub fn run(study: &Study, study_path: &Path, out: &Path, progress: Option<Progre
         }
         // the page's notes on a table too wide to plot whole are shown on it only; a normal
         // band that matches no plot is a warning of the run
-        let w = crate::report_page::stage_report(study, &mut set, &title, &shown, &staged.warnings, staged.gait.as_ref(), gait.as_ref(), staged.stick.take())?;
+        let w = crate::report_page::stage_report(study, &mut set, &title, &shown, &staged.warnings, staged.gait.as_ref(), gait.as_ref(), staged.stick.take(), prepared)?;
         if !w.is_empty() {
             if let Some(a) = summary.get_mut("warnings").and_then(|a| a.as_array_mut()) {
                 a.extend(w.iter().map(|x| json!(x)));

@@ -607,11 +607,13 @@ fn push_key(out: &mut Vec<u8>, key: &str) {
 /// objects' keys in serde_json's sorted order, the numbers through [`jnum`]'s rounding and
 /// serde_json's float format), written directly instead of through a `Value` tree of ~50 000
 /// numbers; the same checks in the same order, so the same errors.
-fn data_text(d: &ReportData) -> Result<Vec<u8>, ReportError> {
+/// The `series` array of the page's data: the time-series plots as compact JSON text (see
+/// [`render_html_with_series`]; the checks and errors of [`render_html`] for them).
+pub fn series_json(plots: &[TimeSeriesPlot]) -> Result<Vec<u8>, ReportError> {
     let mut series = Vec::with_capacity(1 << 16);
     series.push(b'[');
     let mut prev_x: Option<(&[f64], usize, usize)> = None;
-    for (pi, p) in d.series.iter().enumerate() {
+    for (pi, p) in plots.iter().enumerate() {
         if pi > 0 {
             series.push(b',');
         }
@@ -652,6 +654,14 @@ fn data_text(d: &ReportData) -> Result<Vec<u8>, ReportError> {
         series.push(b'}');
     }
     series.push(b']');
+    Ok(series)
+}
+
+fn data_text(d: &ReportData, series: Option<Result<Vec<u8>, ReportError>>) -> Result<Vec<u8>, ReportError> {
+    let series = match series {
+        Some(s) => s?,
+        None => series_json(&d.series)?,
+    };
     let mut cycles = Vec::with_capacity(1 << 14);
     cycles.push(b'[');
     for (pi, p) in d.cycle_plots.iter().enumerate() {
@@ -818,7 +828,18 @@ const SCRIPT: &str = include_str!("html/report.js");
 ///
 /// (report data) => (self-contained HTML)
 pub fn render_html(d: &ReportData) -> Result<String, ReportError> {
-    let data = String::from_utf8(data_text(d)?).expect("serde_json writes UTF-8");
+    render_page(d, None)
+}
+
+/// [`render_html`] with the `series` array already made by [`series_json`] (for example on
+/// another thread while the caller did other work); `d.series` is not used. The same page as
+/// `render_html` of `d` with those plots, and its errors (the series' first).
+pub fn render_html_with_series(d: &ReportData, series: Result<Vec<u8>, ReportError>) -> Result<String, ReportError> {
+    render_page(d, Some(series))
+}
+
+fn render_page(d: &ReportData, series: Option<Result<Vec<u8>, ReportError>>) -> Result<String, ReportError> {
+    let data = String::from_utf8(data_text(d, series)?).expect("serde_json writes UTF-8");
     // inside <script>: no "</" may appear, and U+2028/9 are line breaks to old parsers
     let data = escape_script(data);
     let (head, rest) = TEMPLATE
@@ -905,7 +926,8 @@ mod tests {
                     dims,
                 }),
             };
-            let text = String::from_utf8(data_text(&d).unwrap()).unwrap();
+            let text = String::from_utf8(data_text(&d, None).unwrap()).unwrap();
+            assert_eq!(text.as_bytes(), data_text(&ReportData { series: Vec::new(), ..d.clone() }, Some(series_json(&d.series))).unwrap());
             assert_eq!(text, data_json(&d).unwrap().to_string());
             let old = |s: &str| s.replace("</", "<\\/").replace('\u{2028}', "\\u2028").replace('\u{2029}', "\\u2029");
             assert_eq!(escape_script(text.clone()), old(&text));
@@ -916,9 +938,9 @@ mod tests {
         // the same error, from the same first check, as the tree
         let mut bad = ReportData { cycle_plots: vec![CyclePlot { quantity: "q".into(), title: String::new(), curves: vec![CycleCurve { label: "L".into(), mean: vec![0.0; 100], sd: None, dashed: false, color: None }], normal: None }], ..Default::default() };
         bad.series.push(TimeSeriesPlot { title: "t".into(), y_label: String::new(), time: vec![0.0], lines: vec![Line { color: Some("red".into()), ..Line::new("n", vec![0.0]) }] });
-        assert_eq!(data_text(&bad).unwrap_err().to_string(), data_json(&bad).unwrap_err().to_string());
+        assert_eq!(data_text(&bad, None).unwrap_err().to_string(), data_json(&bad).unwrap_err().to_string());
         bad.series.clear();
-        assert_eq!(data_text(&bad).unwrap_err().to_string(), data_json(&bad).unwrap_err().to_string());
+        assert_eq!(data_text(&bad, None).unwrap_err().to_string(), data_json(&bad).unwrap_err().to_string());
     }
 
     #[test]
