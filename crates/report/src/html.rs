@@ -806,8 +806,7 @@ fn data_text(d: &ReportData, series: Option<Result<Vec<u8>, ReportError>>) -> Re
 /// `data` made safe inside `<script>`: no `</` (written `<\/`), and U+2028/9 (line breaks to
 /// old parsers) escaped; returned as it is when it holds none of them (one scan, no copy).
 fn escape_script(data: String) -> String {
-    let b = data.as_bytes();
-    let needs = b.windows(2).any(|w| w == b"</") || b.windows(3).any(|w| w == "\u{2028}".as_bytes() || w == "\u{2029}".as_bytes());
+    let needs = data.contains("</") || data.contains('\u{2028}') || data.contains('\u{2029}');
     if !needs {
         return data;
     }
