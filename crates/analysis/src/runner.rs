@@ -270,7 +270,7 @@ fn check_failure(name: &str, column: &str, row: usize, v: f64) -> crate::Error {
 }
 
 /// [`check_text`] on a kept table's numbers, row by row as the text is scanned.
-fn check_table(name: &str, t: &Table, nan_ok: bool) -> Result<()> {
+pub fn check_table(name: &str, t: &Table, nan_ok: bool) -> Result<()> {
     let bad = |v: f64| if v.is_nan() { !nan_ok } else { v.abs() >= 1e6 };
     for (r, &tm) in t.time.iter().enumerate() {
         if bad(tm) {
@@ -293,7 +293,7 @@ fn check_table(name: &str, t: &Table, nan_ok: bool) -> Result<()> {
 /// letter, i.e. an exponent, NaN, inf or text, or seven digits before its decimal point), so
 /// the check costs little beside writing the tables. Lines are those of `str::lines` (a '\r'
 /// before a '\n' is not part of the field).
-fn check_text(name: &str, text: &str, nan_ok: bool) -> Result<()> {
+pub fn check_text(name: &str, text: &str, nan_ok: bool) -> Result<()> {
     let b = text.as_bytes();
     let Some(head_end) = b.iter().position(|&c| c == b'\n') else { return Ok(()) };
     let (mut row, mut col, mut start) = (0usize, 0usize, head_end + 1);
@@ -341,40 +341,4 @@ pub fn provenance(study: &Study) -> Result<serde_json::Value> {
         inputs.push(json!({"file": p.display().to_string(), "bytes": bytes.len(), "xxh3_128": format!("{:032x}", xxhash_rust::xxh3::xxh3_128(&bytes))}));
     }
     Ok(json!({"myodyn_version": env!("CARGO_PKG_VERSION"), "study": serde_json::to_value(study)?, "inputs": inputs}))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{check_table, check_text};
-    use myodyn_report::Table;
-
-    /// The result check finds an implausible value or an unexplained NaN wherever it is written
-    /// (exponent or not, CRLF lines, last line without a newline), names its column and row, and
-    /// passes ordinary tables and explained NaN.
-    #[test]
-    fn check_text_finds_what_is_out_of_range() {
-        let ok = "time,a,b\n0,1.5,-999999.9\n0.01,2e-3,123456.789\n";
-        assert!(check_text("t.csv", ok, false).is_ok());
-        for (text, col, row) in [
-            ("time,a,b\n0,1.5,1000000.0\n", "b", 1),
-            ("time,a,b\n0,1.5,2\n0.1,-1.2e6,3\n", "a", 2),
-            ("time,a,b\r\n0,1,2\r\n0.1,3,1e7\r\n", "b", 2),
-            ("time,a,b\n0,1,2\n0.1,3,-12345678", "b", 2),
-            ("time,a,b\n0,NaN,2\n", "a", 1),
-        ] {
-            let e = check_text("t.csv", text, false).unwrap_err().to_string();
-            assert!(e.contains(&format!("column '{col}', row {row}")), "{text:?}: {e}");
-        }
-        assert!(check_text("t.csv", "time,a\n0,NaN\n", true).is_ok(), "explained NaN");
-        assert!(check_text("t.csv", "time,label\n0,knee\n", false).is_ok(), "text is not a number");
-        // a kept table gets the verdict and the message of its text
-        for (a, b, nan_ok) in [(1.5, 2.0, false), (1.5, 1e6, false), (-2e7, 3.0, false), (f64::NAN, 1.0, false), (f64::NAN, 1.0, true), (0.5, f64::INFINITY, false)] {
-            let mut t = Table::new("t", vec![0.0, 0.01]);
-            t.push("a", vec![0.25, a]);
-            t.push("b", vec![-1.0, b]);
-            let text = format!("time,a,b\n0,0.25,-1\n0.01,{},{}\n", zmij::Buffer::new().format(a), zmij::Buffer::new().format(b));
-            let (x, y) = (check_table("t.csv", &t, nan_ok), check_text("t.csv", &text, nan_ok));
-            assert_eq!(x.as_ref().err().map(|e| e.to_string()), y.as_ref().err().map(|e| e.to_string()), "{text}");
-        }
-    }
 }

@@ -17,5 +17,6 @@ mod muscles;
 mod osim_scale;
 mod osim_study;
 mod real_data;
+mod result_check;
 mod spatial_examples;
 mod study_schema;
