@@ -328,110 +328,159 @@ impl Acc {
     }
 }
 
+/// The keys, quantities and subjects of the gait-cycle means, in first-seen order.
+#[derive(Default)]
+struct MeanLayout {
+    key_names: Vec<String>,
+    keys: Vec<Vec<String>>,
+    key_index: HashMap<Vec<String>, usize>,
+    quantities: Vec<String>,
+}
+
+/// `(one trial's gait_cycles_mean.csv) => f(key, quantity, value)` for each finite value, in
+/// row order, then column order. Keys: text columns and `percent`; quantities: `<q>_mean` (or
+/// any other numeric column that is not a `_sd` / `_n` of a `_mean`). With `grow`, unseen keys
+/// and quantities are added to `layout`; without, the layout is complete (a first pass made it).
+fn mean_values(p: &Path, layout: &mut MeanLayout, grow: bool, mut f: impl FnMut(usize, usize, f64)) -> Result<(), String> {
+    let (header, text) = read_csv(p)?;
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let is_num = |j: usize| rows.iter().all(|r| r[j].is_empty() || r[j].parse::<f64>().is_ok());
+    let mut key_cols = Vec::new();
+    let mut q_cols: Vec<(usize, &str)> = Vec::new();
+    for (j, h) in header.iter().enumerate() {
+        if h == "percent" || !is_num(j) {
+            key_cols.push(j);
+        } else if let Some(base) = h.strip_suffix("_mean") {
+            q_cols.push((j, base));
+        } else if [("_sd", 3), ("_n", 2)].iter().any(|(s, l)| h.ends_with(s) && header.contains(&format!("{}_mean", &h[..h.len() - l]))) {
+        } else {
+            q_cols.push((j, h));
+        }
+    }
+    if !grow {
+        // the first pass checked the key columns
+    } else if layout.key_names.is_empty() {
+        layout.key_names = key_cols.iter().map(|&j| header[j].clone()).collect();
+    } else if key_cols.len() != layout.key_names.len() || key_cols.iter().zip(&layout.key_names).any(|(&j, n)| header[j] != *n) {
+        let kn: Vec<&String> = key_cols.iter().map(|&j| &header[j]).collect();
+        return Err(format!("{}: key columns {:?}, expected {:?} as in the first trial's", p.display(), kn, layout.key_names));
+    }
+    // the quantity index of each q column
+    let mut qi = Vec::with_capacity(q_cols.len());
+    for (_, q) in &q_cols {
+        qi.push(match layout.quantities.iter().position(|x| x == q) {
+            Some(i) => i,
+            None if grow => {
+                layout.quantities.push(q.to_string());
+                layout.quantities.len() - 1
+            }
+            None => return Err(format!("{}: column {q}_mean appeared while the file was read", p.display())),
+        });
+    }
+    let mut key: Vec<String> = Vec::with_capacity(key_cols.len());
+    for r in &rows {
+        key.clear();
+        key.extend(key_cols.iter().map(|&j| r[j].to_string()));
+        let ki = match layout.key_index.get(&key) {
+            Some(&k) => k,
+            None if grow => {
+                layout.keys.push(key.clone());
+                layout.key_index.insert(key.clone(), layout.keys.len() - 1);
+                layout.keys.len() - 1
+            }
+            None => return Err(format!("{}: key {key:?} appeared while the file was read", p.display())),
+        };
+        for ((j, _), &q) in q_cols.iter().zip(&qi) {
+            let Ok(x) = r[*j].parse::<f64>() else { continue };
+            if x.is_finite() {
+                f(ki, q, x);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn fmt_acc(a: &Acc) -> String {
+    if a.n == 0 {
+        return ",,0".into();
+    }
+    let sd = if a.n > 1 { format!("{}", (a.m2 / (a.n - 1) as f64).sqrt()) } else { String::new() };
+    format!("{},{sd},{}", a.mean, a.n)
+}
+
 /// `(gait_cycles_mean.csv of the trials) => (…_by_subject.csv, …_all.csv)`.
+///
+/// One pass over the files finds the keys, quantities and subjects and accumulates the mean
+/// over all trials; then one pass per subject over that subject's files accumulates its means
+/// and writes its lines. So the memory is one subject's and the overall accumulators (keys ×
+/// quantities each), whatever the number of trials or subjects (a map of every subject's
+/// accumulators took 3 MB at 100 trials and 6 MB at 3,000: the largest allocation of the
+/// dataset pass). The values reach each accumulator in the same order as in one pass.
 fn gait_means(dir: &Path, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -> Result<(), String> {
-    // Keys: text columns and `percent`; quantities: `<q>_mean` (or any other numeric column
-    // that is not a `_sd` / `_n` of a `_mean`).
-    let mut quantities: Vec<String> = Vec::new();
-    let mut key_names: Vec<String> = Vec::new();
-    let mut keys: Vec<Vec<String>> = Vec::new();
-    let mut key_index: HashMap<Vec<String>, usize> = HashMap::new();
-    let mut groups: Vec<String> = Vec::new();
-    // (group, key, quantity) → accumulator; group 0 is "all".
-    let mut acc: HashMap<(usize, usize, usize), Acc> = HashMap::new();
+    let mut layout = MeanLayout::default();
+    let mut groups: Vec<&str> = Vec::new();
+    let mut group_of: Vec<u32> = Vec::with_capacity(files.len());
+    // acc_all[key][quantity], grown as keys and quantities appear
+    let mut acc_all: Vec<Vec<Acc>> = Vec::new();
     for (k, p) in files {
         let subject = trials[*k].1;
-        let (header, text) = read_csv(p)?;
-        let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
-        let is_num = |j: usize| rows.iter().all(|r| r[j].is_empty() || r[j].parse::<f64>().is_ok());
-        let mut key_cols = Vec::new();
-        let mut q_cols = Vec::new();
-        for (j, h) in header.iter().enumerate() {
-            if h == "percent" || !is_num(j) {
-                key_cols.push(j);
-            } else if let Some(base) = h.strip_suffix("_mean") {
-                q_cols.push((j, base.to_string()));
-            } else if [("_sd", 3), ("_n", 2)].iter().any(|(s, l)| h.ends_with(s) && header.contains(&format!("{}_mean", &h[..h.len() - l]))) {
-            } else {
-                q_cols.push((j, h.clone()));
+        let g = groups.iter().position(|s| *s == subject).unwrap_or_else(|| {
+            groups.push(subject);
+            groups.len() - 1
+        });
+        group_of.push(u32::try_from(g).map_err(|_| format!("{}: more than 2^32 subjects", p.display()))?);
+        mean_values(p, &mut layout, true, |ki, qi, x| {
+            if acc_all.len() <= ki {
+                acc_all.resize_with(ki + 1, Vec::new);
             }
-        }
-        let kn: Vec<String> = key_cols.iter().map(|&j| header[j].clone()).collect();
-        if key_names.is_empty() {
-            key_names = kn;
-        } else if kn != key_names {
-            return Err(format!("{}: key columns {:?}, expected {:?} as in the first trial's", p.display(), kn, key_names));
-        }
-        let g = match groups.iter().position(|s| s == subject) {
-            Some(g) => g + 1,
-            None => {
-                groups.push(subject.to_string());
-                groups.len()
+            let row = &mut acc_all[ki];
+            if row.len() <= qi {
+                row.resize(qi + 1, Acc::default());
             }
-        };
-        for r in &rows {
-            let key: Vec<String> = key_cols.iter().map(|&j| r[j].to_string()).collect();
-            let ki = *key_index.entry(key.clone()).or_insert_with(|| {
-                keys.push(key);
-                keys.len() - 1
-            });
-            for (j, q) in &q_cols {
-                let qi = match quantities.iter().position(|x| x == q) {
-                    Some(i) => i,
-                    None => {
-                        quantities.push(q.clone());
-                        quantities.len() - 1
-                    }
-                };
-                let Ok(x) = r[*j].parse::<f64>() else { continue };
-                if x.is_finite() {
-                    acc.entry((0, ki, qi)).or_default().add(x);
-                    acc.entry((g, ki, qi)).or_default().add(x);
-                }
-            }
-        }
+            row[qi].add(x);
+        })?;
     }
-    let fmt = |a: Option<&Acc>| -> String {
-        match a {
-            None => ",,0".into(),
-            Some(a) => {
-                let sd = if a.n > 1 { format!("{}", (a.m2 / (a.n - 1) as f64).sqrt()) } else { String::new() };
-                format!("{},{sd},{}", a.mean, a.n)
-            }
-        }
-    };
-    let mut head = key_names.join(",");
-    for q in &quantities {
+    let (nk, nq) = (layout.keys.len(), layout.quantities.len());
+    let mut head = layout.key_names.join(",");
+    for q in &layout.quantities {
         head.push_str(&format!(",{q}_mean,{q}_sd,{q}_n"));
     }
-    let mut by_subject = format!("subject,{head}\n");
+    let none = Acc::default();
+    let p = dir.join("gait_cycles_mean_by_subject.csv");
+    let mut by_subject = std::io::BufWriter::new(std::fs::File::create(&p).map_err(io(&p))?);
+    by_subject.write_all(format!("subject,{head}\n").as_bytes()).map_err(io(&p))?;
+    let mut acc: Vec<Acc> = vec![Acc::default(); nk * nq];
+    let mut line = String::new();
     for (gi, s) in groups.iter().enumerate() {
-        for (ki, key) in keys.iter().enumerate() {
-            let mut line = csv_field(s);
+        acc.iter_mut().for_each(|a| *a = Acc::default());
+        for ((_, f), _) in files.iter().zip(&group_of).filter(|(_, g)| **g as usize == gi) {
+            mean_values(f, &mut layout, false, |ki, qi, x| acc[ki * nq + qi].add(x))?;
+        }
+        for (ki, key) in layout.keys.iter().enumerate() {
+            line.clear();
+            line.push_str(&csv_field(s));
             for k in key {
                 line.push(',');
                 line.push_str(k);
             }
-            for qi in 0..quantities.len() {
+            for a in &acc[ki * nq..(ki + 1) * nq] {
                 line.push(',');
-                line.push_str(&fmt(acc.get(&(gi + 1, ki, qi))));
+                line.push_str(&fmt_acc(a));
             }
-            by_subject.push_str(&line);
-            by_subject.push('\n');
+            line.push('\n');
+            by_subject.write_all(line.as_bytes()).map_err(io(&p))?;
         }
     }
+    by_subject.flush().map_err(io(&p))?;
     let mut all = format!("{head}\n");
-    for (ki, key) in keys.iter().enumerate() {
-        let mut line = key.join(",");
-        for qi in 0..quantities.len() {
-            line.push(',');
-            line.push_str(&fmt(acc.get(&(0, ki, qi))));
+    for (ki, key) in layout.keys.iter().enumerate() {
+        all.push_str(&key.join(","));
+        for qi in 0..nq {
+            all.push(',');
+            all.push_str(&fmt_acc(acc_all.get(ki).and_then(|r| r.get(qi)).unwrap_or(&none)));
         }
-        all.push_str(&line);
         all.push('\n');
     }
-    let p = dir.join("gait_cycles_mean_by_subject.csv");
-    std::fs::write(&p, by_subject).map_err(io(&p))?;
     let p = dir.join("gait_cycles_mean_all.csv");
     std::fs::write(&p, all).map_err(io(&p))?;
     Ok(())
