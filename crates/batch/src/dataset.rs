@@ -5,11 +5,17 @@
 //! union of the trials' columns in first-seen order (absent → empty / null); rows in manifest
 //! order, then the trial's own row order (time). The CSV fields are the trials' bytes; a
 //! Parquet column is DOUBLE when every non-empty field of it parses as a number, else UTF-8.
-//! Two passes over the files (columns and types, then rows), rows written in row groups of
-//! [`ROW_GROUP_VALUES`] values (rows × columns), so memory grows neither with the number of
-//! trials nor with the width of a table; dictionary encoding only for the `trial` and `subject`
-//! columns (a dictionary of the measured numbers would be as large as the numbers, and is
-//! held in memory while a column chunk is written).
+//! Two passes over the files (columns and types, then rows). The rows are gathered in blocks of
+//! at most [`BLOCK_VALUES`] values (rows × columns); a full block is appended, column by column,
+//! to a spill file beside the table, and a row group of up to [`ROW_GROUP_VALUES`] values is
+//! written from the spill file one column at a time (Parquet stores a row group column after
+//! column, the trials give it row after row). So the memory is one block and one column
+//! segment whatever the number of trials or the width of a table, and the row groups are large:
+//! the Parquet writer keeps every row group's metadata until the file closes (about 600 bytes
+//! per column chunk), which with one row group per block grew with the number of trials.
+//! Dictionary encoding only for the `trial` and `subject` columns (a dictionary of the measured
+//! numbers would be as large as the numbers, and is held in memory while a column chunk is
+//! written).
 //!
 //! `gait_cycles_mean.csv` of the trials (if any) is also averaged: per subject and over all
 //! trials, at each key (its text columns and `percent`), each quantity's mean, SD (n − 1) and
@@ -26,16 +32,19 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Values (rows × columns, `trial` and `subject` included) per Parquet row group, at most:
+/// Values (rows × columns, `trial` and `subject` included) held in memory at a time, at most:
 /// 512 Ki values, about 5 MB of column buffers (doubles and definition levels), reserved once
-/// per table and reused. With [`ROW_GROUP_ROWS`] this is the fixed memory budget of the dataset
-/// pass. The writer keeps every row group's metadata (about 270 bytes per column chunk) until
-/// the file closes, so small row groups made the memory grow with the number of trials
-/// (bench/batch/README.md has the measurements behind these two numbers).
-pub const ROW_GROUP_VALUES: usize = 1 << 19;
-/// Rows per row group, at most: a narrow table (six columns) would otherwise buffer 65 Ki rows
-/// of `trial` and `subject` text (32 bytes a row each).
-pub const ROW_GROUP_ROWS: usize = 4096;
+/// per table and reused. With [`BLOCK_ROWS`] this is the fixed memory budget of a table.
+pub const BLOCK_VALUES: usize = 1 << 19;
+/// Rows per block, at most: a narrow table (six columns) would otherwise buffer 65 Ki rows of
+/// `trial` and `subject` text (32 bytes a row each).
+pub const BLOCK_ROWS: usize = 4096;
+/// Values per Parquet row group, at most (16 Mi: 128 MB of doubles, the row-group size Spark
+/// and Hive write); a row group is whole blocks, written from the spill file, so its size
+/// costs disk (the spill file: about its uncompressed size), not memory.
+pub const ROW_GROUP_VALUES: usize = 1 << 24;
+/// Rows per Parquet row group, at most (arrow-rs' and pyarrow's default).
+pub const ROW_GROUP_ROWS: usize = 1 << 20;
 
 fn io(p: &Path) -> impl Fn(std::io::Error) -> String + '_ {
     move |e| format!("{}: {e}", p.display())
@@ -151,6 +160,22 @@ enum Col {
     Text(Vec<ByteArray>, Vec<i16>),
 }
 
+impl Col {
+    /// Empty, capacity kept.
+    fn clear(&mut self) {
+        match self {
+            Col::Num(v, d) => {
+                v.clear();
+                d.clear();
+            }
+            Col::Text(v, d) => {
+                v.clear();
+                d.clear();
+            }
+        }
+    }
+}
+
 fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -> Result<(), String> {
     // Pass 1: columns and types.
     let mut cols: Vec<String> = Vec::new();
@@ -202,7 +227,8 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
             .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("subject"), true)
             .build(),
     );
-    let rows_per_group = (ROW_GROUP_VALUES / (cols.len() + 2)).clamp(1, ROW_GROUP_ROWS);
+    let rows_per_block = (BLOCK_VALUES / (cols.len() + 2)).clamp(1, BLOCK_ROWS);
+    let blocks_per_group = ((ROW_GROUP_VALUES / (cols.len() + 2)).clamp(1, ROW_GROUP_ROWS) / rows_per_block).max(1);
     let mut pq = SerializedFileWriter::new(std::io::BufWriter::new(pq_file), schema, props).map_err(|e| format!("{}: {e}", pq_path.display()))?;
     let csv_path = dir.join(name);
     let mut csv = std::io::BufWriter::new(std::fs::File::create(&csv_path).map_err(io(&csv_path))?);
@@ -213,8 +239,9 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
     }
     head.push('\n');
     csv.write_all(head.as_bytes()).map_err(io(&csv_path))?;
-    // The row group's buffers, reserved once (cleared, never shrunk, by `flush`).
-    let cap = rows_per_group;
+    // The block's buffers, reserved once (cleared, never shrunk, by `Spill`).
+    let cap = rows_per_block;
+    let mut spill = Spill::new(dir.join(format!(".{stem}.spill")));
     let mut buf: Vec<Col> = numeric.iter().map(|&n| if n { Col::Num(Vec::with_capacity(cap), Vec::with_capacity(cap)) } else { Col::Text(Vec::with_capacity(cap), Vec::with_capacity(cap)) }).collect();
     let mut trial_col: Vec<ByteArray> = Vec::with_capacity(cap);
     let mut subject_col: Vec<ByteArray> = Vec::with_capacity(cap);
@@ -257,58 +284,202 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
                     (Col::Num(_, d), None) | (Col::Text(_, d), None) => d.push(0),
                 }
             }
-            if trial_col.len() >= rows_per_group {
-                flush(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
+            if trial_col.len() >= rows_per_block {
+                if spill.blocks.len() + 1 >= blocks_per_group {
+                    spill.write_group(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
+                } else {
+                    spill.append(&mut trial_col, &mut subject_col, &mut buf)?;
+                }
             }
         }
     }
-    if !trial_col.is_empty() {
-        flush(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
+    if !trial_col.is_empty() || !spill.blocks.is_empty() {
+        spill.write_group(&mut pq, &mut trial_col, &mut subject_col, &mut buf).map_err(|e| format!("{}: {e}", pq_path.display()))?;
     }
+    spill.remove()?;
     pq.close().map_err(|e| format!("{}: {e}", pq_path.display()))?;
     csv.flush().map_err(io(&csv_path))?;
     Ok(())
 }
 
-fn flush<W: Write + Send>(pq: &mut SerializedFileWriter<W>, trial: &mut Vec<ByteArray>, subject: &mut Vec<ByteArray>, cols: &mut [Col]) -> parquet::errors::Result<()> {
-    let mut rg = pq.next_row_group()?;
-    let mut k = 0;
-    while let Some(mut w) = rg.next_column()? {
-        match k {
-            0 => {
-                w.typed::<ByteArrayType>().write_batch(trial, None, None)?;
-            }
-            1 => {
-                w.typed::<ByteArrayType>().write_batch(subject, None, None)?;
-            }
-            _ => match &cols[k - 2] {
-                Col::Num(v, d) => {
-                    w.typed::<DoubleType>().write_batch(v, Some(d), None)?;
-                }
-                Col::Text(v, d) => {
-                    w.typed::<ByteArrayType>().write_batch(v, Some(d), None)?;
-                }
-            },
-        }
-        w.close()?;
-        k += 1;
+/// One column's part of a spilled block: where it is in the spill file, its bytes, and how
+/// many definition levels (rows) and values it has.
+#[derive(Clone, Copy)]
+struct Segment {
+    offset: u64,
+    len: usize,
+    levels: usize,
+    values: usize,
+}
+
+/// The blocks of the row group being gathered, spilled column by column: block k's column c is
+/// `blocks[k][c]` (c = 0 `trial`, 1 `subject`, then the table's columns). A segment is the
+/// column's definition levels (i16 LE, optional columns only), then its values (f64 LE, or u32
+/// LE length and bytes).
+struct Spill {
+    path: PathBuf,
+    file: Option<std::fs::File>,
+    end: u64,
+    blocks: Vec<Vec<Segment>>,
+    bytes: Vec<u8>,
+}
+
+fn text_bytes(v: &[ByteArray], out: &mut Vec<u8>) {
+    for b in v {
+        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+        out.extend_from_slice(b.data());
     }
-    rg.close()?;
-    trial.clear();
-    subject.clear();
-    for c in cols {
-        match c {
-            Col::Num(v, d) => {
-                v.clear();
-                d.clear();
+}
+
+/// `n` text values from `bytes` into `out`; a value equal to the one before shares its buffer
+/// (the `trial` and `subject` columns repeat one value for all of a trial's rows).
+fn text_values(mut bytes: &[u8], n: usize, out: &mut Vec<ByteArray>) -> Result<(), String> {
+    out.clear();
+    for _ in 0..n {
+        let (len, rest) = bytes.split_first_chunk::<4>().ok_or("spill file: truncated text value")?;
+        let len = u32::from_le_bytes(*len) as usize;
+        let (v, rest) = rest.split_at_checked(len).ok_or("spill file: truncated text value")?;
+        match out.last() {
+            Some(prev) if prev.data() == v => {
+                let p = prev.clone();
+                out.push(p);
             }
-            Col::Text(v, d) => {
-                v.clear();
-                d.clear();
-            }
+            _ => out.push(ByteArray::from(v.to_vec())),
         }
+        bytes = rest;
     }
     Ok(())
+}
+
+fn levels_of(bytes: &[u8], n: usize, out: &mut Vec<i16>) {
+    out.clear();
+    out.extend(bytes[..2 * n].chunks_exact(2).map(|c| i16::from_le_bytes([c[0], c[1]])));
+}
+
+impl Spill {
+    fn new(path: PathBuf) -> Spill {
+        Spill { path, file: None, end: 0, blocks: Vec::new(), bytes: Vec::new() }
+    }
+
+    /// Write `self.bytes` (one column of a block: `levels` rows, `values` values) at the end.
+    fn put(&mut self, levels: usize, values: usize) -> Result<Segment, String> {
+        if self.file.is_none() {
+            let f = std::fs::OpenOptions::new().read(true).write(true).create(true).truncate(true).open(&self.path).map_err(io(&self.path))?;
+            self.file = Some(f);
+        }
+        let f = self.file.as_mut().expect("opened above");
+        f.write_all(&self.bytes).map_err(io(&self.path))?;
+        let seg = Segment { offset: self.end, len: self.bytes.len(), levels, values };
+        self.end += self.bytes.len() as u64;
+        Ok(seg)
+    }
+
+    /// Append the block in the buffers to the spill file and clear the buffers.
+    fn append(&mut self, trial: &mut Vec<ByteArray>, subject: &mut Vec<ByteArray>, cols: &mut [Col]) -> Result<(), String> {
+        let mut segs = Vec::with_capacity(cols.len() + 2);
+        for t in [&mut *trial, &mut *subject] {
+            self.bytes.clear();
+            text_bytes(t, &mut self.bytes);
+            segs.push(self.put(t.len(), t.len())?);
+            t.clear();
+        }
+        for c in cols.iter_mut() {
+            self.bytes.clear();
+            let (levels, values) = match c {
+                Col::Num(v, d) => {
+                    d.iter().for_each(|l| self.bytes.extend_from_slice(&l.to_le_bytes()));
+                    v.iter().for_each(|x| self.bytes.extend_from_slice(&x.to_le_bytes()));
+                    (d.len(), v.len())
+                }
+                Col::Text(v, d) => {
+                    d.iter().for_each(|l| self.bytes.extend_from_slice(&l.to_le_bytes()));
+                    text_bytes(v, &mut self.bytes);
+                    (d.len(), v.len())
+                }
+            };
+            segs.push(self.put(levels, values)?);
+            c.clear();
+        }
+        self.blocks.push(segs);
+        Ok(())
+    }
+
+    fn read(&mut self, seg: Segment) -> Result<(), String> {
+        use std::io::{Read, Seek, SeekFrom};
+        let f = self.file.as_mut().ok_or("spill file: not open")?;
+        f.seek(SeekFrom::Start(seg.offset)).map_err(io(&self.path))?;
+        self.bytes.resize(seg.len, 0);
+        f.read_exact(&mut self.bytes).map_err(io(&self.path))
+    }
+
+    /// Write one row group: the spilled blocks, then the block in the buffers; then clear both.
+    fn write_group<W: Write + Send>(&mut self, pq: &mut SerializedFileWriter<W>, trial: &mut Vec<ByteArray>, subject: &mut Vec<ByteArray>, cols: &mut [Col]) -> Result<(), String> {
+        let pe = |e: parquet::errors::ParquetError| e.to_string();
+        if let Some(f) = self.file.as_mut() {
+            f.flush().map_err(io(&self.path))?;
+        }
+        let (mut sv, mut sd, mut sb): (Vec<f64>, Vec<i16>, Vec<ByteArray>) = (Vec::new(), Vec::new(), Vec::new());
+        let mut rg = pq.next_row_group().map_err(pe)?;
+        let mut k = 0;
+        while let Some(mut w) = rg.next_column().map_err(pe)? {
+            for b in 0..self.blocks.len() {
+                let seg = self.blocks[b][k];
+                self.read(seg)?;
+                let required = k < 2;
+                let lev = if required { 0 } else { 2 * seg.levels };
+                if !required {
+                    levels_of(&self.bytes, seg.levels, &mut sd);
+                }
+                let vals = &self.bytes[lev..];
+                let def = if required { None } else { Some(&sd[..]) };
+                if k >= 2 && matches!(cols[k - 2], Col::Num(..)) {
+                    sv.clear();
+                    sv.extend(vals[..8 * seg.values].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))));
+                    w.typed::<DoubleType>().write_batch(&sv, def, None).map_err(pe)?;
+                } else {
+                    text_values(vals, seg.values, &mut sb)?;
+                    w.typed::<ByteArrayType>().write_batch(&sb, def, None).map_err(pe)?;
+                }
+            }
+            match k {
+                0 => {
+                    w.typed::<ByteArrayType>().write_batch(trial, None, None).map_err(pe)?;
+                }
+                1 => {
+                    w.typed::<ByteArrayType>().write_batch(subject, None, None).map_err(pe)?;
+                }
+                _ => match &cols[k - 2] {
+                    Col::Num(v, d) => {
+                        w.typed::<DoubleType>().write_batch(v, Some(d), None).map_err(pe)?;
+                    }
+                    Col::Text(v, d) => {
+                        w.typed::<ByteArrayType>().write_batch(v, Some(d), None).map_err(pe)?;
+                    }
+                },
+            }
+            w.close().map_err(pe)?;
+            k += 1;
+        }
+        rg.close().map_err(pe)?;
+        trial.clear();
+        subject.clear();
+        cols.iter_mut().for_each(Col::clear);
+        self.blocks.clear();
+        if let Some(f) = self.file.as_mut() {
+            use std::io::{Seek, SeekFrom};
+            f.set_len(0).map_err(io(&self.path))?;
+            f.seek(SeekFrom::Start(0)).map_err(io(&self.path))?;
+        }
+        self.end = 0;
+        Ok(())
+    }
+
+    fn remove(&mut self) -> Result<(), String> {
+        if self.file.take().is_some() {
+            std::fs::remove_file(&self.path).map_err(io(&self.path))?;
+        }
+        Ok(())
+    }
 }
 
 #[derive(Default, Clone, Copy)]
