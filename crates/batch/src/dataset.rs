@@ -142,17 +142,32 @@ pub fn write_dataset(out: &Path, trials: &[(&str, &str)], threads: usize) -> Res
     Ok(written)
 }
 
-/// Header and rows of a per-trial CSV (each row checked to have the header's width).
-fn read_csv(p: &Path) -> Result<(Vec<String>, String), String> {
-    let text = std::fs::read_to_string(p).map_err(io(p))?;
-    let header: Vec<String> = text.lines().next().unwrap_or("").split(',').map(String::from).collect();
-    for (k, line) in text.lines().enumerate().skip(1) {
+/// A per-trial CSV into `text` (cleared; its capacity is reused from file to file, so reading
+/// thousands of files makes no new allocation once it holds the largest), each row checked to
+/// have the header's width.
+fn read_csv(p: &Path, text: &mut String) -> Result<(), String> {
+    use std::io::Read;
+    text.clear();
+    std::fs::File::open(p).and_then(|mut f| f.read_to_string(text)).map_err(io(p))?;
+    let mut lines = text.lines();
+    let width = lines.next().unwrap_or("").split(',').count();
+    for (k, line) in lines.enumerate() {
         let w = line.split(',').count();
-        if w != header.len() {
-            return Err(format!("{}, line {}: {w} fields, expected {} as in its header", p.display(), k + 1, header.len()));
+        if w != width {
+            return Err(format!("{}, line {}: {w} fields, expected {width} as in its header", p.display(), k + 2));
         }
     }
-    Ok((header, text))
+    Ok(())
+}
+
+/// The header line of CSV text.
+fn header_of(text: &str) -> &str {
+    text.lines().next().unwrap_or("")
+}
+
+/// Byte offset of `inner` (a slice of `outer`) in `outer`.
+fn offset_in(outer: &str, inner: &str) -> usize {
+    inner.as_ptr() as usize - outer.as_ptr() as usize
 }
 
 enum Col {
@@ -177,21 +192,28 @@ impl Col {
 }
 
 fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -> Result<(), String> {
-    // Pass 1: columns and types.
+    // Pass 1: columns and types. The trials of a batch mostly share a header: the column
+    // indices of a header are worked out when it differs from the previous file's.
     let mut cols: Vec<String> = Vec::new();
     let mut numeric: Vec<bool> = Vec::new();
-    for (_, p) in files {
-        let (header, text) = read_csv(p)?;
-        let idx: Vec<usize> = header
-            .iter()
-            .map(|h| {
-                cols.iter().position(|c| c == h).unwrap_or_else(|| {
-                    cols.push(h.clone());
+    let mut text = String::new();
+    let mut last_header = String::new();
+    let mut idx: Vec<usize> = Vec::new();
+    for (n, (_, p)) in files.iter().enumerate() {
+        read_csv(p, &mut text)?;
+        let header = header_of(&text);
+        if n == 0 || header != last_header {
+            idx.clear();
+            for h in header.split(',') {
+                idx.push(cols.iter().position(|c| c == h).unwrap_or_else(|| {
+                    cols.push(h.to_string());
                     numeric.push(true);
                     cols.len() - 1
-                })
-            })
-            .collect();
+                }));
+            }
+            last_header.clear();
+            last_header.push_str(header);
+        }
         for line in text.lines().skip(1) {
             for (j, f) in line.split(',').enumerate() {
                 if numeric[idx[j]] && !f.is_empty() && f.parse::<f64>().is_err() {
@@ -245,33 +267,42 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
     let mut buf: Vec<Col> = numeric.iter().map(|&n| if n { Col::Num(Vec::with_capacity(cap), Vec::with_capacity(cap)) } else { Col::Text(Vec::with_capacity(cap), Vec::with_capacity(cap)) }).collect();
     let mut trial_col: Vec<ByteArray> = Vec::with_capacity(cap);
     let mut subject_col: Vec<ByteArray> = Vec::with_capacity(cap);
-    // Pass 2: rows.
-    for (k, p) in files {
+    // Pass 2: rows. The row's fields in table order, as byte ranges of `text`.
+    let mut fields_of_row: Vec<Option<(usize, usize)>> = vec![None; cols.len()];
+    let mut row = String::new();
+    for (n, (k, p)) in files.iter().enumerate() {
         let (id, subject) = trials[*k];
-        let (header, text) = read_csv(p)?;
-        let idx: Vec<usize> = header.iter().map(|h| cols.iter().position(|c| c == h).expect("pass 1 saw this column")).collect();
+        read_csv(p, &mut text)?;
+        let header = header_of(&text);
+        if n == 0 || header != last_header {
+            idx.clear();
+            idx.extend(header.split(',').map(|h| cols.iter().position(|c| c == h).expect("pass 1 saw this column")));
+            last_header.clear();
+            last_header.push_str(header);
+        }
         let prefix = format!("{},{}", csv_field(id), csv_field(subject));
         // One buffer per trial, shared by its rows (a ByteArray clone is a reference count).
         let (id_bytes, subject_bytes) = (ByteArray::from(id), ByteArray::from(subject));
-        let mut row = String::new();
-        let mut fields_of_row: Vec<Option<&str>> = vec![None; cols.len()];
+        let text = text.as_str();
+        let field = |r: Option<(usize, usize)>| r.map(|(a, b)| &text[a..b]);
         for line in text.lines().skip(1) {
             fields_of_row.iter_mut().for_each(|f| *f = None);
             for (j, f) in line.split(',').enumerate() {
-                fields_of_row[idx[j]] = Some(f);
+                let a = offset_in(text, f);
+                fields_of_row[idx[j]] = Some((a, a + f.len()));
             }
             row.clear();
             row.push_str(&prefix);
-            for f in &fields_of_row {
+            for &f in &fields_of_row {
                 row.push(',');
-                row.push_str(f.unwrap_or(""));
+                row.push_str(field(f).unwrap_or(""));
             }
             row.push('\n');
             csv.write_all(row.as_bytes()).map_err(io(&csv_path))?;
             trial_col.push(id_bytes.clone());
             subject_col.push(subject_bytes.clone());
-            for (c, f) in buf.iter_mut().zip(&fields_of_row) {
-                let f = f.filter(|s| !s.is_empty());
+            for (c, &f) in buf.iter_mut().zip(&fields_of_row) {
+                let f = field(f).filter(|s| !s.is_empty());
                 match (c, f) {
                     (Col::Num(v, d), Some(s)) => {
                         v.push(s.parse().expect("pass 1 found this column numeric"));
@@ -512,18 +543,22 @@ struct MeanLayout {
 /// row order, then column order. Keys: text columns and `percent`; quantities: `<q>_mean` (or
 /// any other numeric column that is not a `_sd` / `_n` of a `_mean`). With `grow`, unseen keys
 /// and quantities are added to `layout`; without, the layout is complete (a first pass made it).
-fn mean_values(p: &Path, layout: &mut MeanLayout, grow: bool, mut f: impl FnMut(usize, usize, f64)) -> Result<(), String> {
-    let (header, text) = read_csv(p)?;
-    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    let is_num = |j: usize| rows.iter().all(|r| r[j].is_empty() || r[j].parse::<f64>().is_ok());
+fn mean_values(p: &Path, text: &mut String, layout: &mut MeanLayout, grow: bool, mut f: impl FnMut(usize, usize, f64)) -> Result<(), String> {
+    read_csv(p, text)?;
+    let header: Vec<&str> = header_of(text).split(',').collect();
+    let width = header.len();
+    // the fields, row after row (read_csv checked every row's width)
+    let cells: Vec<&str> = text.lines().skip(1).flat_map(|l| l.split(',')).collect();
+    let rows = || cells.chunks_exact(width.max(1));
+    let is_num = |j: usize| rows().all(|r| r[j].is_empty() || r[j].parse::<f64>().is_ok());
     let mut key_cols = Vec::new();
     let mut q_cols: Vec<(usize, &str)> = Vec::new();
-    for (j, h) in header.iter().enumerate() {
+    for (j, &h) in header.iter().enumerate() {
         if h == "percent" || !is_num(j) {
             key_cols.push(j);
         } else if let Some(base) = h.strip_suffix("_mean") {
             q_cols.push((j, base));
-        } else if [("_sd", 3), ("_n", 2)].iter().any(|(s, l)| h.ends_with(s) && header.contains(&format!("{}_mean", &h[..h.len() - l]))) {
+        } else if [("_sd", 3), ("_n", 2)].iter().any(|(s, l)| h.ends_with(s) && header.contains(&format!("{}_mean", &h[..h.len() - l]).as_str())) {
         } else {
             q_cols.push((j, h));
         }
@@ -531,9 +566,9 @@ fn mean_values(p: &Path, layout: &mut MeanLayout, grow: bool, mut f: impl FnMut(
     if !grow {
         // the first pass checked the key columns
     } else if layout.key_names.is_empty() {
-        layout.key_names = key_cols.iter().map(|&j| header[j].clone()).collect();
+        layout.key_names = key_cols.iter().map(|&j| header[j].to_string()).collect();
     } else if key_cols.len() != layout.key_names.len() || key_cols.iter().zip(&layout.key_names).any(|(&j, n)| header[j] != *n) {
-        let kn: Vec<&String> = key_cols.iter().map(|&j| &header[j]).collect();
+        let kn: Vec<&str> = key_cols.iter().map(|&j| header[j]).collect();
         return Err(format!("{}: key columns {:?}, expected {:?} as in the first trial's", p.display(), kn, layout.key_names));
     }
     // the quantity index of each q column
@@ -549,7 +584,7 @@ fn mean_values(p: &Path, layout: &mut MeanLayout, grow: bool, mut f: impl FnMut(
         });
     }
     let mut key: Vec<String> = Vec::with_capacity(key_cols.len());
-    for r in &rows {
+    for r in rows() {
         key.clear();
         key.extend(key_cols.iter().map(|&j| r[j].to_string()));
         let ki = match layout.key_index.get(&key) {
@@ -589,6 +624,7 @@ fn fmt_acc(a: &Acc) -> String {
 /// dataset pass). The values reach each accumulator in the same order as in one pass.
 fn gait_means(dir: &Path, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -> Result<(), String> {
     let mut layout = MeanLayout::default();
+    let mut text = String::new();
     let mut groups: Vec<&str> = Vec::new();
     let mut group_of: Vec<u32> = Vec::with_capacity(files.len());
     // acc_all[key][quantity], grown as keys and quantities appear
@@ -600,7 +636,7 @@ fn gait_means(dir: &Path, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -
             groups.len() - 1
         });
         group_of.push(u32::try_from(g).map_err(|_| format!("{}: more than 2^32 subjects", p.display()))?);
-        mean_values(p, &mut layout, true, |ki, qi, x| {
+        mean_values(p, &mut text, &mut layout, true, |ki, qi, x| {
             if acc_all.len() <= ki {
                 acc_all.resize_with(ki + 1, Vec::new);
             }
@@ -625,7 +661,7 @@ fn gait_means(dir: &Path, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -
     for (gi, s) in groups.iter().enumerate() {
         acc.iter_mut().for_each(|a| *a = Acc::default());
         for ((_, f), _) in files.iter().zip(&group_of).filter(|(_, g)| **g as usize == gi) {
-            mean_values(f, &mut layout, false, |ki, qi, x| acc[ki * nq + qi].add(x))?;
+            mean_values(f, &mut text, &mut layout, false, |ki, qi, x| acc[ki * nq + qi].add(x))?;
         }
         for (ki, key) in layout.keys.iter().enumerate() {
             line.clear();
@@ -655,4 +691,120 @@ fn gait_means(dir: &Path, trials: &[(&str, &str)], files: &[(usize, PathBuf)]) -
     let p = dir.join("gait_cycles_mean_all.csv");
     std::fs::write(&p, all).map_err(io(&p))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::RowAccessor;
+
+    fn write(dir: &Path, rel: &str, text: &str) -> PathBuf {
+        let p = dir.join(rel);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    /// More rows than a block: blocks go through the spill file, and the table reads back
+    /// row for row (values, empty fields as nulls, a text column, the trial column).
+    #[test]
+    fn a_table_larger_than_a_block_reads_back_from_its_row_groups() {
+        let d = tempfile::tempdir().unwrap();
+        let n = 3000; // rows per trial; three trials: more than two blocks of BLOCK_ROWS
+        let mut files = Vec::new();
+        let trials = [("t0", "s0"), ("t1", "s1"), ("t2", "s0")];
+        for (k, (id, _)) in trials.iter().enumerate() {
+            let mut t = String::from(if k == 1 { "x,label,time\n" } else { "time,x,label\n" });
+            for r in 0..n {
+                let x = if r % 7 == 3 { String::new() } else { format!("{}", (k * n + r) as f64 * 0.5) };
+                let label = if r % 5 == 0 { String::new() } else { format!("L{}", r % 3) };
+                if k == 1 {
+                    t.push_str(&format!("{x},{label},{r}\n"));
+                } else {
+                    t.push_str(&format!("{r},{x},{label}\n"));
+                }
+            }
+            files.push((k, write(d.path(), &format!("{id}/tab.csv"), &t)));
+        }
+        let out = d.path().join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        gather(&out, "tab.csv", &trials, &files).unwrap();
+        assert!(!out.join(".tab.spill").exists(), "the spill file is removed");
+        let csv = std::fs::read_to_string(out.join("tab.csv")).unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], "trial,subject,time,x,label");
+        assert_eq!(lines.len(), 1 + 3 * n);
+        let r = SerializedFileReader::new(std::fs::File::open(out.join("tab.parquet")).unwrap()).unwrap();
+        assert_eq!(r.metadata().file_metadata().num_rows(), (3 * n) as i64);
+        assert_eq!(r.metadata().num_row_groups(), 1, "one row group: blocks are gathered, not written one by one");
+        for (i, row) in r.get_row_iter(None).unwrap().enumerate() {
+            let row = row.unwrap();
+            let (k, rr) = (i / n, i % n);
+            assert_eq!(row.get_string(0).unwrap(), trials[k].0);
+            assert_eq!(row.get_string(1).unwrap(), trials[k].1);
+            assert_eq!(row.get_double(2).unwrap(), rr as f64);
+            if rr % 7 == 3 {
+                assert!(row.get_double(3).is_err(), "row {i}: an empty field is null");
+            } else {
+                assert_eq!(row.get_double(3).unwrap(), (k * n + rr) as f64 * 0.5, "row {i}");
+            }
+            if rr % 5 == 0 {
+                assert!(row.get_string(4).is_err(), "row {i}: an empty field is null");
+            } else {
+                assert_eq!(row.get_string(4).unwrap(), &format!("L{}", rr % 3));
+            }
+            // and the CSV row says the same
+            let f: Vec<&str> = lines[1 + i].split(',').collect();
+            assert_eq!(f[0], trials[k].0);
+            assert_eq!(f[2], rr.to_string());
+        }
+    }
+
+    /// Gait-cycle means per subject (subjects interleaved in the manifest) and over all
+    /// trials, against values worked by hand; a missing value leaves n smaller.
+    #[test]
+    fn gait_means_per_subject_and_over_all_trials() {
+        let d = tempfile::tempdir().unwrap();
+        let head = "side,percent,a_mean,a_sd,a_n,b_mean,b_sd,b_n\n";
+        let rows = [
+            // trial, its rows (side, percent, a, b)
+            ("t0", "s1", [("right", 0, "1", "10"), ("right", 1, "2", "20")]),
+            ("t1", "s2", [("right", 0, "5", "50"), ("right", 1, "6", "")]),
+            ("t2", "s1", [("right", 0, "3", "30"), ("right", 1, "4", "40")]),
+        ];
+        let mut files = Vec::new();
+        let mut trials = Vec::new();
+        for (k, (id, subj, rs)) in rows.iter().enumerate() {
+            let mut t = head.to_string();
+            for (side, pc, a, b) in rs {
+                t.push_str(&format!("{side},{pc},{a},0.1,1,{b},0.2,1\n"));
+            }
+            files.push((k, write(d.path(), &format!("{id}/gait_cycles_mean.csv"), &t)));
+            trials.push((*id, *subj));
+        }
+        let out = d.path().join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        gait_means(&out, &trials, &files).unwrap();
+        let by = std::fs::read_to_string(out.join("gait_cycles_mean_by_subject.csv")).unwrap();
+        let sd = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+        };
+        let expect_by = format!(
+            "subject,side,percent,a_mean,a_sd,a_n,b_mean,b_sd,b_n\n\
+             s1,right,0,2,{},2,20,{},2\n\
+             s1,right,1,3,{},2,30,{},2\n\
+             s2,right,0,5,,1,50,,1\n\
+             s2,right,1,6,,1,,,0\n",
+            sd(&[1.0, 3.0]),
+            sd(&[10.0, 30.0]),
+            sd(&[2.0, 4.0]),
+            sd(&[20.0, 40.0])
+        );
+        assert_eq!(by, expect_by);
+        let all = std::fs::read_to_string(out.join("gait_cycles_mean_all.csv")).unwrap();
+        let expect_all = format!("side,percent,a_mean,a_sd,a_n,b_mean,b_sd,b_n\nright,0,3,{},3,30,{},3\nright,1,4,{},3,30,{},2\n", sd(&[1.0, 5.0, 3.0]), sd(&[10.0, 50.0, 30.0]), sd(&[2.0, 6.0, 4.0]), sd(&[20.0, 40.0]));
+        assert_eq!(all, expect_all);
+    }
 }

@@ -25,6 +25,7 @@ pub mod run;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
+use std::sync::Arc;
 
 pub use manifest::{Manifest, ManifestError, Trial};
 pub use run::{Options, Progress};
@@ -102,16 +103,59 @@ pub struct TrialRecord {
     pub index: usize,
     /// Trial id.
     pub id: String,
-    /// Subject (may be empty).
-    pub subject: String,
+    /// Subject (may be empty). Shared: a batch has few subjects and many trials.
+    #[serde(with = "shared_str")]
+    pub subject: Arc<str>,
     /// What happened.
     pub status: TrialStatus,
     /// The error of a failed trial.
     pub error: Option<String>,
-    /// The run's warnings.
-    pub warnings: Vec<String>,
+    /// The run's warnings. Shared: a batch's trials mostly repeat a few warnings (at 1,000
+    /// trials 2,000 warnings of 175 bytes, 50 different).
+    #[serde(with = "shared_strs")]
+    pub warnings: Vec<Arc<str>>,
     /// Wall time of this trial in this run, s.
     pub elapsed_s: f64,
+}
+
+/// Serde for a shared string (as a plain string).
+mod shared_str {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use std::sync::Arc;
+    pub fn serialize<S: Serializer>(v: &Arc<str>, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(v)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Arc<str>, D::Error> {
+        String::deserialize(d).map(Arc::from)
+    }
+}
+
+/// Serde for a list of shared strings (as a list of strings).
+mod shared_strs {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use std::sync::Arc;
+    pub fn serialize<S: Serializer>(v: &[Arc<str>], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|x| &**x))
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Arc<str>>, D::Error> {
+        Vec::<String>::deserialize(d).map(|v| v.into_iter().map(Arc::from).collect())
+    }
+}
+
+/// One copy of each distinct string: `get` returns the shared copy of `s` (made here, by the
+/// calling thread, the first time).
+#[derive(Default)]
+pub(crate) struct Interner(std::collections::HashSet<Arc<str>>);
+
+impl Interner {
+    pub(crate) fn get(&mut self, s: &str) -> Arc<str> {
+        if let Some(a) = self.0.get(s) {
+            return a.clone();
+        }
+        let a: Arc<str> = Arc::from(s);
+        self.0.insert(a.clone());
+        a
+    }
 }
 
 /// `DIR/shards/<I>-of-<N>.json`.
@@ -180,13 +224,18 @@ pub fn merge(out: &Path) -> Result<serde_json::Value, BatchError> {
     let dir = out.join("shards");
     let rd = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e} (run the shards first)", dir.display()))?;
     let mut reports: Vec<(std::time::SystemTime, ShardReport)> = Vec::new();
+    let mut strings = Interner::default();
     for e in rd.filter_map(|e| e.ok()) {
         let p = e.path();
         if p.extension().and_then(|x| x.to_str()) != Some("json") {
             continue;
         }
         let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-        let r: ShardReport = serde_json::from_str(&text).map_err(|e| format!("{}: not a shard report: {e}", p.display()))?;
+        let mut r: ShardReport = serde_json::from_str(&text).map_err(|e| format!("{}: not a shard report: {e}", p.display()))?;
+        for t in &mut r.trials {
+            t.subject = strings.get(&t.subject);
+            t.warnings.iter_mut().for_each(|w| *w = strings.get(w));
+        }
         let t = e.metadata().and_then(|m| m.modified()).unwrap_or(std::time::UNIX_EPOCH);
         reports.push((t, r));
     }
@@ -223,10 +272,10 @@ fn finish(out: &Path, reports: &[ShardReport], threads: usize) -> Result<serde_j
     if trials.len() != n || trials.iter().enumerate().any(|(k, t)| t.index != k) {
         return Err(format!("{}: the shard reports cover {} of the manifest's {n} trials", out.display(), trials.len()));
     }
-    let ok: Vec<(&str, &str)> = trials.iter().filter(|t| t.status != TrialStatus::Failed).map(|t| (t.id.as_str(), t.subject.as_str())).collect();
+    let ok: Vec<(&str, &str)> = trials.iter().filter(|t| t.status != TrialStatus::Failed).map(|t| (t.id.as_str(), &*t.subject)).collect();
     let tables = dataset::write_dataset(out, &ok, threads)?;
     let failed: Vec<serde_json::Value> = trials.iter().filter(|t| t.status == TrialStatus::Failed).map(|t| serde_json::json!({"id": t.id, "error": t.error})).collect();
-    let warnings: serde_json::Map<String, serde_json::Value> = trials.iter().filter(|t| !t.warnings.is_empty()).map(|t| (t.id.clone(), serde_json::json!(t.warnings))).collect();
+    let warnings: serde_json::Map<String, serde_json::Value> = trials.iter().filter(|t| !t.warnings.is_empty()).map(|t| (t.id.clone(), serde_json::json!(t.warnings.iter().map(|w| &**w).collect::<Vec<&str>>()))).collect();
     let r0 = &reports[0];
     let report = serde_json::json!({
         "myodyn_version": r0.myodyn_version,

@@ -82,6 +82,7 @@ pub fn run_shard(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
     // them from being reused (with two workers the peak memory then grew with the number of
     // trials: bench/batch/README.md).
     let (tx, rx) = std::sync::mpsc::channel::<(usize, TrialRecord)>();
+    let mut strings = crate::Interner::default();
     std::thread::scope(|s| {
         for _ in 0..jobs {
             let tx = tx.clone();
@@ -107,7 +108,9 @@ pub fn run_shard(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
                 TrialStatus::Ran => {}
             }
             progress(st, &rec);
-            records[k] = Some(rec.clone());
+            // subjects and warnings: one shared copy each (they repeat from trial to trial)
+            let copy = TrialRecord { id: rec.id.clone(), subject: strings.get(&rec.subject), error: rec.error.clone(), warnings: rec.warnings.iter().map(|w| strings.get(w)).collect(), ..rec };
+            records[k] = Some(copy);
         }
     });
     let _ = std::fs::remove_dir(&staging);
@@ -128,7 +131,8 @@ fn release_freed_memory() {
 }
 
 fn record(trial: &Trial, status: TrialStatus, error: Option<String>, warnings: Vec<String>, t0: Instant) -> TrialRecord {
-    TrialRecord { index: trial.index, id: trial.id.clone(), subject: trial.subject.clone(), status, error, warnings, elapsed_s: t0.elapsed().as_secs_f64() }
+    let warnings = warnings.iter().map(|w| std::sync::Arc::from(w.as_str())).collect();
+    TrialRecord { index: trial.index, id: trial.id.clone(), subject: trial.subject.as_str().into(), status, error, warnings, elapsed_s: t0.elapsed().as_secs_f64() }
 }
 
 fn run_trial(manifest: &Manifest, trial: &Trial, out: &Path, staging_root: &Path, opts: &Options) -> TrialRecord {
