@@ -183,6 +183,16 @@ pub type BatchError = String;
 /// `(manifest, DIR, options) => (DIR/trials, DIR/shards/<I>-of-<N>.json)`; with one shard
 /// also `DIR/dataset` and `DIR/batch_report.json` (as [`merge`] writes them).
 pub fn run_batch(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dyn Fn(Progress, &TrialRecord) + Sync)) -> Result<ShardReport, BatchError> {
+    let report = run_trials(manifest, out, opts, progress)?;
+    finish_shard(&report, out, opts)?;
+    Ok(report)
+}
+
+/// The first half of [`run_batch`]: `(manifest, DIR, options) => (DIR/trials,
+/// DIR/shards/<I>-of-<N>.json)`. The report holds all that the dataset pass needs, so a caller
+/// may drop the manifest (~0.5 KB per trial) before [`finish_shard`], as the CLI does: the
+/// dataset pass is the batch's peak memory.
+pub fn run_trials(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dyn Fn(Progress, &TrialRecord) + Sync)) -> Result<ShardReport, BatchError> {
     let t0 = std::time::Instant::now();
     std::fs::create_dir_all(out.join("shards")).map_err(|e| format!("creating {}: {e}", out.join("shards").display()))?;
     let trials = run::run_shard(manifest, out, opts, progress).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -197,10 +207,16 @@ pub fn run_batch(manifest: &Manifest, out: &Path, opts: &Options, progress: &(dy
     };
     let path = out.join("shards").join(format!("{}.json", opts.shard.name()));
     write_json(&path, &report)?;
-    if opts.shard.count == 1 {
-        finish(out, std::slice::from_ref(&report), opts.jobs.max(1))?;
-    }
     Ok(report)
+}
+
+/// The second half of [`run_batch`]: with one shard, `(its report) => (DIR/dataset,
+/// DIR/batch_report.json)`; with several, nothing (`merge` does it once all are done).
+pub fn finish_shard(report: &ShardReport, out: &Path, opts: &Options) -> Result<(), BatchError> {
+    if opts.shard.count == 1 {
+        finish(out, std::slice::from_ref(report), opts.jobs.max(1))?;
+    }
+    Ok(())
 }
 
 /// `value` as pretty JSON at `path`, by one rename; serialized straight to the file (the shard

@@ -296,8 +296,11 @@ fn real_main(cli: Cli) -> Result<()> {
                 bar.set_position(p.done as u64);
                 bar.set_message(format!("done {} (reused {}), failed {}, remaining {}", p.done - p.failed, p.reused, p.failed, p.total - p.done));
             };
-            let report = myodyn_batch::run_batch(&m, &out, &opts, &progress).map_err(anyhow::Error::msg)?;
+            let report = myodyn_batch::run_trials(&m, &out, &opts, &progress).map_err(anyhow::Error::msg)?;
             bar.finish();
+            // the manifest's trials are not needed by the dataset pass (the batch's peak memory)
+            drop(m);
+            myodyn_batch::finish_shard(&report, &out, &opts).map_err(anyhow::Error::msg)?;
             if shard.count == 1 {
                 let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("batch_report.json"))?)?;
                 return batch_summary(&out, &r);
