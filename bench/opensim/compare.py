@@ -11,9 +11,10 @@ numpy on first use, builds the release binary unless --binary is given):
     python3 bench/opensim/compare.py [--data ../shared/data/opensim-gait10dof18musc]
                                      [--binary target/release/myodyn] [--repeat 5]
 Prints per-tool times (OpenSim's tool.run(), inside this Python process), myodyn's time inside
-its process (read, filter, ID, SO, JR, every output written: the like-for-like figure) and its
-whole-process wall time (adding exec/exit, ~1 ms on the machines measured: /bin/true is timed
-for scale), the speed-ups against the sum of OpenSim's tools, and the differences.
+its process for the OpenSim stage (read, filter, ID, SO, JR and their tables written: what
+tool.run() covers) and its whole-process wall time (every default output including the gait
+stage, plots and report.html, plus exec/exit; /bin/true is timed for scale; issue 20 judges
+this one), the speed-ups against the sum of OpenSim's tools, and the differences.
 """
 import argparse, json, os, shutil, subprocess, sys, tempfile, time
 
@@ -123,8 +124,9 @@ for _ in range(max(1, args.repeat)):
     t0 = time.perf_counter()
     p = subprocess.run([binary, "run", study, "--out", out], check=True, capture_output=True, text=True)
     walls.append(time.perf_counter() - t0)
-    # "…, analysis A ms, with the outputs written T ms": T is the run inside the process (read,
-    # filter, ID, SO, JR and every output written), like OpenSim's tool.run() times above.
+    # "…, analysis A ms, with the outputs written T ms": T is the OpenSim stage inside the process
+    # (read, filter, ID, SO, JR and their tables written), like OpenSim's tool.run() times above;
+    # the gait stage, plots and report.html follow it. Issue 20 judges the whole process.
     inside.append(float(p.stdout.split("with the outputs written ")[1].split(" ms")[0]) / 1e3)
     t0 = time.perf_counter()
     subprocess.run(["/bin/true"], check=True, capture_output=True)
@@ -143,9 +145,11 @@ print(f"OpenSim {osim.__version__}: ID {t_id:.3f} s, StaticOptimization {t_so:.3
       f"sum {t_id + t_so + t_jr:.3f} s")
 t_os = t_id + t_so + t_jr
 print(f"myodyn run, median of {len(walls)} runs:")
-print(f"  inside the process (read, filter, ID, SO, JR, all outputs written; like tool.run()): "
+print(f"  inside the process (read, filter, ID, SO, JR and their tables written, like tool.run(); "
+      f"the gait stage, plots and report.html come after it): "
       f"{t_in * 1e3:.1f} ms (fastest {min(inside) * 1e3:.1f}) -> {t_os / t_in:.0f}x")
-print(f"  whole process as seen from here (adds exec and exit): {t_my * 1e3:.1f} ms (fastest "
+print(f"  whole process as seen from here (every default output, report.html included; exec and exit): "
+      f"{t_my * 1e3:.1f} ms (fastest "
       f"{min(walls) * 1e3:.1f}) -> {t_os / t_my:.0f}x; for scale, /bin/true takes {np.median(floor) * 1e3:.1f} ms")
 print(f"  load average {os.getloadavg()[0]:.1f}")
 
