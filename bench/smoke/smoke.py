@@ -74,7 +74,7 @@ def main():
     else:
         r = sh([py, os.path.join(ROOT, "bench", "opensim", "compare.py"), "--data", gait, "--binary", binary, "--repeat", str(args.repeat)])
         m_os = re.search(r"; sum ([0-9.]+) s", r.stdout)
-        m_my = re.search(r"whole process as seen from here \(adds exec and exit\): ([0-9.]+) ms", r.stdout)
+        m_my = re.search(r"whole process as seen from here \([^)]*\): ([0-9.]+) ms", r.stdout)
         if r.returncode != 0 or not (m_os and m_my):
             skipped.append(f"OpenSim ratio: compare.py failed ({r.returncode}): {r.stderr.strip().splitlines()[-1:] }")
         else:
