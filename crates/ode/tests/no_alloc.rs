@@ -1,15 +1,24 @@
-//! The step loops of both steppers must not allocate (counting global allocator).
+//! The step loops of both steppers must not allocate (counting global allocator). The count is
+//! per thread: this file shares its test binary with the crate's other tests (tests/all.rs),
+//! which allocate on their own threads at the same time.
 
 use myodyn_ode::*;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        // try_with: no count (rather than a panic) while a thread's locals are torn down
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -40,7 +49,7 @@ fn steppers_do_not_allocate_per_step() {
     d.init(&mut sys, 0.0, &[1.0, 0.0], 5.0).unwrap();
     let mut r = Rodas4::new(2, Rodas4Options::with_tol(1e-6, 1e-6)).unwrap();
     r.init(&mut sys, 0.0, &[1.0, 0.0], 5.0).unwrap();
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocs();
     let mut n = 0;
     while !d.step(&mut sys).unwrap() {
         d.dense_eval(0.5 * (d.t_old() + d.t()), &mut out);
@@ -50,7 +59,7 @@ fn steppers_do_not_allocate_per_step() {
         r.dense_eval(0.5 * (r.t_old() + r.t()), &mut out);
         n += 1;
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocs();
     assert!(n > 50);
     assert_eq!(
         after - before,
