@@ -245,8 +245,10 @@ fn gather(dir: &Path, name: &str, trials: &[(&str, &str)], files: &[(usize, Path
             .set_column_statistics_enabled(parquet::schema::types::ColumnPath::from("trial"), parquet::file::properties::EnabledStatistics::Chunk)
             .set_column_statistics_enabled(parquet::schema::types::ColumnPath::from("subject"), parquet::file::properties::EnabledStatistics::Chunk)
             .set_offset_index_disabled(true)
-            .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("trial"), true)
-            .set_column_dictionary_enabled(parquet::schema::types::ColumnPath::from("subject"), true)
+            // No dictionary for `trial` / `subject` either: a dictionary-encoded column chunk
+            // keeps all its pages in memory until it closes, so the dataset pass grew with the
+            // number of trials (release binary, 1000 vs 100 trials: 1.12 → 1.05 of peak RSS);
+            // the ids written plainly make the files ~10 % larger.
             .build(),
     );
     let rows_per_block = (BLOCK_VALUES / (cols.len() + 2)).clamp(1, BLOCK_ROWS);
