@@ -7,23 +7,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use myodyn_analysis::jump::{contact_for, ContactMode};
-use myodyn_dynamics::planar::rigid::{point_kinematics, RigidState};
-use myodyn_dynamics::planar::{natural, projection, JointLoads, PointKinematics, SegmentKinematics};
-use myodyn_model::builtin::body12_spec_scaled;
+use myodyn_dynamics::planar::{natural, projection, JointLoads};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let m = body12_spec_scaled(1.78, [0.97, 0.06]).resolve(74.0, &[1.0; 10]).unwrap();
-    let st = RigidState {
-        root: [[0.1, 1.0], [0.2, 2.0], [1.0, -3.0]],
-        theta: (0..10).map(|i| 0.3 * i as f64 - 1.2).collect(),
-        omega: (0..10).map(|i| 0.5 - 0.1 * i as f64).collect(),
-        alpha: (0..10).map(|i| 3.0 - 0.7 * i as f64).collect(),
-    };
-    let mut pk = PointKinematics::zeros(m.points.len());
-    point_kinematics(&m, &st, &mut pk);
-    let mut sk = SegmentKinematics::zeros(10);
-    sk.fill_from_points(&m, &pk);
+    let (m, pk, sk) = myodyn_analysis::kernels::body12_bench_state().unwrap();
     let contact = [contact_for(ContactMode::FlatFoot, &sk)];
     let mut out = JointLoads::zeros(10);
     let mut pd = projection::ProjectionData::new(&m);

@@ -14,12 +14,12 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Per-frame inverse dynamics on body12 (flight, projection formulation, all reactions): the
-/// state of `crates/analysis/benches/body12_id.rs`; µs per call, median of 7 batches of 20 000
-/// calls after 20 000 warm-up calls.
-pub fn body12_flight_projection_us() -> Result<f64> {
+/// The body12 benchmark state (74 kg, 1.78 m; a fixed, non-trivial pose, velocity and
+/// acceleration): `(model, point kinematics, segment kinematics)`. Shared by
+/// [`body12_flight_projection_us`] and `benches/body12_id.rs`, so their figures are of one workload.
+pub fn body12_bench_state() -> Result<(myodyn_model::planar::PlanarModel, myodyn_dynamics::planar::PointKinematics, myodyn_dynamics::planar::SegmentKinematics)> {
     use myodyn_dynamics::planar::rigid::{point_kinematics, RigidState};
-    use myodyn_dynamics::planar::{projection, JointLoads, PointKinematics, SegmentKinematics};
+    use myodyn_dynamics::planar::{PointKinematics, SegmentKinematics};
     let m = myodyn_model::builtin::body12_spec_scaled(1.78, [0.97, 0.06]).resolve(74.0, &[1.0; 10]).map_err(|e| err!("body12: {e}"))?;
     let st = RigidState {
         root: [[0.1, 1.0], [0.2, 2.0], [1.0, -3.0]],
@@ -31,6 +31,15 @@ pub fn body12_flight_projection_us() -> Result<f64> {
     point_kinematics(&m, &st, &mut pk);
     let mut sk = SegmentKinematics::zeros(10);
     sk.fill_from_points(&m, &pk);
+    Ok((m, pk, sk))
+}
+
+/// Per-frame inverse dynamics on body12 (flight, projection formulation, all reactions): the
+/// state of [`body12_bench_state`]; µs per call, median of 7 batches of 20 000 calls after
+/// 20 000 warm-up calls.
+pub fn body12_flight_projection_us() -> Result<f64> {
+    use myodyn_dynamics::planar::{projection, JointLoads};
+    let (m, _, sk) = body12_bench_state()?;
     let mut out = JointLoads::zeros(10);
     let mut pd = projection::ProjectionData::new(&m);
     let n = 20_000;
