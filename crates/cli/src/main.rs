@@ -197,9 +197,16 @@ fn real_main(cli: Cli) -> Result<()> {
         Cmd::Run { study, out } => {
             let s = Study::load(&study)?;
             // a spinner with the stage and the elapsed time (drawn only on a terminal)
-            let bar = indicatif::ProgressBar::new_spinner();
-            bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}").unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()));
-            bar.enable_steady_tick(std::time::Duration::from_millis(120));
+            // Off the terminal (a pipe, a file) indicatif draws nothing, but its steady tick
+            // would still start a thread that wakes every 120 ms: no bar at all there.
+            let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+                let bar = indicatif::ProgressBar::new_spinner();
+                bar.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}").unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()));
+                bar.enable_steady_tick(std::time::Duration::from_millis(120));
+                bar
+            } else {
+                indicatif::ProgressBar::hidden()
+            };
             let mut progress = |stage: &str, done: usize, total: usize| {
                 if done < total {
                     bar.set_message(format!("{}: {stage}", study.display()));
