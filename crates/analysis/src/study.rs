@@ -615,6 +615,21 @@ impl Study {
             for p in [&sc.setup, &sc.static_file, &sc.marker_set, &sc.ik_tasks].into_iter().flatten() {
                 add(p);
             }
+            // the files the ScaleTool setup names (resolved against its folder) that the study's
+            // own keys do not replace: the static trial (the scaler's and the marker placer's) and
+            // the marker set. A setup that does not parse names none here (the run reports it).
+            if let Some(setup) = sc.setup.as_ref().and_then(|f| myodyn_osim::scale::ScaleSetup::from_file(f).ok()) {
+                if sc.static_file.is_none() {
+                    for p in [&setup.marker_file, &setup.placer.as_ref().and_then(|pl| pl.marker_file.clone())].into_iter().flatten() {
+                        add(p);
+                    }
+                }
+                if sc.marker_set.is_none() {
+                    if let Some(p) = &setup.marker_set_file {
+                        add(p);
+                    }
+                }
+            }
         }
         if let Some(p) = self.output.as_ref().and_then(|o| o.normal_band.as_ref()) {
             add(p);

@@ -102,3 +102,25 @@ fn events_and_report_keys() {
     let s = Study::from_str(&format!("{BASE}[output]\nnormal_band = \"n.csv\"\n"), Path::new("/data/study.toml")).unwrap();
     assert_eq!(s.output.unwrap().normal_band.unwrap(), PathBuf::from("/data/n.csv"));
 }
+
+/// The files a ScaleTool setup names (the static trial, the marker set) are inputs of the study:
+/// provenance hashes them, so a batch does not reuse a trial's results after they change.
+#[test]
+fn a_scale_setups_own_files_are_inputs() {
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/opensim_rajagopal/study_scale.toml");
+    let s = Study::load(&study).unwrap();
+    let setup_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/opensim-models/Pipelines/Rajagopal/Scale");
+    if !setup_dir.join("scale_setup_walk_scaleOnly.xml").exists() {
+        println!("SKIPPED (data absent): {}", setup_dir.display());
+        return;
+    }
+    let names: Vec<String> = s.input_files().iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    for f in ["scale_setup_walk_scaleOnly.xml", "static_walk_1.trc", "markerset_walk_preScale.xml", "Rajagopal2016.osim"] {
+        assert_eq!(names.iter().filter(|n| *n == f).count(), 1, "{f} once in {names:?}");
+    }
+    // the study's own static trial replaces the setup's
+    let text = std::fs::read_to_string(&study).unwrap().replace("[scale]\n", "[scale]\nstatic = \"../../../shared/data/opensim-models/Pipelines/Rajagopal/ExpData/motion_capture_walk.trc\"\n");
+    let s = Study::from_str(&text, &study).unwrap();
+    let names: Vec<String> = s.input_files().iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert!(!names.iter().any(|n| n == "static_walk_1.trc"), "{names:?}");
+}
