@@ -69,6 +69,10 @@ pub struct GaitTrial {
     pub c3d_events: Option<Vec<(String, String, f64)>>,
     /// Per-foot plate force, if the trial has plates.
     pub plates: Vec<FootPlate>,
+    /// Whether the analysis applied the plates' ground reaction to the feet. When it did not
+    /// (a C3D with plates but a study without `[forces]`), the plates still give events, but no
+    /// cycle has kinetics: the joint moments were computed without the ground reaction.
+    pub reaction_applied: bool,
     /// The contact threshold of the plate route and of "stance on a plate", N.
     pub threshold_n: f64,
     /// Markers for the kinematic route, if the trial has them.
@@ -170,7 +174,7 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
     events.retain(|e| e.time >= t0 - 1e-9 && e.time <= t1 + 1e-9);
     let mut cy: Vec<Cycle> = cycles(&events).map_err(|e| err!(Check, "gait cycles: {e}"))?.into_iter().filter(|c| trial.sides.contains(&c.side)).collect();
     for c in &mut cy {
-        c.on_plate = stance_on_plate(c, &trial.plates, trial.threshold_n);
+        c.on_plate = trial.reaction_applied && stance_on_plate(c, &trial.plates, trial.threshold_n);
     }
     let sides: Vec<SideSeries> = trial
         .quantities
@@ -192,7 +196,11 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         if sc.is_empty() {
             gw.push(format!("gait cycles: no whole {s} cycle (two {s} foot strikes) in the trial from {} events; no {s} curves over the cycle", source));
         } else if !sc.iter().any(|c| c.on_plate) && sides.iter().any(|q| q.side == s && q.quantities.iter().any(|q| q.kinetic)) {
-            gw.push(format!("gait cycles: no {s} cycle has its stance on a plate: the {s} kinetics over the cycle are NaN (n = 0)"));
+            if trial.reaction_applied || trial.plates.is_empty() {
+                gw.push(format!("gait cycles: no {s} cycle has its stance on a plate: the {s} kinetics over the cycle are NaN (n = 0)"));
+            } else {
+                gw.push(format!("gait cycles: no ground reaction was applied (the study has no [forces]): the {s} kinetics over the cycle are NaN (n = 0)"));
+            }
         }
     }
     out.write_text("events.csv", &events_csv(&events))?;

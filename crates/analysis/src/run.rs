@@ -570,6 +570,7 @@ impl LegRun {
             quantities: vec![crate::gait_stage::SideQuantities { side, columns }],
             c3d_events: ctx.c3d_events.clone(),
             plates,
+            reaction_applied: self.ground.is_some(),
             threshold_n: study.threshold_n(),
             kinematics,
             heels,

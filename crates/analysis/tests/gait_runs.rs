@@ -436,3 +436,22 @@ fn report_switch_and_normal_band() {
     assert!(html.contains("Normal (normal.csv)"));
     assert!(r.warnings.iter().any(|w| w.contains("normal band") && w.contains("pelvis_tilt_deg")), "{:?}", r.warnings);
 }
+
+/// A lab C3D with plates analysed without `[forces]`: the joint moments have no ground
+/// reaction, so no cycle has kinetics (the plates still give the events' cycles), and the run
+/// says why.
+#[test]
+fn vicon_walk_without_forces_has_no_cycle_with_kinetics() {
+    let Some(c3d) = walk() else { return };
+    let text = leg_study(&c3d, "").replace(&format!("[forces]\nfile = \"{}\"\n", c3d.display()), "");
+    assert!(!text.contains("[forces]"), "{text}");
+    let (dir, r) = run_text(&text);
+    let g = r.gait.as_ref().unwrap();
+    assert!(g.cycles.iter().any(|c| c.0 == "left" && c.1 >= 2), "{:?}", g.cycles);
+    assert!(g.cycles.iter().all(|c| c.2 == 0), "cycles with kinetics without a ground reaction: {:?}", g.cycles);
+    assert!(r.warnings.iter().any(|w| w.contains("no ground reaction was applied")), "{:?}", r.warnings);
+    let (h, rows) = csv(&dir.path().join("out/gait_cycles_mean.csv"));
+    let k = col(&h, "ankle_plantarflexion_moment_nm_per_kg_mean");
+    let n = col(&h, "ankle_plantarflexion_moment_nm_per_kg_n");
+    assert!(rows.iter().all(|r| r[k] == "NaN" && r[n] == "0"), "{:?}", &rows[0]);
+}
