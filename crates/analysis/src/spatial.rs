@@ -89,7 +89,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
                 r.length_variation_before,
                 r.length_variation_after,
             );
-            jump::write_outputs(&r, out.staging_dir())?;
+            jump::write_outputs_with(&r, out.staging_dir(), study.plots())?;
             out.adopt_staged()?;
             let mut warnings = Vec::new();
             for (side, chk) in ["right", "left"].iter().zip(&r.foot_checks) {

@@ -141,3 +141,23 @@ fn body12_and_body44_of_one_jump_share_mass_and_phases() {
         assert!(s["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("right foot markers")), "{}", s["warnings"]);
     }
 }
+
+/// `[output] plots = false` turns the body44 jump's SVG plots off (they were written regardless).
+#[test]
+fn body44_jump_without_plots_writes_no_svg() {
+    let study = Path::new(EXAMPLES).join("body44_jump").join("study.toml");
+    let s = myodyn_analysis::study::Study::load(&study).unwrap();
+    if let Some(p) = s.input_files().iter().find(|p| !p.exists()) {
+        println!("SKIPPED (data absent): {}", p.display());
+        return;
+    }
+    let text = std::fs::read_to_string(&study).unwrap() + "\n[output]\nplots = false\n";
+    let s = myodyn_analysis::study::Study::from_str(&text, &study).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let r = myodyn_analysis::runner::run(&s, &study, &out, None).unwrap();
+    let svgs: Vec<_> = r.files.iter().filter(|f| f.extension().is_some_and(|e| e == "svg")).collect();
+    assert!(svgs.is_empty(), "{svgs:?}");
+    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".svg")));
+    assert!(out.join("joint_moments.csv").exists());
+}

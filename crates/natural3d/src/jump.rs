@@ -980,6 +980,14 @@ pub fn sum_abs_by_suffix(r: &JumpResult, suffixes: &[&str]) -> Vec<f64> {
 /// # Errors
 /// [`Natural3dError::Io`] naming the file.
 pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
+    write_outputs_with(r, dir, true)
+}
+
+/// [`write_outputs`], with the SVG plots only when `plots` is true (a study's `[output] plots`).
+///
+/// # Errors
+/// [`Natural3dError::Io`] naming the file.
+pub fn write_outputs_with(r: &JumpResult, dir: &Path, plots: bool) -> Result<()> {
     let t = Tables {
         time: &r.time,
         moment_columns: &r.moment_columns,
@@ -1017,7 +1025,10 @@ pub fn write_outputs(r: &JumpResult, dir: &Path) -> Result<()> {
         },
     });
     write_summary(dir, &summary)?;
-    plot_torques(r, dir)
+    if plots {
+        plot_torques(r, dir)?;
+    }
+    Ok(())
 }
 
 fn plot_torques(r: &JumpResult, dir: &Path) -> Result<()> {
