@@ -301,9 +301,7 @@ impl OsimRun {
         if !self.so_failures.is_empty() {
             s.push_str(&format!("  WARNING: static optimization failed in {} frames (see summary.json)\n", self.so_failures.len()));
         }
-        for f in &self.files {
-            s.push_str(&format!("  wrote {}\n", f.display()));
-        }
+        // (the files written are listed by the caller, from the committed set)
         s
     }
 }
@@ -653,7 +651,15 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
     }
     let (mass, model_mass) = match study.subject.mass_kg {
         Some(m) => (m, None),
-        None => (model.total_mass(), Some((model.total_mass(), format!("{}: the sum of the model's body masses", study.model.osim.as_ref().map(|p| p.display().to_string()).unwrap_or_default())))),
+        None => {
+            let osim = study.model.osim.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+            let source = if study.scale.is_some() {
+                format!("{osim} scaled by [scale]: the sum of the scaled model's body masses")
+            } else {
+                format!("{osim}: the sum of the model's body masses")
+            };
+            (model.total_mass(), Some((model.total_mass(), source)))
+        }
     };
     let (gait, stick) = gait_trial(study, &model, &id, mass, grf_table.as_ref(), &mut warnings)?;
     Ok(OsimRun { model: model.name.clone(), frames: id.time.len(), files, so_failures, warnings, model_warnings: model.warnings.iter().map(|w| format!("model: {w}")).collect(), analysis_s, total_s: t_start.elapsed().as_secs_f64(), gait, stick, model_mass })

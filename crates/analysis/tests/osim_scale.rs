@@ -172,6 +172,9 @@ fn rajagopal_generic_model_to_joint_reactions_in_one_run() {
         assert!(out.join(f).exists(), "{f}");
     }
     assert_eq!(s["frames"].as_u64().unwrap(), 11);
+    // the body mass is the scaled model's, and its source says so
+    assert!((s["body_mass_kg"].as_f64().unwrap() - 85.0668).abs() < 1e-3, "{}", s["body_mass_kg"]);
+    assert!(s["body_mass_source"].as_str().unwrap().contains("scaled"), "{}", s["body_mass_source"]);
     let so = &s["static_optimization"];
     assert_eq!(so["failures"].as_array().map(|v| v.len()).unwrap_or(0), 0, "{so}");
     // The IK fits the markers (weighted RMS below 4 cm in every frame; OpenSim's own IK on its
