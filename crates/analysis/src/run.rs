@@ -53,6 +53,30 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
             bail!("[markers] landmarks: model '{}' has no landmark '{k}'; its landmarks are: {}", spec.name, names.join(", "));
         }
     }
+    // A landmark sample exactly at the origin (0, 0, 0) in a trajectory that has data elsewhere
+    // is a gap written as zeros by the exporter, not a position: it is read as missing (then
+    // cut at the trial's edges, filled with max_gap, or an error naming the frame).
+    let mut zero_warnings: Vec<String> = Vec::new();
+    let mut zeroed: Option<MarkerSet> = None;
+    for n in &names {
+        let Some(label) = study.markers.landmarks.get(n) else { continue };
+        let Some(k) = ms.index_of(label) else { continue };
+        let p = &ms.positions[k];
+        let is_zero = |q: &[f64; 3]| q.iter().all(|&x| x == 0.0);
+        let zeros: Vec<usize> = (0..p.len()).filter(|&f| is_zero(&p[f])).collect();
+        if zeros.is_empty() || zeros.len() == p.len() || !p.iter().any(|q| !is_zero(q) && q.iter().all(|x| x.is_finite())) {
+            continue;
+        }
+        zero_warnings.push(format!(
+            "markers: {}: marker '{label}' (landmark '{n}') is exactly at the origin (0, 0, 0) in {} of {} frames (first at frame {}): read as missing (a gap the exporter wrote as zeros)",
+            path.display(), zeros.len(), p.len(), ms.frame_numbers[zeros[0]]
+        ));
+        let z = zeroed.get_or_insert_with(|| ms.clone());
+        for f in zeros {
+            z.positions[k][f] = [f64::NAN; 3];
+        }
+    }
+    let ms: &MarkerSet = zeroed.as_ref().unwrap_or(ms);
     let mut frames: Vec<usize> = (0..ms.n_frames()).collect();
     if let Some(w) = &study.time {
         let (a, b) = (w.start.unwrap_or(f64::NEG_INFINITY), w.end.unwrap_or(f64::INFINITY));
@@ -64,7 +88,7 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
     // Without a [time] window, frames at the start or end of the trial where a landmark is
     // missing (a C3D whose model outputs stop before the recording does) are left out, with a
     // warning naming them; a gap inside stays an error (or is filled with max_gap).
-    let mut edge_warnings: Vec<String> = Vec::new();
+    let mut edge_warnings: Vec<String> = zero_warnings;
     if study.time.is_none() {
         let complete = |f: usize| names.iter().all(|n| study.markers.landmarks.get(n).and_then(|l| ms.marker(l).ok()).is_none_or(|t| t[f].iter().all(|c| c.is_finite())));
         if let (Some(a), Some(b)) = (frames.iter().position(|&f| complete(f)), frames.iter().rposition(|&f| complete(f))) {

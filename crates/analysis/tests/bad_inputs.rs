@@ -90,6 +90,25 @@ fn winter_bad_inputs_are_named() {
     std::fs::write(&zeroed, zl.join("\n") + "\n").unwrap();
     let e = run(d, &winter_study(&zeroed, &mot, "", "")).unwrap_err();
     assert!(e.contains("'knee'") && e.contains("(0, 0, 0)"), "{e}");
+    // three frames of the knee at (0, 0, 0) inside the trial: a gap the exporter wrote as zeros,
+    // not positions (they gave hip moments of 9.9 N·m/kg); an error naming the frame, or with
+    // max_gap filled and said
+    let mut zl: Vec<String> = trc_text.lines().map(str::to_string).collect();
+    for l in zl.iter_mut().skip(6) {
+        let mut f: Vec<String> = l.split('\t').map(str::to_string).collect();
+        if f.len() > k + 2 && ["50", "51", "52"].contains(&f[0].as_str()) {
+            for c in &mut f[k..k + 3] {
+                *c = "0.000000".into();
+            }
+        }
+        *l = f.join("\t");
+    }
+    let z3 = d.join("zero3_knee.trc");
+    std::fs::write(&z3, zl.join("\n") + "\n").unwrap();
+    let e = run(d, &winter_study(&z3, &mot, "", "")).unwrap_err();
+    assert!(e.contains("'knee'") && e.contains("missing at frame 50"), "{e}");
+    let w = run(d, &winter_study(&z3, &mot, "", "").replace("cutoff_hz = 6.0", "cutoff_hz = 6.0\nmax_gap = 5")).unwrap();
+    assert!(w.iter().any(|w| w.contains("'knee'") && w.contains("(0, 0, 0) in 3 of 106 frames (first at frame 50)")), "{w:?}");
     // a plate that never exceeds the threshold
     let e = run(d, &winter_study(&trc, &mot, "", "").replace("threshold_n = 10.0", "threshold_n = 5000.0")).unwrap_err();
     assert!(e.contains("never exceeds") && e.contains("5000"), "{e}");
