@@ -46,6 +46,22 @@ pub fn load_trial(study: &Study, spec: &PlanarSpec) -> Result<(PlanarTrial, serd
 /// `(study's [markers] and [lab], model landmarks, marker trajectories) => (landmark
 /// trajectories in the model plane over the [time] window, gaps filled if asked; facts)`.
 pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<(PlanarTrial, serde_json::Value)> {
+    let (mut t, info, w) = planar_trial_padded(study, spec, ms)?;
+    if w != (0..t.time.len()) {
+        t.time = t.time[w.clone()].to_vec();
+        for l in &mut t.landmarks {
+            *l = l[w.clone()].to_vec();
+        }
+    }
+    Ok((t, info))
+}
+
+/// [`planar_trial`] with a `[time]` window padded: the trial holds the window and the complete
+/// frames (every landmark present) around it, up to the recording's ends or its first
+/// incomplete frame, so that the low-pass filter and the differences see the trial as they
+/// would without the window (no filter edge at the window's ends); the range gives the
+/// window's frames in the trial (the whole trial without a window).
+pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<(PlanarTrial, serde_json::Value, std::ops::Range<usize>)> {
     let path = &ms.source;
     let names = spec.landmarks();
     for k in study.markers.landmarks.keys() {
@@ -101,6 +117,20 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
             }
         }
     }
+    // the window padded with the complete frames around it (see planar_trial_padded)
+    let mut window = 0..frames.len();
+    if study.time.is_some() {
+        let complete = |f: usize| names.iter().all(|n| study.markers.landmarks.get(n).and_then(|l| ms.marker(l).ok()).is_none_or(|t| t[f].iter().all(|c| c.is_finite())));
+        let (mut a, mut b) = (frames[0], frames[frames.len() - 1]);
+        while a > 0 && complete(a - 1) {
+            a -= 1;
+        }
+        while b + 1 < ms.n_frames() && complete(b + 1) {
+            b += 1;
+        }
+        window = (frames[0] - a)..(frames[0] - a + frames.len());
+        frames = (a..=b).collect();
+    }
     // 3D trajectories of the model's landmarks over the window, gaps filled if asked
     let mut labels = Vec::new();
     let mut traj3: Vec<Vec<[f64; 3]>> = Vec::new();
@@ -128,7 +158,7 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
     }
     // plausibility: segment lengths against adult ranges (units), rigid segments, the cut-off
     let mut check_warnings: Vec<String> = edge_warnings;
-    let frame_numbers: Vec<i64> = frames.iter().map(|&f| ms.frame_numbers[f]).collect();
+    let frame_numbers: Vec<i64> = frames[window.clone()].iter().map(|&f| ms.frame_numbers[f]).collect();
     for seg in &spec.segments {
         let range = match seg.name.as_str() {
             "thigh" => myodyn_lab::checks::THIGH,
@@ -137,7 +167,7 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
             _ => continue,
         };
         let (Some(a), Some(b)) = (names.iter().position(|n| *n == seg.proximal), names.iter().position(|n| *n == seg.distal)) else { continue };
-        let sm = myodyn_lab::checks::SegmentMarkers { file: path, a: &labels[a], b: &labels[b], pa: &traj3[a], pb: &traj3[b], frame_numbers: &frame_numbers };
+        let sm = myodyn_lab::checks::SegmentMarkers { file: path, a: &labels[a], b: &labels[b], pa: &traj3[a][window.clone()], pb: &traj3[b][window.clone()], frame_numbers: &frame_numbers };
         match myodyn_lab::checks::segment_length(&sm, &range) {
             Ok(Some(w)) => check_warnings.push(w.to_string()),
             Ok(None) => {}
@@ -199,9 +229,13 @@ pub fn planar_trial(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> Result<
         }
     }
     let time: Vec<f64> = frames.iter().map(|&f| ms.time[f]).collect();
-    let info = json!({"file": path.display().to_string(), "rate_hz": ms.rate_hz, "units_in_file": ms.file_units, "plane": plane_info, "gaps_filled_frames": filled,
+    let mut info = json!({"file": path.display().to_string(), "rate_hz": ms.rate_hz, "units_in_file": ms.file_units, "plane": plane_info, "gaps_filled_frames": filled,
         "landmarks": names.iter().zip(&labels).map(|(n, l)| (n.clone(), json!(l))).collect::<serde_json::Map<_,_>>(), "check_warnings": check_warnings});
-    Ok((PlanarTrial { source: path.display().to_string(), rate_hz: ms.rate_hz, time, landmarks, labels }, info))
+    if study.time.is_some() {
+        info["time_window"] = json!({"analysed_s": [time[window.start], time[window.end - 1]], "padding_frames": [window.start, time.len() - window.end],
+            "rule": "the markers (and forces) are filtered and differentiated over the window and the complete frames around it, then cut to the window: the results inside it are the whole trial's"});
+    }
+    Ok((PlanarTrial { source: path.display().to_string(), rate_hz: ms.rate_hz, time, landmarks, labels }, info, window))
 }
 
 /// Read the ground reaction and bring it to the marker frames.
@@ -366,7 +400,7 @@ pub struct LegRun {
 /// read from or written to files (`study_path` only names the study in messages).
 pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces: Option<&Storage>) -> Result<LegRun> {
     let spec = study_spec(study)?;
-    let (trial, marker_info) = planar_trial(study, &spec, markers)?;
+    let (trial, marker_info, window) = planar_trial_padded(study, &spec, markers)?;
     let (ground, force_info) = match (&study.forces, forces) {
         (Some(_), Some(st)) => {
             let (g, i) = planar_ground(study, &spec, &trial.time, st)?;
@@ -409,7 +443,22 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
         "differences": differences});
     let formulation = Formulation::parse(&study.formulation())?;
     let mass = study.subject.mass_kg.ok_or_else(|| err!(Study, "{}: [subject] mass_kg is required for builtin = \"leg3\"", study_path.display()))?;
-    let r = analyse(&spec, mass, &trial, ground.as_ref(), formulation, &proc_).with_context(|| format!("analysing {}", study_path.display()))?;
+    let mut r = analyse(&spec, mass, &trial, ground.as_ref(), formulation, &proc_).with_context(|| format!("analysing {}", study_path.display()))?;
+    // a [time] window's padding (planar_trial_padded) is cut off here: everything after sees
+    // the window's frames only
+    let mut ground = ground;
+    if window != (0..trial.time.len()) {
+        r.time = r.time[window.clone()].to_vec();
+        r.loads = r.loads[window.clone()].to_vec();
+        r.kin = r.kin[window.clone()].to_vec();
+        r.contact = r.contact[window.clone()].to_vec();
+        if let Some(g) = ground.as_mut() {
+            g.force = g.force[window.clone()].to_vec();
+            g.cop = g.cop[window.clone()].to_vec();
+            g.moment = g.moment[window.clone()].to_vec();
+            g.contact = g.contact[window.clone()].to_vec();
+        }
+    }
     // [forward] (issue 5) and [muscles] (issue 4): computed before anything is written.
     let forward = match &study.forward {
         Some(fs) => Some(crate::forward::run_forward(fs, &r, ground.as_ref()).with_context(|| format!("[forward] of {}", study_path.display()))?),

@@ -99,3 +99,36 @@ fn bad_inputs_give_clear_errors_and_write_nothing() {
     let e = try_text(text.replace("[inverse_dynamics]", "[time]\nstart = 5.0\n[inverse_dynamics]"));
     assert!(e.contains("no frame"), "{e}");
 }
+
+/// A `[time]` window selects results, it does not change them: the leg is filtered and
+/// differentiated over the window and the complete frames around it, so that inside the window
+/// the moments equal the whole trial's (they differed by up to 21 N·m at the window's edge when
+/// only the window was filtered); the ground reaction likewise.
+#[test]
+fn winter_time_window_gives_the_whole_trials_results() {
+    if !data_present("winter-gait/walk.trc") {
+        return;
+    }
+    let path = repo().join("examples/winter/study.toml");
+    for formulation in ["natural", "projection"] {
+        let mut s = Study::load(&path).unwrap();
+        s.inverse_dynamics.get_or_insert_with(Default::default).formulation = formulation.into();
+        let whole = analyse_leg_study(&s, &path).unwrap();
+        s.time = Some(toml::from_str("start = 0.3\nend = 1.0").unwrap());
+        let win = analyse_leg_study(&s, &path).unwrap();
+        let (w, r) = (&whole.result, &win.result);
+        assert!((r.time[0] - 0.3).abs() < 0.015 && (r.time[r.time.len() - 1] - 1.0).abs() < 0.015, "{:?}", (r.time[0], r.time.last()));
+        let k0 = w.time.iter().position(|&t| t == r.time[0]).unwrap();
+        assert_eq!(r.time[..], w.time[k0..k0 + r.time.len()]);
+        let mut worst: f64 = 0.0;
+        for (f, l) in r.loads.iter().enumerate() {
+            for j in 0..l.torque.len() {
+                worst = worst.max((l.torque[j] - w.loads[k0 + f].torque[j]).abs());
+            }
+        }
+        assert!(worst < 1e-9, "{formulation}: window vs whole trial {worst:e} N·m");
+        let (gw, gr) = (whole.ground.as_ref().unwrap(), win.ground.as_ref().unwrap());
+        assert_eq!(gr.force[..], gw.force[k0..k0 + r.time.len()]);
+        assert_eq!(win.facts["markers"]["time_window"]["padding_frames"][1].as_u64().unwrap() as usize, w.time.len() - k0 - r.time.len());
+    }
+}
