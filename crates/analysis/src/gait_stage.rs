@@ -212,6 +212,12 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         let heels: Vec<Heel> = trial.heels.iter().filter(|(s, _)| trial.sides.contains(s)).map(|(s, p)| Heel { side: *s, position: p }).collect();
         if !heels.is_empty() {
             let st = spatiotemporal(&cy, &trial.time, &heels).map_err(|e| err!(Check, "spatiotemporal: {e}"))?;
+            if !st.stationary.is_empty() {
+                gw.push(format!(
+                    "spatiotemporal: in {} of {} cycles the heel does not progress with the walking (stride shorter than half the step length: a treadmill?): their stride length and walking speed are NaN",
+                    st.stationary.len(), cy.len()
+                ));
+            }
             out.write_text("spatiotemporal.csv", &st.to_csv())?;
             files.push("spatiotemporal.csv");
         }

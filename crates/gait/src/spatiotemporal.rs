@@ -10,7 +10,15 @@
 //! - double support % = [(foot off of the other side − t₀) + (foot off of S − foot strike of
 //!   the other side)] / stride time · 100 (initial plus terminal double support).
 //!
-//! A parameter whose events or markers are missing is NaN, never a guess.
+//! A parameter whose events or markers are missing is NaN, never a guess. So are the stride
+//! length and the walking speed of a cycle whose heel does not progress (a treadmill, or a
+//! subject walking on the spot): overground a stride is about two steps, so a stride shorter
+//! than half the cycle's step length is not the distance walked; such cycles are listed in
+//! [`Spatiotemporal::stationary`].
+
+/// A stride shorter than this fraction of the cycle's step length means the heel did not
+/// progress with the walking (overground the ratio is about 2).
+pub const STATIONARY_STRIDE_PER_STEP: f64 = 0.5;
 
 use crate::cycles::{interp, mean_sd, Cycle};
 use crate::{check_series, num, GaitError, Side};
@@ -53,6 +61,8 @@ pub struct CycleParameters {
 pub struct Spatiotemporal {
     /// Per cycle.
     pub cycles: Vec<CycleParameters>,
+    /// Cycles `(side, number)` whose heel did not progress (stride length and walking speed NaN).
+    pub stationary: Vec<(Side, usize)>,
 }
 
 /// Compute the parameters.
@@ -84,8 +94,12 @@ pub fn spatiotemporal(
     let mut out = Spatiotemporal::default();
     for c in cycles {
         let d = c.duration();
-        let stride_len = heel_at(c.side, c.end, 0) - heel_at(c.side, c.start, 0);
+        let mut stride_len = heel_at(c.side, c.end, 0) - heel_at(c.side, c.start, 0);
         let step_len = heel_at(c.side, c.start, 0) - heel_at(c.side.other(), c.start, 0);
+        if stride_len.abs() < STATIONARY_STRIDE_PER_STEP * step_len.abs() {
+            stride_len = f64::NAN;
+            out.stationary.push((c.side, c.number));
+        }
         let step_w = (heel_at(c.side, c.start, 2) - heel_at(c.side.other(), c.start, 2)).abs();
         let stance = c.foot_off.map_or(f64::NAN, |fo| (fo - c.start) / d * 100.0);
         let ds = match (c.opposite_foot_off, c.foot_off, c.opposite_foot_strike) {

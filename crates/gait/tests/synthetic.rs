@@ -571,6 +571,33 @@ fn spatiotemporal_parameters_of_a_regular_walk() {
             && s2.cycles[0].values[8].is_nan()
             && (s2.cycles[0].values[1] - 1.2).abs() < 1e-9
     );
+    assert!(st.stationary.is_empty() && s2.stationary.is_empty());
+    // the same walk on a treadmill: the pelvis (and the frame) stays put, each heel moves back
+    // with the belt at 1.2 m/s in stance and forward in swing, so a heel returns to the same x
+    // every stride. Step length and width are still known; stride length and speed are not.
+    let on_belt = |h: &[[f64; 3]]| -> Vec<[f64; 3]> { h.iter().zip(&time).map(|(p, &t)| [p[0] - 1.2 * t, p[1], p[2]]).collect() };
+    let (lt, rt) = (on_belt(&lh), on_belt(&rh));
+    let s3 = spatiotemporal(
+        &cy,
+        &time,
+        &[
+            Heel {
+                side: Side::Left,
+                position: &lt,
+            },
+            Heel {
+                side: Side::Right,
+                position: &rt,
+            },
+        ],
+    )
+    .unwrap();
+    assert_eq!(s3.stationary.len(), 3, "{:?}", s3.stationary);
+    for c in &s3.cycles {
+        assert!(c.values[1].is_nan() && c.values[3].is_nan(), "{c:?}");
+        assert!((c.values[4] - 0.66).abs() < 1e-9, "{c:?}");
+        assert!((c.values[5] - 0.1).abs() < 1e-9 && (c.values[6] - 60.0).abs() < 1e-9, "{c:?}");
+    }
 }
 
 /// The plate-calibrated kinematic events: Zeni's anchors (as in the test above) moved to where the
