@@ -409,6 +409,9 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
         (Some(_), None) => bail!(Study, "{}: [forces] is given but no ground-reaction table was passed", study_path.display()),
         (None, _) => (None, json!(null)),
     };
+    if let (Some(g), Some(fs)) = (&ground, &study.forces) {
+        cop_near_the_segment(&spec, &trial, g, fs)?;
+    }
     let mut warnings: Vec<String> = Vec::new();
     for f in [&marker_info, &force_info] {
         if let Some(w) = f.get("check_warnings").and_then(|w| w.as_array()) {
@@ -512,6 +515,41 @@ pub fn analyse_leg(study: &Study, study_path: &Path, markers: &MarkerSet, forces
         }
     }
     Ok(LegRun { result: r, ground, forward, muscles, facts, mass_kg: mass, body_mass_source: None, warnings, gait_ctx: None })
+}
+
+/// The most a contact's centre of pressure may lie from the loaded segment along the
+/// progression (median over the contact frames), m: the CoP is under the foot, which is about
+/// 0.25 m long; metres off means a unit or a plate-position error.
+pub const COP_MAX_DISTANCE_M: f64 = 0.30;
+
+/// `(model, trial, ground reaction, [forces]) => ()`: during contact the centre of pressure must
+/// lie along the progression within [`COP_MAX_DISTANCE_M`] of the loaded segment (between its
+/// two landmarks), median over the contact frames; else an error naming the columns and the
+/// likely cause (a CoP in cm or mm read as m gave moments of 1550 N·m/kg with warnings only).
+fn cop_near_the_segment(spec: &PlanarSpec, trial: &PlanarTrial, g: &GroundReaction, fs: &crate::study::ForcesSection) -> Result<()> {
+    let names = spec.landmarks();
+    let seg = &spec.segments[g.segment];
+    let (Some(a), Some(b)) = (names.iter().position(|n| *n == seg.proximal), names.iter().position(|n| *n == seg.distal)) else { return Ok(()) };
+    let mut d: Vec<f64> = (0..trial.time.len().min(g.cop.len()))
+        .filter(|&f| g.contact[f])
+        .filter_map(|f| {
+            let (xa, xb, c) = (trial.landmarks[a][f][0], trial.landmarks[b][f][0], g.cop[f][0]);
+            let (lo, hi) = (xa.min(xb), xa.max(xb));
+            let e = if c < lo { lo - c } else if c > hi { c - hi } else { 0.0 };
+            e.is_finite().then_some(e)
+        })
+        .collect();
+    if d.is_empty() {
+        return Ok(());
+    }
+    d.sort_by(f64::total_cmp);
+    let med = d[d.len() / 2];
+    if med > COP_MAX_DISTANCE_M {
+        let prefix = fs.prefix.as_deref().unwrap_or("ground_force");
+        bail!(Check, "{}: [forces] the centre of pressure ({prefix}_px) lies a median {med:.3} m from the {} (between its landmarks '{}' and '{}') over the {} contact frames; it must be under the foot (within {COP_MAX_DISTANCE_M} m): check the unit of the CoP columns (cm or mm read as m?) and that the plate and the markers share one origin; nothing was written",
+            fs.file.display(), seg.name, seg.proximal, seg.distal, d.len());
+    }
+    Ok(())
 }
 
 /// `(study) => (the planar leg's analysis)`: reads the study's files and runs [`analyse_leg`].

@@ -127,6 +127,21 @@ fn winter_bad_inputs_are_named() {
     std::fs::write(&shifted, s).unwrap();
     let e = run(d, &winter_study(&trc, &shifted, "", "")).unwrap_err();
     assert!(e.contains("do not overlap"), "{e}");
+    // the centre of pressure in cm read as m: 100× too far, off the foot (it gave hip moments
+    // of 1550 N·m/kg with warnings only)
+    let cm = d.join("cop_cm.mot");
+    let mut s = String::from("cop_cm\nversion=1\nnRows=");
+    s += &format!("{}\nnColumns={}\ninDegrees=no\nendheader\ntime\t{}\n", grf.time.len(), grf.labels.len() + 1, grf.labels.join("\t"));
+    for (i, t) in grf.time.iter().enumerate() {
+        s += &format!("{t}");
+        for (l, c) in grf.labels.iter().zip(&grf.columns) {
+            s += &format!("\t{}", if l.ends_with("_px") || l.ends_with("_pz") { c[i] * 100.0 } else { c[i] });
+        }
+        s += "\n";
+    }
+    std::fs::write(&cm, s).unwrap();
+    let e = run(d, &winter_study(&trc, &cm, "", "")).unwrap_err();
+    assert!(e.contains("centre of pressure") && e.contains("ground_force_px") && e.contains("unit"), "{e}");
     // study values
     for (extra, needle) in [
         ("[model.segments.thigh]\ncom = 7.0\n", "com = 7"),
