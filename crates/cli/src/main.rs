@@ -33,7 +33,8 @@ enum Cmd {
         #[arg(long, default_value = "myodyn_out")]
         out: PathBuf,
     },
-    /// Check a study file without running it: keys, values, the files it names.
+    /// Check a study file: its keys and values, the files it names, and a dry run of the
+    /// analysis (what `run` would refuse is an error here too; nothing is written).
     Check {
         /// The study file (TOML).
         study: PathBuf,
@@ -231,7 +232,18 @@ fn real_main(cli: Cli) -> Result<()> {
             if !missing.is_empty() {
                 anyhow::bail!("{}: the study names files that do not exist: {}", study.display(), missing.join(", "));
             }
-            emit(&format!("{}: a valid {} study; it reads {} file(s)\n", study.display(), s.family.name(), s.input_files().len()));
+            // a dry run: the analysis as `run` does it, into a temporary folder removed after,
+            // so that what `run` would refuse (the data's units, gaps, landmarks, cut-offs) is
+            // found here too
+            let tmp = std::env::temp_dir().join(format!("myodyn-check-{}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&tmp);
+            let r = runner::run(&s, &study, &tmp.join("out"), None);
+            let _ = std::fs::remove_dir_all(&tmp);
+            let r = r.map_err(|e| anyhow::anyhow!("{}: the study is well formed, but its analysis fails (as `run` would): {e:#}", study.display()))?;
+            emit(&format!("{}: a valid {} study; it reads {} file(s); a dry run of the analysis (nothing written) gives {} warning(s)\n", study.display(), s.family.name(), s.input_files().len(), r.warnings.len()));
+            for w in &r.warnings {
+                eprintln!("warning: {w}");
+            }
         }
         Cmd::C3d { file, json } => emit(&cmd_c3d::c3d_info(&file, json)?),
         Cmd::Convert { file, trc, mot, threshold, opensim, vertical, forward, right_body, left_body, json } => {
