@@ -288,7 +288,12 @@ fn real_main(cli: Cli) -> Result<()> {
                 let mut text = String::new();
                 for t in m.trials.iter().filter(|t| shard.owns(t.index)) {
                     let what = match m.study(t) {
-                        Ok(s) => s.input_files().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" "),
+                        Ok(s) => {
+                            let files = s.input_files();
+                            let missing: Vec<String> = files.iter().filter(|p| !p.is_file()).map(|p| p.display().to_string()).collect();
+                            let list = files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" ");
+                            if missing.is_empty() { list } else { format!("ERROR missing: {}\t{list}", missing.join(" ")) }
+                        }
                         Err(e) => format!("ERROR {e}"),
                     };
                     text.push_str(&format!("{}\t{}\t{what}\n", t.id, t.subject));
@@ -297,9 +302,11 @@ fn real_main(cli: Cli) -> Result<()> {
                 return Ok(());
             }
             let out = out.ok_or_else(|| anyhow::anyhow!("batch: --out DIR is required"))?;
+            anyhow::ensure!((0.0..=1.0).contains(&max_failed_frames), "--max-failed-frames {max_failed_frames}: expected a fraction of a trial's frames, 0 to 1");
             let mut opts = myodyn_batch::Options { shard, max_failed_frames, retry_failed, ..Default::default() };
             if let Some(j) = jobs {
-                opts.jobs = j.max(1);
+                anyhow::ensure!(j >= 1, "--jobs {j}: expected at least 1 thread");
+                opts.jobs = j;
             }
             if let Some(t) = timeout_s {
                 anyhow::ensure!(t > 0.0 && t.is_finite(), "--timeout-s {t}: expected a positive number of seconds");
