@@ -154,7 +154,7 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         Err(e) if choice == myodyn_gait::events::SourceChoice::Auto => {
             return Ok(Err(format!("gait events: {e}; no gait cycle tables are written (give [events] pelvis / heel / toe markers for the kinematic route, or a C3D with its events)")));
         }
-        Err(e) => bail!(Study, "[events] source: {e}"),
+        Err(e) => bail!(Study, "[events] {e}"),
     };
     // what the kinematic route calibrated on the plate's own events (for summary.json)
     let calibration = match (&inputs.kinematics, inputs.plates) {

@@ -109,9 +109,15 @@ pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> 
         let complete = |f: usize| names.iter().all(|n| study.markers.landmarks.get(n).and_then(|l| ms.marker(l).ok()).is_none_or(|t| t[f].iter().all(|c| c.is_finite())));
         if let (Some(a), Some(b)) = (frames.iter().position(|&f| complete(f)), frames.iter().rposition(|&f| complete(f))) {
             if a > 0 || b + 1 < frames.len() {
+                let cut: Vec<usize> = frames[..a].iter().chain(&frames[b + 1..]).copied().collect();
+                let which: Vec<String> = names.iter().filter_map(|n| {
+                    let l = study.markers.landmarks.get(n)?;
+                    let t = ms.marker(l).ok()?;
+                    cut.iter().any(|&f| !t[f].iter().all(|c| c.is_finite())).then(|| format!("'{l}' (landmark '{n}')"))
+                }).collect();
                 edge_warnings.push(format!(
-                    "markers: {}: a landmark is missing in the first {} and the last {} frames of the trial; the analysed window is frames {}..{} ({:.4} to {:.4} s)",
-                    path.display(), a, frames.len() - 1 - b, ms.frame_numbers[frames[a]], ms.frame_numbers[frames[b]], ms.time[frames[a]], ms.time[frames[b]]
+                    "markers: {}: {} missing in the first {} and the last {} frames of the trial; the analysed window is frames {}..{} ({:.4} to {:.4} s)",
+                    path.display(), which.join(", "), a, frames.len() - 1 - b, ms.frame_numbers[frames[a]], ms.frame_numbers[frames[b]], ms.time[frames[a]], ms.time[frames[b]]
                 ));
                 frames = frames[a..=b].to_vec();
             }

@@ -94,7 +94,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             let mut warnings = Vec::new();
             for (side, chk) in ["right", "left"].iter().zip(&r.foot_checks) {
                 if !chk.plausible() {
-                    warnings.push(format!("foot markers: {}: the {side} foot markers fail the plausibility checks (toe {:.3} m above the floor at its lowest; ankle angle range {:.3} rad while the knee's is {:.3} rad): that foot's angles and its ankle and toe results are not trustworthy (summary.json → foot_marker_checks)", c3d.display(), chk.toe_min_height_m, chk.ankle_angle_range_rad, chk.knee_angle_range_rad));
+                    warnings.push(format!("foot markers: {}: the {side} foot markers fail the plausibility checks (the toe marker's lowest height {:.3} m, the floor at 0; ankle angle range {:.3} rad while the knee's is {:.3} rad): that foot's angles and its ankle and toe results are not trustworthy (summary.json → foot_marker_checks)", c3d.display(), chk.toe_min_height_m, chk.ankle_angle_range_rad, chk.knee_angle_range_rad));
                 }
             }
             let mut summary: serde_json::Map<String, serde_json::Value> = out.read_staged("summary.json").and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default();
