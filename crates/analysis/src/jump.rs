@@ -1414,6 +1414,21 @@ pub struct TrialJump {
     pub offset_window_s: Option<(f64, f64)>,
 }
 
+impl TrialJump {
+    /// A warning when the study's `[subject] mass_kg` disagrees with the plates: more than 5 %
+    /// and more than three times the estimate's uncertainty from the impulse–momentum route
+    /// (the given mass is still used; a wrong one scales every segment's inertia and every
+    /// moment per kg).
+    pub fn mass_warning(&self, study: &crate::study::Study) -> Option<String> {
+        let m = study.subject.mass_kg?;
+        let e = self.estimates.first()?;
+        let d = (m - e.mass_kg).abs();
+        (d > 0.05 * e.mass_kg && d > 3.0 * e.uncertainty_kg).then(|| {
+            format!("body mass: [subject] mass_kg = {m} kg, but the plates and the markers' centre of mass give {:.2} ± {:.2} kg ({} route; summary.json → body_mass_estimates): the given mass is used; check it (kg, not lb) and the plate calibration", e.mass_kg, e.uncertainty_kg, e.route)
+        })
+    }
+}
+
 /// `(jump C3D, [subject], [forces] threshold and offset settings) => (phases, body mass with
 /// its two-route uncertainty)`. The centre of mass it needs comes from the markers through the
 /// de Leva (1996) segment fractions of the 10-segment planar body, with the foot side chosen by
@@ -1465,7 +1480,7 @@ pub fn run_body12(study: &crate::study::Study, path: &Path, out: &mut OutputSet)
     if trial.estimates.len() == 2 {
         r.summary.insert("body_mass_routes_relative_difference".into(), json!((trial.estimates[0].mass_kg - trial.estimates[1].mass_kg).abs() / trial.estimates[0].mass_kg));
     }
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = trial.mass_warning(study).into_iter().collect();
     if let Some(side) = r.summary.get("side") {
         let used = side["used"].as_str().unwrap_or("right").to_string();
         if side["checks"][&used]["plausible"].as_bool() == Some(false) {

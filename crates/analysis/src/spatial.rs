@@ -91,7 +91,7 @@ pub fn run_spatial(study: &Study, path: &Path, out: &mut OutputSet) -> Result<St
             );
             jump::write_outputs_with(&r, out.staging_dir(), study.plots())?;
             out.adopt_staged()?;
-            let mut warnings = Vec::new();
+            let mut warnings: Vec<String> = trial.mass_warning(study).into_iter().collect();
             for (side, chk) in ["right", "left"].iter().zip(&r.foot_checks) {
                 if !chk.plausible() {
                     warnings.push(format!("foot markers: {}: the {side} foot markers fail the plausibility checks (the toe marker's lowest height {:.3} m, the floor at 0; ankle angle range {:.3} rad while the knee's is {:.3} rad): that foot's angles and its ankle and toe results are not trustworthy (summary.json → foot_marker_checks)", c3d.display(), chk.toe_min_height_m, chk.ankle_angle_range_rad, chk.knee_angle_range_rad));

@@ -161,3 +161,24 @@ fn body44_jump_without_plots_writes_no_svg() {
     assert!(std::fs::read_dir(&out).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".svg")));
     assert!(out.join("joint_moments.csv").exists());
 }
+
+/// A `[subject] mass_kg` that the plates contradict (70 kg against their 62.9 ± 0.2 kg) is
+/// used, and said; the estimated mass raises nothing.
+#[test]
+fn jump_study_mass_against_the_plates_is_said() {
+    let study = Path::new(EXAMPLES).join("jump").join("study.toml");
+    let s = myodyn_analysis::study::Study::load(&study).unwrap();
+    if let Some(p) = s.input_files().iter().find(|p| !p.exists()) {
+        println!("SKIPPED (data absent): {}", p.display());
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("a"), None).unwrap();
+    assert!(!r.warnings.iter().any(|w| w.starts_with("body mass")), "{:?}", r.warnings);
+    let text = std::fs::read_to_string(&study).unwrap().replace("# mass_kg = 70.0", "mass_kg = 70.0");
+    assert!(text.contains("\nmass_kg = 70.0"));
+    let s = myodyn_analysis::study::Study::from_str(&text, &study).unwrap();
+    let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("b"), None).unwrap();
+    assert_eq!(r.body_mass.as_ref().unwrap().0, 70.0);
+    assert!(r.warnings.iter().any(|w| w.starts_with("body mass: [subject] mass_kg = 70 kg") && w.contains("62.")), "{:?}", r.warnings);
+}
