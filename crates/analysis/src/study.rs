@@ -838,6 +838,7 @@ impl Study {
                     }
                 }
                 not_for("[markers] ik_tasks", self.markers.ik_tasks.is_some(), "it is an OpenSim IK setup")?;
+                not_for("[subject] height_m", self.subject.height_m.is_some(), "the segment lengths come from the markers")?;
                 not_for("[markers] preset", self.markers.preset.is_some(), "leg3 names its joint points in [markers] landmarks")?;
                 not_for("[markers] static", self.markers.static_file.is_some(), "the segment lengths come from the trial")?;
                 not_for("[coordinates]", self.coordinates.is_some(), "it is for OpenSim models")?;
@@ -969,6 +970,7 @@ impl Study {
             Family::Osim => {
                 not_for("[model] segments / gravity", !self.model.segments.is_empty() || self.model.gravity.is_some(), "an .osim model has its own")?;
                 not_for("[model] side", self.model.side.is_some(), "the ExternalLoads file names the bodies")?;
+                not_for("[subject] height_m", self.subject.height_m.is_some(), "the model's segments are its own, or scaled by [scale]")?;
                 not_for("[markers] landmarks", !self.markers.landmarks.is_empty(), "the model's markers are matched by name")?;
                 not_for("[markers] preset", self.markers.preset.is_some(), "the model's markers are matched by name")?;
                 not_for("[markers] static", self.markers.static_file.is_some(), "the static trial of an OpenSim model is [scale] static")?;

@@ -124,3 +124,12 @@ fn a_scale_setups_own_files_are_inputs() {
     let names: Vec<String> = s.input_files().iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     assert!(!names.iter().any(|n| n == "static_walk_1.trc"), "{names:?}");
 }
+
+/// `[subject] height_m` is refused where nothing uses it (leg3: the segment lengths come from
+/// the markers), as every key that does not apply.
+#[test]
+fn height_is_refused_where_unused() {
+    let text = BASE.replace("mass_kg = 56.7\n", "mass_kg = 56.7\nheight_m = 1.7\n");
+    let e = Study::from_str(&text, Path::new("/data/study.toml")).unwrap_err().to_string();
+    assert!(e.contains("height_m") && e.contains("does not apply"), "{e}");
+}
