@@ -102,7 +102,22 @@ pub fn run(out: &Path) -> Result<String> {
         s
     };
     let trial = demo_trial(&model);
-    std::fs::create_dir_all(out)?;
+    // the folder: new, empty, or a previous demo's (its entries are replaced); anything
+    // else is left alone
+    if out.exists() {
+        if !out.is_dir() {
+            bail!(Input, "demo --out {}: exists and is not a folder; give a new or empty folder", out.display());
+        }
+        let other: Vec<String> = std::fs::read_dir(out)
+            .map_err(|e| err!(Input, "demo --out {}: {e}", out.display()))?
+            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+            .filter(|n| !matches!(n.as_str(), "leg_raise.trc" | "natural" | "projection" | "forward_exact" | "forward_natural" | "forward_projection"))
+            .collect();
+        if !other.is_empty() {
+            bail!(Input, "demo --out {}: the folder holds other files ({}) and is not a previous demo's output; give a new or empty folder", out.display(), other.join(", "));
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| err!(Input, "demo --out {}: {e}", out.display()))?;
     write_trial_trc(&trial, &out.join("leg_raise.trc"))?;
     let proc_ = Processing { marker_cutoff_hz: None, order: 2, scheme: DiffScheme::Central5 };
     let exact = exact_loads(&model, &trial.time)?;

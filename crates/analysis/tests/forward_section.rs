@@ -103,3 +103,21 @@ mod study_section {
         assert!(e.to_string().contains("[forward] formulation = \"lagrange\""), "{e}");
     }
 }
+
+/// `demo --out`: a new folder, or its own previous output (replaced); never a file or a folder
+/// with other files in it (it wrote into any folder).
+#[test]
+fn demo_output_folder_is_protected() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("demo");
+    myodyn_analysis::demo::run(&out).unwrap();
+    myodyn_analysis::demo::run(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let e = myodyn_analysis::demo::run(&out).unwrap_err().to_string();
+    assert!(e.contains("notes.txt") && e.contains("not a previous demo"), "{e}");
+    assert_eq!(std::fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
+    let file = tmp.path().join("afile");
+    std::fs::write(&file, "x").unwrap();
+    let e = myodyn_analysis::demo::run(&file).unwrap_err().to_string();
+    assert!(e.contains("afile") && e.contains("not a folder"), "{e}");
+}
