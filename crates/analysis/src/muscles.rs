@@ -124,6 +124,9 @@ impl MuscleOptions {
             "min-max" => Criterion::MinMax,
             c => bail!("{p}: [muscles] criterion = \"{c}\": expected one of {}", CRITERIA.join(", ")),
         };
+        if m.exponent != crate::study::DEFAULT_EXPONENT && m.criterion != "activation" {
+            bail!("{p}: [muscles] exponent = {} applies to criterion = \"activation\" only (\"{}\" has none: cubic-stress is Σ (F/A)³); remove it", m.exponent, m.criterion);
+        }
         if m.hill.is_some() && m.criterion != "cubic-stress" {
             bail!("{p}: [muscles] hill applies to criterion = \"cubic-stress\" only (\"activation\" always uses the Hill model; \"pseudo-inverse\" and \"min-max\" never do)");
         }

@@ -375,8 +375,11 @@ fn default_criterion() -> String {
     "activation".into()
 }
 fn default_exponent() -> f64 {
-    2.0
+    DEFAULT_EXPONENT
 }
+
+/// `[muscles] exponent` when not given.
+pub const DEFAULT_EXPONENT: f64 = 2.0;
 fn default_cutoff_markers() -> Cutoff {
     Cutoff::Hz(6.0)
 }

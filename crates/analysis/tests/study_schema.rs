@@ -133,3 +133,15 @@ fn height_is_refused_where_unused() {
     let e = Study::from_str(&text, Path::new("/data/study.toml")).unwrap_err().to_string();
     assert!(e.contains("height_m") && e.contains("does not apply"), "{e}");
 }
+
+/// `[muscles] exponent` is the activation criterion's; with another criterion it is refused
+/// (cubic-stress ran with it ignored).
+#[test]
+fn exponent_applies_to_the_activation_criterion_only() {
+    let with = |c: &str, e: &str| BASE.to_string() + &format!("[muscles]\nset = \"leg9\"\ncriterion = \"{c}\"\n{e}");
+    let p = Path::new("/data/study.toml");
+    let e = Study::from_str(&with("cubic-stress", "exponent = 5\n"), p).unwrap_err().to_string();
+    assert!(e.contains("exponent = 5") && e.contains("activation"), "{e}");
+    Study::from_str(&with("activation", "exponent = 5\n"), p).unwrap();
+    Study::from_str(&with("cubic-stress", ""), p).unwrap();
+}
