@@ -186,18 +186,21 @@ pub fn convert(c3d_path: &Path, trc_out: Option<&Path>, mot_out: Option<&Path>, 
         }
         None => None,
     };
+    // markers only: the model outputs a C3D may hold as points (Plug-in Gait's angles,
+    // moments, powers in POINT:ANGLES, …) are not positions
     let markers = match trc_out {
-        Some(_) => Some(c.to_marker_set()?),
+        Some(_) => Some(c.to_marker_set_markers_only()?),
         None => None,
     };
     let mut report = String::new();
     for w in &c.warnings {
         writeln!(report, "warning: {w}")?;
     }
-    if let (Some(out), Some(m)) = (trc_out, markers) {
+    if let (Some(out), Some((m, n_out))) = (trc_out, markers) {
         trc::write(out, &m, "mm").with_context(|| format!("writing {}", out.display()))?;
         let missing: usize = m.missing_counts().iter().sum();
-        writeln!(report, "wrote {}: {} markers x {} frames at {} Hz (mm), {} missing samples", out.display(), m.labels.len(), m.n_frames(), m.rate_hz, missing)?;
+        writeln!(report, "wrote {}: {} markers x {} frames at {} Hz (mm), {} missing samples{}", out.display(), m.labels.len(), m.n_frames(), m.rate_hz, missing,
+            if n_out > 0 { format!("; {n_out} model outputs (POINT:ANGLES, FORCES, MOMENTS, POWERS, …) left out") } else { String::new() })?;
     }
     if let (Some(out), Some((s, zeroed, plate_warnings))) = (mot_out, grf) {
         for w in &plate_warnings {
@@ -312,7 +315,7 @@ pub fn convert_opensim(c3d_path: &Path, dir: &Path, opts: &OpenSimOptions) -> Re
     let trial = c3d_path.file_stem().map(|s| s.to_string_lossy().into_owned()).filter(|s| !s.is_empty()).ok_or_else(|| err!(Input, "{}: no file name to name the outputs after", c3d_path.display()))?;
     // (C3D) => (markers, plates)
     let c = c3d::read(c3d_path)?;
-    let mut markers = c.to_marker_set()?;
+    let (mut markers, n_outputs) = c.to_marker_set_markers_only()?;
     let plates = plates_from_c3d(&c, &PlatformOptions { threshold_n: opts.threshold_n, offset_window_s: None }).map_err(|e| err!(Input, "{e}"))?;
     let preset = best_preset(&markers.labels);
     // (markers, plates) => (lab frame)
@@ -341,6 +344,7 @@ pub fn convert_opensim(c3d_path: &Path, dir: &Path, opts: &OpenSimOptions) -> Re
         "lab_frame": frame.describe(),
         "marker_preset": preset.map(|p| p.name),
         "threshold_n": opts.threshold_n,
+        "model_outputs_left_out": n_outputs,
     });
     let mut report = String::new();
     let mut out = myodyn_report::OutputSet::new(dir)?;

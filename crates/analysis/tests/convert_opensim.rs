@@ -72,8 +72,19 @@ fn check_files(o: &Out, c3d_path: &Path, right_body: &str, left_body: &str) -> (
     assert!(trc_text.lines().nth(2).unwrap().split('\t').any(|f| f == "mm"), "TRC units: {}", trc_text.lines().nth(2).unwrap());
     let m = trc::read(&trc_path).unwrap();
     let c = c3d::read(c3d_path).unwrap();
-    let lab = c.to_marker_set().unwrap();
+    // the markers, not the model outputs some C3Ds hold as points (Plug-in Gait's angles,
+    // moments, powers: POINT:ANGLES, MOMENTS, …)
+    let (lab, n_outputs) = c.to_marker_set_markers_only().unwrap();
     assert_eq!(m.labels, lab.labels);
+    assert_eq!(o.summary["model_outputs_left_out"].as_u64().unwrap() as usize, n_outputs);
+    let outputs = c.point_is_model_output();
+    let all = c.to_marker_set().unwrap();
+    for (l, out) in all.labels.iter().zip(&outputs) {
+        assert_eq!(m.labels.contains(l), !out, "{l}");
+    }
+    if let Some(k) = all.labels.iter().position(|l| l == "LKneeAngles") {
+        assert!(outputs[k] && n_outputs > 0, "Plug-in Gait's LKneeAngles is a model output");
+    }
     for (k, traj) in lab.positions.iter().enumerate() {
         for f in (0..traj.len()).step_by(11) {
             if traj[f][0].is_nan() {

@@ -808,6 +808,37 @@ impl C3d {
         (self.first_frame as f64 - 1.0 + i as f64) / self.point_rate_hz
     }
 
+    /// Per point (in `point_labels` order): whether it is a model output, not a marker (listed
+    /// in `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS` or `REACTIONS`, as Vicon
+    /// Nexus and pyCGM2 store Plug-in Gait's angles and kinetics).
+    pub fn point_is_model_output(&self) -> Vec<bool> {
+        let outputs: Vec<String> = ["ANGLES", "FORCES", "MOMENTS", "POWERS", "SCALARS", "REACTIONS"]
+            .iter()
+            .flat_map(|n| self.parameters.strings_continued("POINT", n))
+            .map(|l| l.trim().to_string())
+            .filter(|l| !l.is_empty())
+            .collect();
+        self.point_file_labels
+            .iter()
+            .map(|l| outputs.iter().any(|n| n == l.trim()))
+            .collect()
+    }
+
+    /// [`C3d::to_marker_set`] without the model outputs ([`C3d::point_is_model_output`]);
+    /// also returns how many points were left out.
+    pub fn to_marker_set_markers_only(&self) -> Result<(MarkerSet, usize)> {
+        let mut m = self.to_marker_set()?;
+        let out = self.point_is_model_output();
+        let n = out.iter().filter(|&&o| o).count();
+        if n > 0 {
+            let mut keep = out.iter().map(|&o| !o);
+            m.labels.retain(|_| keep.next().unwrap_or(true));
+            let mut keep = out.iter().map(|&o| !o);
+            m.positions.retain(|_| keep.next().unwrap_or(true));
+        }
+        Ok((m, n))
+    }
+
     /// The points as a [`MarkerSet`] in metres (invalid samples NaN), with frame numbers
     /// `first_frame..` and times from [`C3d::frame_time`].
     pub fn to_marker_set(&self) -> Result<MarkerSet> {
