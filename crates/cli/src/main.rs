@@ -87,7 +87,8 @@ enum Cmd {
     /// Run a template study over the trials of a manifest (or of files matching --glob), in
     /// parallel, each trial isolated: a failed trial is reported and the batch goes on; a
     /// re-run skips finished trials. Writes DIR/trials/<id>/, DIR/dataset/ (long tables, CSV
-    /// and Parquet) and DIR/batch_report.json. See docs/BATCH.md.
+    /// and Parquet) and DIR/batch_report.json. Exit status 0 when the batch ran to its end,
+    /// failed trials included (listed in batch_report.json → failed). See docs/BATCH.md.
     Batch {
         /// The manifest (TOML): `template = "study.toml"` and `[[trial]]` entries.
         manifest: Option<PathBuf>,
