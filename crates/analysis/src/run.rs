@@ -149,7 +149,12 @@ pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> 
             for c in 0..3 {
                 let x: Vec<f64> = v.iter().map(|p| p[c]).collect();
                 if x.iter().any(|a| a.is_nan()) {
-                    let g = myodyn_signal::fill_gaps_spline(&x, max_gap).map_err(|e| err!("{}: marker '{label}' (landmark '{n}'): {e}", path.display()))?;
+                    let g = myodyn_signal::fill_gaps_spline(&x, max_gap).map_err(|e| match e {
+                        // the file's frame numbers, not the window's sample indices
+                        myodyn_signal::SignalError::GapNotFillable { start, end, len, reason } => err!("{}: marker '{label}' (landmark '{n}'): gap of {len} missing frames, frames {} to {} (t = {} to {} s), cannot be filled: {reason}",
+                            path.display(), ms.frame_numbers[frames[start]], ms.frame_numbers[frames[end]], ms.time[frames[start]], ms.time[frames[end]]),
+                        e => err!("{}: marker '{label}' (landmark '{n}'): {e}", path.display()),
+                    })?;
                     if c == 0 {
                         filled.insert(label.clone(), json!(g.filled.iter().map(|(a, b)| [ms.frame_numbers[frames[*a]], ms.frame_numbers[frames[*b]]]).collect::<Vec<_>>()));
                     }

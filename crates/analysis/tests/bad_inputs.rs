@@ -109,6 +109,9 @@ fn winter_bad_inputs_are_named() {
     assert!(e.contains("'knee'") && e.contains("missing at frame 50"), "{e}");
     let w = run(d, &winter_study(&z3, &mot, "", "").replace("cutoff_hz = 6.0", "cutoff_hz = 6.0\nmax_gap = 5")).unwrap();
     assert!(w.iter().any(|w| w.contains("'knee'") && w.contains("(0, 0, 0) in 3 of 106 frames (first at frame 50)")), "{w:?}");
+    // a gap longer than max_gap: named by the file's frame numbers
+    let e = run(d, &winter_study(&z3, &mot, "", "").replace("cutoff_hz = 6.0", "cutoff_hz = 6.0\nmax_gap = 2")).unwrap_err();
+    assert!(e.contains("'knee'") && e.contains("frames 50 to 52"), "{e}");
     // a plate that never exceeds the threshold
     let e = run(d, &winter_study(&trc, &mot, "", "").replace("threshold_n = 10.0", "threshold_n = 5000.0")).unwrap_err();
     assert!(e.contains("never exceeds") && e.contains("5000"), "{e}");
