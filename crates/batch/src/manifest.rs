@@ -264,7 +264,9 @@ pub fn glob_manifest_text(files: &[PathBuf], template: &Path) -> String {
     let mut text = format!("template = {}\n", q(&template.display().to_string()));
     for f in files {
         let stem = f.with_extension("");
-        let id: String = stem.display().to_string().trim_start_matches("./").chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' }).collect();
+        // the path's own components: no leading `/`, `./` or `../` (they gave ids `.._shared_…`)
+        let named: PathBuf = stem.components().filter(|c| matches!(c, std::path::Component::Normal(_))).collect();
+        let id: String = named.display().to_string().chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '_' }).collect();
         let subject = f.parent().and_then(|p| p.file_name()).map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let fs = f.display().to_string();
         text.push_str(&format!("\n[[trial]]\nid = {}\nmarkers = {}\n", q(&id), q(&fs)));
@@ -397,6 +399,12 @@ mod tests {
         assert!(!wild(b"*.c3d", b"walk1.trc"));
         assert!(wild(b"s?_*", b"s1_x"));
         assert!(!wild(b"s?_*", b"s12_x"));
+    }
+
+    #[test]
+    fn glob_ids_leave_out_leading_parent_folders() {
+        let t = glob_manifest_text(&[PathBuf::from("../shared/data/c3d/walk 1.c3d"), PathBuf::from("./s2/b.trc"), PathBuf::from("/abs/c.c3d")], Path::new("t.toml"));
+        assert!(t.contains("id = \"shared_data_c3d_walk_1\"") && t.contains("id = \"s2_b\"") && t.contains("id = \"abs_c\""), "{t}");
     }
 
     #[test]
