@@ -38,6 +38,12 @@ pub fn validate(s: &Study, path: &Path) -> Result<()> {
         (None, false) => bail!("{p}: [model] osim needs [coordinates] file = \"…mot\" or [markers] file = \"…trc\""),
         _ => {}
     }
+    let c3d = |f: &Path| f.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
+    for (key, f) in [("[markers] file", Some(&s.markers.file)), ("[scale] static", s.scale.as_ref().and_then(|sc| sc.static_file.as_ref()))] {
+        if let Some(f) = f.filter(|f| c3d(f)) {
+            bail!(Study, "{p}: {key} = \"{}\": an OpenSim study reads markers from a .trc (in the model's axes); convert the C3D first: myodyn convert {} --opensim DIR (it writes the .trc, the GRF .mot and the ExternalLoads .xml in OpenSim's axes)", f.display(), f.display());
+        }
+    }
     if let Some(c) = &s.coordinates {
         match c.processing.as_str() {
             "opensim" => {}

@@ -145,3 +145,12 @@ fn exponent_applies_to_the_activation_criterion_only() {
     Study::from_str(&with("activation", "exponent = 5\n"), p).unwrap();
     Study::from_str(&with("cubic-stress", ""), p).unwrap();
 }
+
+/// An OpenSim study given a C3D as its marker file is told to convert it (it was read as a TRC
+/// and the error quoted the file's binary bytes).
+#[test]
+fn an_osim_study_with_a_c3d_marker_file_is_told_to_convert_it() {
+    let text = "[model]\nosim = \"m.osim\"\n[markers]\nfile = \"walk.c3d\"\n";
+    let e = Study::from_str(text, Path::new("/data/study.toml")).unwrap_err().to_string();
+    assert!(e.contains("walk.c3d") && e.contains("myodyn convert") && e.contains(".trc"), "{e}");
+}
