@@ -565,6 +565,10 @@ pub fn estimate_mass(inp: &MassInputs) -> Result<[MassEstimate; 2]> {
         bail!("body mass: only {} marker frames before take-off ({to:.4} s); need 10", pre.len());
     }
     let tf = land - to;
+    let frame_dt = if inp.time.len() > 1 { inp.time[1] - inp.time[0] } else { 0.0 };
+    if tf.is_finite() && tf < 1.5 * frame_dt {
+        bail!("body mass: no flight phase was found (the summed plate force never falls below [forces] threshold_n): a jump needs one; if the plates read an offset in the air, keep [forces] remove_flight_offset = true, or raise threshold_n");
+    }
     if tf.is_nan() || tf <= 0.05 {
         bail!("body mass: flight time {tf:.4} s is too short to estimate the take-off velocity");
     }
