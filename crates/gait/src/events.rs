@@ -746,7 +746,7 @@ pub fn detect(
             match kin()? {
                 Some(e) => Ok((e, EventSource::Kinematics)),
                 None => {
-                    tried.push("no marker kinematics given");
+                    tried.push("no marker kinematics given (the kinematic route needs pelvis, heel and toe markers: [events] pelvis, heel, toe for the planar leg)");
                     Err(GaitError::input(
                         "source",
                         format!("auto found no gait events: {}", tried.join("; ")),
