@@ -199,7 +199,7 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
             if trial.reaction_applied || trial.plates.is_empty() {
                 gw.push(format!("gait cycles: no {s} cycle has its stance on a plate: the {s} kinetics over the cycle are NaN (n = 0)"));
             } else {
-                gw.push(format!("gait cycles: no ground reaction was applied (the study has no [forces]): the {s} kinetics over the cycle are NaN (n = 0)"));
+                gw.push(format!("gait cycles: no ground reaction was applied to the {s} foot (the study has no [forces], or no plate contact is that foot's): the {s} kinetics over the cycle are NaN (n = 0)"));
             }
         }
     }

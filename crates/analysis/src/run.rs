@@ -169,6 +169,18 @@ pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> 
     }
     // plausibility: segment lengths against adult ranges (units), rigid segments, the cut-off
     let mut check_warnings: Vec<String> = edge_warnings;
+    // the side: landmark labels that all carry the other side's prefix (Plug-in Gait / CGM
+    // style, `LKJC_…`, `LTOE` for a right leg) are most likely that side's markers
+    let side = study.model.side.as_deref().unwrap_or("right");
+    let prefixed = |c: char| labels.iter().all(|l: &String| {
+        let b = l.rsplit(':').next().unwrap_or(l).as_bytes();
+        b.len() >= 3 && b[0] == c as u8 && b[1].is_ascii_uppercase() && b[2].is_ascii_uppercase()
+    });
+    if !labels.is_empty() && ((side == "right" && prefixed('L')) || (side == "left" && prefixed('R'))) {
+        let other = if side == "right" { "left" } else { "right" };
+        check_warnings.push(format!("markers: every landmark label ({}) has the {other} side's prefix, but [model] side = \"{side}\"{}: the results are the {side} side's only if those markers are; else set side = \"{other}\"",
+            labels.join(", "), if study.model.side.is_none() { " (the default)" } else { "" }));
+    }
     let frame_numbers: Vec<i64> = frames[window.clone()].iter().map(|&f| ms.frame_numbers[f]).collect();
     for seg in &spec.segments {
         let range = match seg.name.as_str() {

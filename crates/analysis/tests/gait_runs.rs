@@ -450,6 +450,9 @@ fn vicon_walk_without_forces_has_no_cycle_with_kinetics() {
     assert!(g.cycles.iter().any(|c| c.0 == "left" && c.1 >= 2), "{:?}", g.cycles);
     assert!(g.cycles.iter().all(|c| c.2 == 0), "cycles with kinetics without a ground reaction: {:?}", g.cycles);
     assert!(r.warnings.iter().any(|w| w.contains("no ground reaction was applied")), "{:?}", r.warnings);
+    // left markers analysed as the (default) right leg: said
+    let (_, r) = run_text(&text.replace("side = \"left\"\n", ""));
+    assert!(r.warnings.iter().any(|w| w.contains("has the left side's prefix") && w.contains("(the default)")), "{:?}", r.warnings);
     let (h, rows) = csv(&dir.path().join("out/gait_cycles_mean.csv"));
     let k = col(&h, "ankle_plantarflexion_moment_nm_per_kg_mean");
     let n = col(&h, "ankle_plantarflexion_moment_nm_per_kg_n");
