@@ -242,7 +242,7 @@ pub fn analyse(spec: &PlanarSpec, body_mass: f64, trial: &PlanarTrial, ground: O
                 }
             }
             facts.insert("segment_lengths_m".into(), json!(model.segments.iter().map(|s| (s.name.clone(), json!(s.length))).collect::<serde_json::Map<_, _>>()));
-            facts.insert("segment_lengths_note".into(), json!("projection: each segment's p from its own two landmarks per frame (lever arms of the frame); the lengths listed are the trial means, used for the inertia from the radius of gyration"));
+            facts.insert("segment_lengths_note".into(), json!("projection: each segment's p from its own two landmarks per frame (lever arms of the frame); the lengths listed are the trial means (or the [model.segments] length given), used only for the inertia from the radius of gyration where no inertia is given"));
         }
         Formulation::Natural => {
             let links: Vec<myodyn_kinematics::Link> =
