@@ -321,6 +321,7 @@ pub fn convert_opensim(c3d_path: &Path, dir: &Path, opts: &OpenSimOptions) -> Re
     // (markers, plates) => (lab frame)
     let frame = resolve_lab_frame(&markers, &plates, preset, &fopts).map_err(|e| err!(Check, "{e}"))?;
     let mut warnings: Vec<String> = c.warnings.clone();
+    warnings.extend(plates.iter().flat_map(|p| p.data.warnings.iter().cloned()));
     warnings.extend(frame.warnings.iter().map(|w| w.to_string()));
     // (markers, plates, frame, events) => (per-foot reactions)
     let feet = if plates.is_empty() {

@@ -483,3 +483,19 @@ fn every_c3d_file_agrees_with_expected_json() {
     );
     assert!(k.checked > 1000);
 }
+
+/// Kistler (type 3) plates whose ORIGIN was stored with az0 > 0 are negated whole, as ezc3d
+/// does (the values above equal ezc3d's), and that is said: a and b are the sensors' offsets
+/// and the file may have only az0 wrong. A type-3 file stored the usual way says nothing.
+#[test]
+fn kistler_origin_sign_is_said() {
+    let Some(d) = dir() else { return };
+    let warn = |f: &str| -> Vec<String> {
+        let c = c3d::read(&d.join(f)).unwrap();
+        c.force_platforms().unwrap().iter().flat_map(|p| p.data(&c, &PlatformOptions::default()).unwrap().warnings).collect()
+    };
+    let q = warn("c3dorg_sample26_Qualisys_Capture0002.c3d");
+    assert_eq!(q.iter().filter(|w| w.contains("type 3, Kistler") && w.contains("az0 > 0")).count(), 2, "{q:?}");
+    let coda = warn("c3dorg_sample00_Codamotion_gaitwands_19970212.c3d");
+    assert!(!coda.iter().any(|w| w.contains("Kistler")), "{coda:?}");
+}
