@@ -312,8 +312,10 @@ pub fn parse(path: &Path, text: &str) -> Result<MarkerSet> {
 }
 
 /// Writes a TRC file with coordinates in `units` (`mm`, `cm` or `m`; long spellings
-/// accepted), via a temporary file renamed into place. Missing (NaN) samples are written as
-/// blank fields, as OpenSim and Motion Analysis do. Numbers are written in the shortest
+/// accepted), via a temporary file renamed into place. Missing samples are written as `NaN`
+/// (OpenSim 4's TRC reader, `TimeSeriesTableVec3`, takes NaN for missing, but refuses a row
+/// whose last marker is blank: it drops the trailing empty fields and counts too few columns;
+/// this reader takes both). Numbers are written in the shortest
 /// decimal form that reads back exactly, so `read(write(m)) == m` bit for bit (with
 /// `file_units` set to `units`).
 pub fn write(path: &Path, m: &MarkerSet, units: &str) -> Result<()> {
@@ -384,7 +386,9 @@ pub fn write(path: &Path, m: &MarkerSet, units: &str) -> Result<()> {
             let missing = v.iter().any(|c| !c.is_finite());
             for c in v {
                 out.push('\t');
-                if !missing {
+                if missing {
+                    out.push_str("NaN");
+                } else {
                     push_scaled(&mut out, &mut scratch, c, -exp10);
                 }
             }

@@ -516,7 +516,7 @@ fn implausible_marker_samples_are_set_missing_and_reported() {
         "{:?}",
         c.warnings
     );
-    // empty TRC fields, not numbers
+    // missing in the TRC (NaN, which OpenSim 4 reads as missing), not numbers
     let mut s = Spec::new(vec!["A"], walk(1, 4));
     s.frames[2][0] = [1e30, 0.0, 0.0];
     let m = s.parse().to_marker_set().unwrap();
@@ -527,9 +527,11 @@ fn implausible_marker_samples_are_set_missing_and_reported() {
     let row3 = text.lines().find(|l| l.starts_with("3\t")).unwrap();
     assert_eq!(
         row3.split('\t').skip(2).collect::<Vec<_>>(),
-        ["", "", ""],
+        ["NaN", "NaN", "NaN"],
         "{row3}"
     );
+    let back = trc::read(&out).unwrap();
+    assert!(back.positions[0][2].iter().all(|c| c.is_nan()) && back.positions[0][1].iter().all(|c| c.is_finite()));
     assert!(!text.contains("e30") && !text.contains("e+30"));
 }
 
