@@ -193,7 +193,7 @@ pub fn convert(c3d_path: &Path, trc_out: Option<&Path>, mot_out: Option<&Path>, 
         None => None,
     };
     let mut report = String::new();
-    for w in &c.warnings {
+    for w in c.warnings.iter().cloned().chain(c.zero_filled_warning().filter(|_| trc_out.is_some())) {
         writeln!(report, "warning: {w}")?;
     }
     if let (Some(out), Some((m, n_out))) = (trc_out, markers) {
@@ -321,6 +321,7 @@ pub fn convert_opensim(c3d_path: &Path, dir: &Path, opts: &OpenSimOptions) -> Re
     // (markers, plates) => (lab frame)
     let frame = resolve_lab_frame(&markers, &plates, preset, &fopts).map_err(|e| err!(Check, "{e}"))?;
     let mut warnings: Vec<String> = c.warnings.clone();
+    warnings.extend(c.zero_filled_warning());
     warnings.extend(plates.iter().flat_map(|p| p.data.warnings.iter().cloned()));
     warnings.extend(frame.warnings.iter().map(|w| w.to_string()));
     // (markers, plates, frame, events) => (per-foot reactions)

@@ -117,6 +117,7 @@ pub fn c3d_leg_inputs(study: &Study, path: &Path) -> Result<LegInputs> {
     let mut markers = c3d.to_marker_set()?;
     let mut warnings = Vec::new();
     let plates = plates_from_c3d(&c3d, &PlatformOptions::default()).map_err(|e| err!(Input, "{e}"))?;
+    warnings.extend(c3d.zero_filled_warning().map(|w| format!("markers: {w}")));
     if study.forces.is_some() {
         warnings.extend(plates.iter().flat_map(|p| p.data.warnings.iter().map(|w| format!("forces: {}: {w}", file.display()))));
     }

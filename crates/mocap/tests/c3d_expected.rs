@@ -499,3 +499,23 @@ fn kistler_origin_sign_is_said() {
     let coda = warn("c3dorg_sample00_Codamotion_gaitwands_19970212.c3d");
     assert!(!coda.iter().any(|w| w.contains("Kistler")), "{coda:?}");
 }
+
+/// Marker samples stored as exactly (0, 0, 0) with a valid residual (the Qualisys sample: 818)
+/// stay in the raw points, as ezc3d has them, and are missing in the marker set.
+#[test]
+fn zero_filled_marker_samples_are_missing_in_the_marker_set() {
+    let Some(d) = dir() else { return };
+    let c = c3d::read(&d.join("c3dorg_sample26_Qualisys_Capture0002.c3d")).unwrap();
+    let z = c.zero_filled_samples();
+    assert_eq!(z.iter().map(|(_, f)| f.len()).sum::<usize>(), 818);
+    let m = c.to_marker_set().unwrap();
+    for (p, frames) in &z {
+        for &f in frames {
+            assert_eq!(c.points[*p][f], [0.0; 3]);
+            assert!(m.positions[*p][f].iter().all(|v| v.is_nan()));
+        }
+    }
+    assert!(c.zero_filled_warning().unwrap().contains("818 marker samples"));
+    let v = c3d::read(&d.join("c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d")).unwrap();
+    assert!(v.zero_filled_samples().is_empty() && v.zero_filled_warning().is_none());
+}

@@ -40,7 +40,9 @@
 //! moving faster than 50 m/s away from the rest of the trajectory) are set missing (NaN,
 //! residual −1) with one warning per marker listing the frames as ranges; points listed in
 //! `POINT:ANGLES`, `FORCES`, `MOMENTS`, `POWERS`, `SCALARS`, `REACTIONS` are not markers and
-//! only lose non-finite samples. See `clean_points`.
+//! only lose non-finite samples. See `clean_points`. Marker samples at exactly (0, 0, 0) in a
+//! marker with data elsewhere stay in `points` (as ezc3d has them) but are missing in
+//! [`C3d::to_marker_set`], with [`C3d::zero_filled_warning`] for the callers to show.
 
 mod bytes;
 mod params;
@@ -843,7 +845,8 @@ impl C3d {
     /// `first_frame..` and times from [`C3d::frame_time`].
     pub fn to_marker_set(&self) -> Result<MarkerSet> {
         let k = self.length_scale()?;
-        Ok(MarkerSet {
+        let zero = self.zero_filled_samples();
+        let mut m = MarkerSet {
             source: self.source.clone(),
             rate_hz: self.point_rate_hz,
             frame_numbers: (0..self.n_frames)
@@ -857,7 +860,46 @@ impl C3d {
                 .map(|p| p.iter().map(|v| [v[0] * k, v[1] * k, v[2] * k]).collect())
                 .collect(),
             file_units: self.point_units.clone(),
-        })
+        };
+        for (p, frames) in &zero {
+            for &f in frames {
+                m.positions[*p][f] = [f64::NAN; 3];
+            }
+        }
+        Ok(m)
+    }
+
+    /// Marker samples written as exactly (0, 0, 0) in a marker that has data elsewhere (a gap
+    /// some writers fill with zeros, with a valid residual): `(point index, frames)`, model
+    /// outputs ([`C3d::point_is_model_output`]) left out. [`C3d::to_marker_set`] reads them as
+    /// missing; the raw `points` keep them, as ezc3d does.
+    pub fn zero_filled_samples(&self) -> Vec<(usize, Vec<usize>)> {
+        let outputs = self.point_is_model_output();
+        let is_zero = |v: &[f64; 3]| v.iter().all(|&c| c == 0.0);
+        self.points
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !outputs.get(*i).copied().unwrap_or(false))
+            .filter(|(_, p)| p.iter().any(|v| !is_zero(v) && v.iter().all(|c| c.is_finite())))
+            .map(|(i, p)| (i, (0..p.len()).filter(|&f| is_zero(&p[f])).collect::<Vec<usize>>()))
+            .filter(|(_, f)| !f.is_empty())
+            .collect()
+    }
+
+    /// A warning naming the markers of [`C3d::zero_filled_samples`], if any.
+    pub fn zero_filled_warning(&self) -> Option<String> {
+        let z = self.zero_filled_samples();
+        if z.is_empty() {
+            return None;
+        }
+        let total: usize = z.iter().map(|(_, f)| f.len()).sum();
+        let names: Vec<String> = z.iter().take(6).map(|(p, f)| format!("{} ({})", self.point_labels[*p], f.len())).collect();
+        Some(format!(
+            "{}: {total} marker samples are exactly (0, 0, 0) in markers that have data elsewhere: read as missing (a gap written as zeros): {}{}",
+            self.source.display(),
+            names.join(", "),
+            if z.len() > 6 { format!(" and {} more markers", z.len() - 6) } else { String::new() }
+        ))
     }
 
     /// The analog channels as a table at the analog rate: time starts at the first frame's
