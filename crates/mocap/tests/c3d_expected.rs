@@ -519,3 +519,19 @@ fn zero_filled_marker_samples_are_missing_in_the_marker_set() {
     let v = c3d::read(&d.join("c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d")).unwrap();
     assert!(v.zero_filled_samples().is_empty() && v.zero_filled_warning().is_none());
 }
+
+/// Plates whose empty reading stays above the contact threshold (the Eb015pr sample: 22 N and
+/// 32 N medians, FORCE_PLATFORM:ZERO = 1..10) are said: their noise would count as contact. A
+/// walk whose plates are unloaded between steps says nothing.
+#[test]
+fn plates_that_never_unload_are_said() {
+    let Some(d) = dir() else { return };
+    let warn = |f: &str| -> Vec<String> {
+        let c = c3d::read(&d.join(f)).unwrap();
+        c.force_platforms().unwrap().iter().flat_map(|p| p.data(&c, &PlatformOptions::default()).unwrap().warnings).collect()
+    };
+    let w = warn("c3dorg_sample01_Eb015pr.c3d");
+    assert_eq!(w.iter().filter(|w| w.contains("reads an offset") && w.contains("FORCE_PLATFORM:ZERO names frames 1..10")).count(), 2, "{w:?}");
+    let v = warn("c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d");
+    assert!(!v.iter().any(|w| w.contains("offset")), "{v:?}");
+}

@@ -101,6 +101,8 @@ pub struct ForcePlatform {
     pub length_scale: f64,
     /// Whether `ORIGIN` was stored with z > 0 and negated (the module docs' sign rule).
     pub origin_negated: bool,
+    /// `FORCE_PLATFORM:ZERO` (first and last frame meant for zeroing), if present.
+    pub zero_frames: Option<[i64; 2]>,
 }
 
 /// Options for [`ForcePlatform::data`].
@@ -239,6 +241,11 @@ pub(crate) fn platforms(c: &C3d) -> Result<Vec<ForcePlatform>> {
         .map(|p| p.as_f64s())
         .unwrap_or_default();
     let n_analog = c.analog.labels.len();
+    let zero_frames = prm
+        .get("FORCE_PLATFORM", "ZERO")
+        .map(|p| p.as_i64s())
+        .filter(|z| z.len() >= 2)
+        .map(|z| [z[0], z[1]]);
     let mut out = Vec::with_capacity(used);
     for i in 0..used {
         let kind = match types.get(i) {
@@ -386,6 +393,7 @@ pub(crate) fn platforms(c: &C3d) -> Result<Vec<ForcePlatform>> {
             cop_poly,
             length_scale: ls,
             origin_negated,
+            zero_frames,
         });
     }
     Ok(out)
@@ -556,6 +564,31 @@ impl ForcePlatform {
         )]
     }
 
+    /// (lab-frame forces, threshold) => a warning if the plate reads a load above the
+    /// threshold in nearly the whole trial (≥ 95 % of the samples): an empty plate's offset
+    /// (amplifier drift, not zeroed) then counts as contact, and the centre of pressure of the
+    /// noise is used. Nothing is subtracted here (ezc3d does not either; `FORCE_PLATFORM:ZERO`,
+    /// the frames meant for zeroing, is named when the file has it).
+    fn offset_check(&self, force: &[[f64; 3]], threshold_n: f64) -> Vec<String> {
+        let ax = self.vertical_axis();
+        let mut v: Vec<f64> = force.iter().map(|f| f[ax].abs()).filter(|x| x.is_finite()).collect();
+        if v.len() < 20 || threshold_n <= 0.0 {
+            return Vec::new();
+        }
+        let loaded = v.iter().filter(|&&x| x >= threshold_n).count();
+        if (loaded as f64) < 0.95 * v.len() as f64 {
+            return Vec::new();
+        }
+        v.sort_by(f64::total_cmp);
+        let low = v[v.len() / 20];
+        vec![format!(
+            "force platform {}: |F| along the plate normal is at or above the {threshold_n} N threshold in {loaded} of {} samples (its lowest 5 % reach {low:.1} N): if the plate is not loaded the whole trial, it reads an offset (not zeroed) and its noise counts as contact; remove the offset or raise the threshold{}",
+            self.index + 1,
+            v.len(),
+            if self.zero_frames.is_some_and(|z| z[1] >= z[0]) { format!(" (FORCE_PLATFORM:ZERO names frames {}..{} for zeroing; it is not applied)", self.zero_frames.unwrap()[0], self.zero_frames.unwrap()[1]) } else { String::new() }
+        )]
+    }
+
     fn derive(
         &self,
         rate_hz: f64,
@@ -596,6 +629,7 @@ impl ForcePlatform {
             cop.push(add(rot(r, p), self.centre));
         }
         let mut warnings = self.sign_check(&force, threshold_n);
+        warnings.extend(self.offset_check(&force, threshold_n));
         if self.kind == PlatformType::Type3 && self.origin_negated && (self.origin[0] != 0.0 || self.origin[1] != 0.0) {
             // For a Kistler plate ORIGIN's x and y are the sensors' offsets a and b, whose signs
             // the moments use; a file that stores az0 > 0 may have only az0 wrong (then the
