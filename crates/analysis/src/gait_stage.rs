@@ -73,6 +73,9 @@ pub struct GaitTrial {
     /// (a C3D with plates but a study without `[forces]`), the plates still give events, but no
     /// cycle has kinetics: the joint moments were computed without the ground reaction.
     pub reaction_applied: bool,
+    /// How this model's angles differ from Plug-in Gait's own (summary.json → gait →
+    /// angle_definitions; None: the model's angles are its coordinates).
+    pub angle_note: Option<String>,
     /// The contact threshold of the plate route and of "stance on a plate", N.
     pub threshold_n: f64,
     /// Markers for the kinematic route, if the trial has them.
@@ -229,6 +232,7 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         "kinematic_calibration": calibration,
         "kinetics_rule": format!("kinetic quantities only over cycles whose stance was on a plate: one contact of the foot's plate force ≥ {} N holding the middle of the stance and beginning and ending within {} % of the cycle of its foot strike and foot off", trial.threshold_n, PLATE_EVENT_TOLERANCE * 100.0),
         "convention": "Plug-in Gait: angles in degrees, flexion / dorsiflexion positive; internal moments per kg, extensor (hip, knee) and plantarflexor (ankle) positive; powers per kg, generation positive; reactions per body weight",
+        "angle_definitions": trial.angle_note,
         "files": files,
     });
     warnings.extend(gw.iter().cloned());

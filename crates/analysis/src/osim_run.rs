@@ -791,5 +791,5 @@ fn gait_trial(study: &Study, model: &myodyn_osim::OsimModel, id: &myodyn_osim::I
         return Ok((None, Some(stick)));
     }
     let sides: Vec<Side> = quantities.iter().map(|q| q.side).collect();
-    Ok((Some(GaitTrial { time: id.time.clone(), sides, quantities, c3d_events: None, plates, reaction_applied: true, threshold_n: study.threshold_n(), kinematics: None, heels }), Some(stick)))
+    Ok((Some(GaitTrial { time: id.time.clone(), sides, quantities, c3d_events: None, plates, reaction_applied: true, angle_note: None, threshold_n: study.threshold_n(), kinematics: None, heels }), Some(stick)))
 }

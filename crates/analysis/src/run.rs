@@ -705,6 +705,7 @@ impl LegRun {
             c3d_events: ctx.c3d_events.clone(),
             plates,
             reaction_applied: self.ground.is_some(),
+            angle_note: Some("leg3 (no pelvis): hip flexion is the thigh's angle from the vertical, not relative to a pelvis; ankle dorsiflexion is the ankle → toe line's angle to the shank minus 90°, its neutral offset not removed: the hip and ankle curves have Plug-in Gait's signs but are offset from its own LHipAngles / LAnkleAngles; the knee is the angle between thigh and shank".into()),
             threshold_n: study.threshold_n(),
             kinematics,
             heels,
