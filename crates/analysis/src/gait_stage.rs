@@ -215,6 +215,9 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         let heels: Vec<Heel> = trial.heels.iter().filter(|(s, _)| trial.sides.contains(s)).map(|(s, p)| Heel { side: *s, position: p }).collect();
         if !heels.is_empty() {
             let st = spatiotemporal(&cy, &trial.time, &heels).map_err(|e| err!(Check, "spatiotemporal: {e}"))?;
+            if st.planar {
+                gw.push("spatiotemporal: the heels never move sideways (a planar model): step width is NaN (it would be the model's geometry)".to_string());
+            }
             if !st.stationary.is_empty() {
                 gw.push(format!(
                     "spatiotemporal: in {} of {} cycles the heel does not progress with the walking (stride shorter than half the step length: a treadmill?): their stride length and walking speed are NaN",

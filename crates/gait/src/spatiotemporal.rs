@@ -14,7 +14,8 @@
 //! length and the walking speed of a cycle whose heel does not progress (a treadmill, or a
 //! subject walking on the spot): overground a stride is about two steps, so a stride shorter
 //! than half the cycle's step length is not the distance walked; such cycles are listed in
-//! [`Spatiotemporal::stationary`].
+//! [`Spatiotemporal::stationary`]. Step width is NaN when the heels never move sideways (a
+//! planar model: the width would be its geometry).
 
 /// A stride shorter than this fraction of the cycle's step length means the heel did not
 /// progress with the walking (overground the ratio is about 2).
@@ -63,6 +64,9 @@ pub struct Spatiotemporal {
     pub cycles: Vec<CycleParameters>,
     /// Cycles `(side, number)` whose heel did not progress (stride length and walking speed NaN).
     pub stationary: Vec<(Side, usize)>,
+    /// Whether the heels never move sideways (a planar model): step width is then the model's
+    /// geometry, not a measurement, and NaN.
+    pub planar: bool,
 }
 
 /// Compute the parameters.
@@ -92,6 +96,12 @@ pub fn spatiotemporal(
             .map_or(f64::NAN, |(_, c)| interp(time, &c[k], t))
     };
     let mut out = Spatiotemporal::default();
+    // a planar model's heels keep their lateral coordinate: no step width to measure
+    out.planar = cols.len() >= 2
+        && cols.iter().all(|(_, c)| {
+            let z: Vec<f64> = c[2].iter().copied().filter(|v| v.is_finite()).collect();
+            !z.is_empty() && z.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - z.iter().fold(f64::INFINITY, |a, &b| a.min(b)) < 1e-9
+        });
     for c in cycles {
         let d = c.duration();
         let mut stride_len = heel_at(c.side, c.end, 0) - heel_at(c.side, c.start, 0);
@@ -100,7 +110,7 @@ pub fn spatiotemporal(
             stride_len = f64::NAN;
             out.stationary.push((c.side, c.number));
         }
-        let step_w = (heel_at(c.side, c.start, 2) - heel_at(c.side.other(), c.start, 2)).abs();
+        let step_w = if out.planar { f64::NAN } else { (heel_at(c.side, c.start, 2) - heel_at(c.side.other(), c.start, 2)).abs() };
         let stance = c.foot_off.map_or(f64::NAN, |fo| (fo - c.start) / d * 100.0);
         let ds = match (c.opposite_foot_off, c.foot_off, c.opposite_foot_strike) {
             (Some(ofo), Some(fo), Some(ofs)) if ofs < fo => {

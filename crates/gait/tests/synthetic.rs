@@ -489,13 +489,15 @@ fn spatiotemporal_parameters_of_a_regular_walk() {
         [-0.66, 0.66, 1.98, 3.30],
     );
     let time: Vec<f64> = (0..=250).map(|i| i as f64 / 100.0).collect();
+    // both heels sway sideways together (a 3D walk), 0.1 m apart
+    let sway = |t: f64| 0.005 * (std::f64::consts::TAU * t).sin();
     let lh: Vec<[f64; 3]> = time
         .iter()
-        .map(|&t| [heel_track(t, &lfs, &lfo, &lx), 0.05, -0.05])
+        .map(|&t| [heel_track(t, &lfs, &lfo, &lx), 0.05, -0.05 + sway(t)])
         .collect();
     let rh: Vec<[f64; 3]> = time
         .iter()
-        .map(|&t| [heel_track(t, &rfs, &rfo, &rx), 0.05, 0.05])
+        .map(|&t| [heel_track(t, &rfs, &rfo, &rx), 0.05, 0.05 + sway(t)])
         .collect();
     let mut events = Vec::new();
     for &t in &lfs[..3] {
@@ -571,7 +573,12 @@ fn spatiotemporal_parameters_of_a_regular_walk() {
             && s2.cycles[0].values[8].is_nan()
             && (s2.cycles[0].values[1] - 1.2).abs() < 1e-9
     );
-    assert!(st.stationary.is_empty() && s2.stationary.is_empty());
+    assert!(st.stationary.is_empty() && s2.stationary.is_empty() && !st.planar);
+    // a planar model: the heels never move sideways; step width NaN, the rest kept
+    let flat = |h: &[[f64; 3]], z: f64| -> Vec<[f64; 3]> { h.iter().map(|p| [p[0], p[1], z]).collect() };
+    let (lf, rf) = (flat(&lh, -0.05), flat(&rh, 0.05));
+    let sp = spatiotemporal(&cy, &time, &[Heel { side: Side::Left, position: &lf }, Heel { side: Side::Right, position: &rf }]).unwrap();
+    assert!(sp.planar && sp.cycles.iter().all(|c| c.values[5].is_nan() && (c.values[1] - 1.2).abs() < 1e-9));
     // the same walk on a treadmill: the pelvis (and the frame) stays put, each heel moves back
     // with the belt at 1.2 m/s in stance and forward in swing, so a heel returns to the same x
     // every stride. Step length and width are still known; stride length and speed are not.
