@@ -108,7 +108,7 @@ fn table_plots(set: &OutputSet, notes: &mut Vec<String>) -> Vec<TimeSeriesPlot> 
                 let title = format!("{}{}{}", myodyn_report::html::human_label(stem), if g.is_empty() { String::new() } else { format!(" — {g}") }, if chunks.len() > 1 { format!(" ({}/{})", c + 1, chunks.len()) } else { String::new() });
                 plots.push(TimeSeriesPlot {
                     title,
-                    y_label: if unit.is_empty() { "value".into() } else { format!("{g} ({unit})") },
+                    y_label: if unit.is_empty() { table_unit(stem).unwrap_or("value").into() } else { format!("{g} ({unit})") },
                     time: time.clone(),
                     lines: chunk.iter().map(|&k| Line::new(names[k].clone(), cols[k].clone())).collect(),
                 });
@@ -116,6 +116,17 @@ fn table_plots(set: &OutputSet, notes: &mut Vec<String>) -> Vec<TimeSeriesPlot> 
         }
     }
     plots
+}
+
+/// The unit of a table whose column names carry none (the OpenSim tables' columns are named
+/// after muscles and coordinates).
+fn table_unit(stem: &str) -> Option<&'static str> {
+    match stem {
+        "muscle_forces" => Some("force (N; N·m for torque actuators)"),
+        "activations" => Some("activation (0–1) or actuator control"),
+        "kinematics" => Some("coordinate (rad or m)"),
+        _ => None,
+    }
 }
 
 fn side_label(s: Side) -> &'static str {
