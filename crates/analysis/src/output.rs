@@ -171,11 +171,13 @@ pub fn stage(r: &PlanarResult, out: &mut OutputSet, opts: OutputOptions, extra: 
             "segment_angle": "rad; proximal→distal landmark line, counter-clockwise from +x",
             "joint_angle": "rad; distal segment angle minus proximal segment angle (the hip's platform is taken as vertical, so hip_angle = thigh flexion from the vertical)",
             "joint_power": "W; joint moment × (ω_distal − ω_proximal)",
-            "clinical_moments": "joint_moments_clinical.csv: hip and ankle sign flipped, knee unchanged: extensor / plantarflexor positive",
         },
         "files": out.files(),
     });
     let obj = summary.as_object_mut().unwrap();
+    if opts.clinical {
+        obj["conventions"]["clinical_moments"] = json!("joint_moments_clinical.csv: hip and ankle sign flipped, knee unchanged: extensor / plantarflexor positive");
+    }
     for (k, v) in &r.facts {
         obj.insert(k.clone(), v.clone());
     }
