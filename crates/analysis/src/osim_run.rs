@@ -526,6 +526,11 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
         if keep.is_empty() {
             bail!("[time] start = {a}, end = {b}: no frame lies in that window ({} to {} s)", id.time[0], id.time[id.time.len() - 1]);
         }
+        let (t0, t1) = (id.time[0], id.time[id.time.len() - 1]);
+        let tol = myodyn_osim::half_sample(&id.time);
+        if (w.start.is_some() && a < t0 - tol) || (w.end.is_some() && b > t1 + tol) {
+            warnings.push(format!("[time] start = {a}, end = {b} reaches beyond the coordinates' {t0} to {t1} s: the analysed window is {} to {} s", id.time[keep[0]], id.time[keep[keep.len() - 1]]));
+        }
         crop(&mut id, &keep);
     }
     mark("inverse_dynamics", &mut timings);

@@ -100,6 +100,11 @@ pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> 
         if frames.is_empty() {
             bail!("[time] start = {a}, end = {b}: no frame of {} lies in that window ({} to {} s)", path.display(), ms.time[0], ms.time[ms.n_frames() - 1]);
         }
+        let (t0, t1) = (ms.time[0], ms.time[ms.n_frames() - 1]);
+        let tol = 0.5 / ms.rate_hz;
+        if (w.start.is_some() && a < t0 - tol) || (w.end.is_some() && b > t1 + tol) {
+            zero_warnings.push(format!("[time] start = {a}, end = {b} reaches beyond {}'s {t0} to {t1} s: the analysed window is {} to {} s", path.display(), ms.time[frames[0]], ms.time[frames[frames.len() - 1]]));
+        }
     }
     // Without a [time] window, frames at the start or end of the trial where a landmark is
     // missing (a C3D whose model outputs stop before the recording does) are left out, with a

@@ -127,3 +127,20 @@ fn opensim_study_key_errors_are_clear() {
     let e = Study::from_str("[subject]\nmass_kg = 70\n[model]\n", p).unwrap_err().to_string();
     assert!(e.contains("builtin") && e.contains("osim"), "{e}");
 }
+
+/// A `[time]` window reaching beyond the coordinates is cut to them, and said (it was cut
+/// silently).
+#[test]
+fn opensim_time_window_beyond_the_data_is_said() {
+    let Some(_) = data() else { return };
+    let study = repo().join("examples/opensim_gait/study.toml");
+    let text = std::fs::read_to_string(&study).unwrap() + "\n[time]\nstart = 0.0\nend = 30.0\n";
+    let s = Study::from_str(&text, &study).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("o"), None).unwrap();
+    assert!(r.warnings.iter().any(|w| w.starts_with("[time] start = 0, end = 30 reaches beyond")), "{:?}", r.warnings);
+    let text = std::fs::read_to_string(&study).unwrap() + "\n[time]\nstart = 0.6\nend = 1.2\n";
+    let s = Study::from_str(&text, &study).unwrap();
+    let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("p"), None).unwrap();
+    assert!(!r.warnings.iter().any(|w| w.starts_with("[time]")), "{:?}", r.warnings);
+}
