@@ -443,6 +443,20 @@ pub fn run(study: &Study, study_path: &Path, outset: &mut OutputSet) -> Result<O
         for m in &missing {
             warnings.push(format!("coordinates: {}: coordinate '{m}' of the model is not in the file; its default value is used (as OpenSim does)", c.file.display()));
         }
+        // angles read as radians that reach beyond a turn are most likely degrees
+        if st.in_degrees != Some(true) {
+            let big: Vec<String> = model.coordinates.iter().zip(&coords.values)
+                .filter(|(co, _)| co.motion_type == myodyn_osim::MotionType::Rotational && !missing.contains(&co.name))
+                .map(|(co, v)| (co, v.iter().fold(0.0f64, |a, x| a.max(x.abs()))))
+                .filter(|(_, peak)| *peak > std::f64::consts::TAU)
+                .map(|(co, peak)| format!("'{}' {peak:.1} rad", co.name))
+                .collect();
+            if !big.is_empty() {
+                warnings.push(format!("coordinates: {}: {} rotational coordinate(s) reach beyond a full turn read as radians ({}{}), since the header {}: if the file's angles are degrees, add inDegrees=yes to its header (every result is wrong otherwise)",
+                    c.file.display(), big.len(), big.iter().take(4).cloned().collect::<Vec<_>>().join(", "), if big.len() > 4 { ", …" } else { "" },
+                    if st.in_degrees.is_none() { "does not say inDegrees (OpenSim reads radians then, too)" } else { "says inDegrees=no" }));
+            }
+        }
         facts["coordinates_input"] = json!({"file": c.file.display().to_string(), "in_degrees": st.in_degrees, "missing_take_default": missing});
         (coords, processing)
     } else {

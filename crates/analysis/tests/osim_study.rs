@@ -144,3 +144,20 @@ fn opensim_time_window_beyond_the_data_is_said() {
     let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("p"), None).unwrap();
     assert!(!r.warnings.iter().any(|w| w.starts_with("[time]")), "{:?}", r.warnings);
 }
+
+/// Degrees in a coordinates file whose header does not say inDegrees are read as radians (as
+/// OpenSim does), and said: a knee at 69 rad is not an angle.
+#[test]
+fn opensim_degrees_read_as_radians_are_said() {
+    let Some(d) = data() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let ik = std::fs::read_to_string(d.join("reference/IK/subject01_walk_IK.mot")).unwrap();
+    let no_flag: String = ik.lines().filter(|l| !l.starts_with("inDegrees")).map(|l| format!("{l}\n")).collect();
+    let mot = tmp.path().join("ik.mot");
+    std::fs::write(&mot, no_flag).unwrap();
+    let study = repo().join("examples/opensim_gait/study.toml");
+    let text = std::fs::read_to_string(&study).unwrap().replace("../../../shared/data/opensim-gait10dof18musc/reference/IK/subject01_walk_IK.mot", &mot.display().to_string());
+    let s = Study::from_str(&text, &study).unwrap();
+    let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("o"), None).unwrap();
+    assert!(r.warnings.iter().any(|w| w.contains("beyond a full turn") && w.contains("knee_angle_r") && w.contains("inDegrees=yes")), "{:?}", r.warnings);
+}
