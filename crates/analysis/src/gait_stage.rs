@@ -212,8 +212,10 @@ pub fn stage_gait(study: &Study, trial: &GaitTrial, out: &mut OutputSet, warning
         out.write_text("gait_cycles.csv", &nc.to_csv())?;
         out.write_text("gait_cycles_mean.csv", &nc.mean().to_csv())?;
         files.extend(["gait_cycles.csv", "gait_cycles_mean.csv"]);
-        let heels: Vec<Heel> = trial.heels.iter().filter(|(s, _)| trial.sides.contains(s)).map(|(s, p)| Heel { side: *s, position: p }).collect();
-        if !heels.is_empty() {
+        // every heel the trial has: the cycles are the analysed sides', but step length and
+        // width also need the other heel (a planar leg analyses one side of a two-heel file)
+        let heels: Vec<Heel> = trial.heels.iter().map(|(s, p)| Heel { side: *s, position: p }).collect();
+        if heels.iter().any(|h| trial.sides.contains(&h.side)) {
             let st = spatiotemporal(&cy, &trial.time, &heels).map_err(|e| err!(Check, "spatiotemporal: {e}"))?;
             if st.planar {
                 gw.push("spatiotemporal: the heels never move sideways (a planar model): step width is NaN (it would be the model's geometry)".to_string());
