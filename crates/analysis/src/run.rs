@@ -120,9 +120,15 @@ pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> 
                     let t = ms.marker(l).ok()?;
                     cut.iter().any(|&f| !t[f].iter().all(|c| c.is_finite())).then(|| format!("'{l}' (landmark '{n}')"))
                 }).collect();
+                let (first, last) = (a, frames.len() - 1 - b);
+                let where_ = match (first, last) {
+                    (0, l) => format!("the last {l} frames"),
+                    (f, 0) => format!("the first {f} frames"),
+                    (f, l) => format!("the first {f} and the last {l} frames"),
+                };
                 edge_warnings.push(format!(
-                    "markers: {}: {} missing in the first {} and the last {} frames of the trial; the analysed window is frames {}..{} ({:.4} to {:.4} s)",
-                    path.display(), which.join(", "), a, frames.len() - 1 - b, ms.frame_numbers[frames[a]], ms.frame_numbers[frames[b]], ms.time[frames[a]], ms.time[frames[b]]
+                    "markers: {}: {} missing in {where_} of the trial; the analysed window is frames {}..{} ({:.4} to {:.4} s)",
+                    path.display(), which.join(", "), ms.frame_numbers[frames[a]], ms.frame_numbers[frames[b]], ms.time[frames[a]], ms.time[frames[b]]
                 ));
                 frames = frames[a..=b].to_vec();
             }
