@@ -95,13 +95,13 @@ pub fn spatiotemporal(
             .find(|(s, _)| *s == side)
             .map_or(f64::NAN, |(_, c)| interp(time, &c[k], t))
     };
-    let mut out = Spatiotemporal::default();
     // a planar model's heels keep their lateral coordinate: no step width to measure
-    out.planar = cols.len() >= 2
+    let planar = cols.len() >= 2
         && cols.iter().all(|(_, c)| {
             let z: Vec<f64> = c[2].iter().copied().filter(|v| v.is_finite()).collect();
             !z.is_empty() && z.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - z.iter().fold(f64::INFINITY, |a, &b| a.min(b)) < 1e-9
         });
+    let mut out = Spatiotemporal { planar, ..Default::default() };
     for c in cycles {
         let d = c.duration();
         let mut stride_len = heel_at(c.side, c.end, 0) - heel_at(c.side, c.start, 0);
