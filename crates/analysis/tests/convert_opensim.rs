@@ -306,3 +306,19 @@ fn convert_refuses_mot_without_plates_before_writing() {
     assert!(r.contains("2 markers x 3 frames"), "{r}");
     assert_eq!(trc::read(&t).unwrap().labels, ["A", "B"]);
 }
+
+/// The Qualisys sample's Kistler plates (ORIGIN stored with az0 > 0): with a and b kept and az0
+/// negated, each plate's centre of pressure lies under a foot, plate 1 the right's and plate 2
+/// the left's (read as ezc3d does, with a and b negated too, plate 1 was struck by neither foot);
+/// the zero-filled marker samples are missing, so the walk is straight (no 175° turn).
+#[test]
+fn qualisys_kistler_plates_are_under_the_feet() {
+    let Some(p) = data("c3d/c3dorg_sample26_Qualisys_Capture0002.c3d") else { return };
+    let o = convert(&p, &OpenSimOptions::default());
+    let feet = o.summary["contacts"].as_array().expect("contacts");
+    let side_of = |plate: u64| feet.iter().find(|c| c["plate"] == plate && c["used"] == true).map(|c| c["side"].as_str().unwrap().to_string());
+    assert_eq!(side_of(1).as_deref(), Some("right"), "{feet:?}");
+    assert_eq!(side_of(2).as_deref(), Some("left"), "{feet:?}");
+    let w = o.summary["warnings"].as_array().unwrap();
+    assert!(!w.iter().any(|w| w.as_str().unwrap().contains("struck by neither") || w.as_str().unwrap().contains("turns by")), "{w:?}");
+}

@@ -301,8 +301,21 @@ fn check_ezc3d(k: &mut Checker, c: &C3d, e: &serde_json::Map<String, Value>) {
                             peak = s;
                         }
                     }
+                    // A Kistler (type 3) plate whose ORIGIN was stored with az0 > 0: ezc3d negates
+                    // a and b too, myodyn only az0 (a and b are the sensors' offsets; checked on
+                    // the Qualisys sample against the foot markers: ezc3d's CoP is struck by
+                    // neither foot, ours by the right and the left, in analysis's
+                    // convert_opensim tests). Its moments, CoP and ORIGIN are ours, not ezc3d's.
+                    let kistler_flip = pf.kind.number() == 3 && pf.origin_negated;
                     for (pk, x) in pv.as_object().unwrap() {
                         let w = format!("platform {} {pk}", i + 1);
+                        if kistler_flip && matches!(pk.as_str(), "moment_at_peak" | "cop_at_peak" | "origin") {
+                            if pk == "origin" {
+                                let o: Vec<f64> = x.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+                                k.vec(&w, &pf.origin.map(|m| m / exp), &serde_json::json!([-o[0], -o[1], o[2]]));
+                            }
+                            continue;
+                        }
                         match pk.as_str() {
                             "n_samples" => k.num(&w, d.force.len() as f64, x),
                             "unit_force" => k.eq(&w, x.as_str().unwrap(), "N"),
@@ -484,9 +497,9 @@ fn every_c3d_file_agrees_with_expected_json() {
     assert!(k.checked > 1000);
 }
 
-/// Kistler (type 3) plates whose ORIGIN was stored with az0 > 0 are negated whole, as ezc3d
-/// does (the values above equal ezc3d's), and that is said: a and b are the sensors' offsets
-/// and the file may have only az0 wrong. A type-3 file stored the usual way says nothing.
+/// Kistler (type 3) plates whose ORIGIN was stored with az0 > 0: only az0 is negated (a and b
+/// are the sensors' offsets; ezc3d negates all three), and that is said. A type-3 file stored
+/// the usual way says nothing.
 #[test]
 fn kistler_origin_sign_is_said() {
     let Some(d) = dir() else { return };
@@ -495,7 +508,11 @@ fn kistler_origin_sign_is_said() {
         c.force_platforms().unwrap().iter().flat_map(|p| p.data(&c, &PlatformOptions::default()).unwrap().warnings).collect()
     };
     let q = warn("c3dorg_sample26_Qualisys_Capture0002.c3d");
-    assert_eq!(q.iter().filter(|w| w.contains("type 3, Kistler") && w.contains("az0 > 0")).count(), 2, "{q:?}");
+    assert_eq!(q.iter().filter(|w| w.contains("type 3, Kistler") && w.contains("az0 is negated") && w.contains("a = 120.0 mm, b = 200.0 mm")).count(), 2, "{q:?}");
+    let c = c3d::read(&d.join("c3dorg_sample26_Qualisys_Capture0002.c3d")).unwrap();
+    for p in c.force_platforms().unwrap() {
+        assert_eq!(p.origin.map(|m| (m * 1e3 * 1e6).round() / 1e6), [120.0, 200.0, -48.0]);
+    }
     let coda = warn("c3dorg_sample00_Codamotion_gaitwands_19970212.c3d");
     assert!(!coda.iter().any(|w| w.contains("Kistler")), "{coda:?}");
 }

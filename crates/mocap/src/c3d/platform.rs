@@ -11,10 +11,12 @@
 //! * **`ORIGIN`** is the vector, in plate coordinates, from the plate's sensor origin to the
 //!   centre of its working surface (normally z < 0). Files that store it with z > 0 (some
 //!   Vicon 370 and Qualisys files, as their c3d.org read-me files say) are negated, as ezc3d
-//!   does. For type 1 the x and y of `ORIGIN` are ignored. For type 3 (Kistler) a and b are
-//!   the sensors' offsets, whose signs the moments use: a file with az0 > 0 may have only az0
-//!   wrong (the c3d.org Qualisys sample's CoP then runs backwards under the foot, mirrored
-//!   about the plate's centre), so such a plate's data carry a warning saying so.
+//!   does — except for type 3 (Kistler), whose `ORIGIN` is (a, b, az0): a and b are the
+//!   sensors' offsets from the centre (positive), only az0 is a depth, so only az0 is negated
+//!   (ezc3d negates all three: on the c3d.org Qualisys sample its centre of pressure, mirrored
+//!   about the plate's centre, lies under neither foot; with a and b kept, plate 1 is the right
+//!   foot's and plate 2 the left's at confidence 1; such a plate's data say so in a warning).
+//!   For type 1 the x and y of `ORIGIN` are ignored.
 //! * **Type 2**: channels Fx, Fy, Fz, Mx, My, Mz (moments about the sensor origin).
 //!   **Type 4**: the same six channels multiplied by the 6×6 `CAL_MATRIX`
 //!   (`CAL_MATRIX[i + 6 j]` is row i, column j; an empty matrix means identity).
@@ -99,7 +101,8 @@ pub struct ForcePlatform {
     pub cop_poly: [f64; 12],
     /// Metres per unit of `POINT:UNITS` (moments of the channels are in N × that unit).
     pub length_scale: f64,
-    /// Whether `ORIGIN` was stored with z > 0 and negated (the module docs' sign rule).
+    /// Whether `ORIGIN` was stored with z > 0 and (its z, or all of it) negated (the module
+    /// docs' sign rule).
     pub origin_negated: bool,
     /// `FORCE_PLATFORM:ZERO` (first and last frame meant for zeroing), if present.
     pub zero_frames: Option<[i64; 2]>,
@@ -327,7 +330,11 @@ pub(crate) fn platforms(c: &C3d) -> Result<Vec<ForcePlatform>> {
         }
         let origin_negated = origin[2] > 0.0;
         if origin_negated {
-            origin = [-origin[0], -origin[1], -origin[2]];
+            if kind == PlatformType::Type3 {
+                origin[2] = -origin[2];
+            } else {
+                origin = [-origin[0], -origin[1], -origin[2]];
+            }
         }
         let centre = [0, 1, 2].map(|d| (cs[0][d] + cs[1][d] + cs[2][d] + cs[3][d]) / 4.0);
         let x = sub(cs[0], cs[1]);
@@ -630,13 +637,11 @@ impl ForcePlatform {
         }
         let mut warnings = self.sign_check(&force, threshold_n);
         warnings.extend(self.offset_check(&force, threshold_n));
-        if self.kind == PlatformType::Type3 && self.origin_negated && (self.origin[0] != 0.0 || self.origin[1] != 0.0) {
-            // For a Kistler plate ORIGIN's x and y are the sensors' offsets a and b, whose signs
-            // the moments use; a file that stores az0 > 0 may have only az0 wrong (then the
-            // CoP here is mirrored about the plate's centre): said, not guessed.
+        if self.kind == PlatformType::Type3 && self.origin_negated {
+            // said: ezc3d reads such a file with a and b negated as well (a mirrored CoP)
             warnings.push(format!(
-                "platform {} (type 3, Kistler): ORIGIN was stored with az0 > 0 and is negated whole, as ezc3d does: a = {:.1} mm, b = {:.1} mm, az0 = {:.1} mm; if only az0's sign is wrong in this file, the centre of pressure is mirrored about the plate's centre (check it against the foot markers: it runs heel to toe under the foot)",
-                self.index + 1, self.origin[0] * 1e3, self.origin[1] * 1e3, self.origin[2] * 1e3
+                "platform {} (type 3, Kistler): ORIGIN was stored with az0 > 0; az0 is negated (the plate's sensors are below its surface) and a = {:.1} mm, b = {:.1} mm are kept (the sensors' offsets); ezc3d negates all three, which mirrors the centre of pressure about the plate's centre",
+                self.index + 1, self.origin[0] * 1e3, self.origin[1] * 1e3
             ));
         }
         PlatformData {
