@@ -33,6 +33,11 @@ def ezc3d_view(path):
               "Tz": p["Tz"].T, "corners": p["corners"].T, "unit_moment": p["unit_moment"],
               "unit_position": p["unit_position"]} for p in d["platform"]]
     labels = c["parameters"]["POINT"]["LABELS"]["value"] if "LABELS" in c["parameters"]["POINT"] else []
+    fp = c["parameters"].get("FORCE_PLATFORM", {})
+    stored = np.asarray(fp["ORIGIN"]["value"], float) if "ORIGIN" in fp else np.zeros((3, 0))
+    stored = stored.T if stored.ndim == 2 else stored.reshape(-1, 3)  # ezc3d: (3, platforms)
+    for i, q in enumerate(plats):
+        q["stored_origin_z_positive"] = bool(i < len(stored) and stored[i, 2] > 0)
     return {"points": pts, "residuals": res, "analogs": an, "platforms": plats, "labels": labels,
             "point_rate": c["header"]["points"]["frame_rate"], "analog_rate": c["header"]["analogs"]["frame_rate"]}
 
@@ -70,9 +75,15 @@ def test_read_c3d_equals_ezc3d(name):
     assert len(ours["platforms"]) == len(ref["platforms"])
     for p, q in zip(ours["platforms"], ref["platforms"]):
         close(p["force"], q["force"], 1e-6)
-        close(p["moment"], q["moment"], 1e-6)
         assert p["unit_moment"] == q["unit_moment"] and p["unit_position"] == q["unit_position"]
         close(p["corners"], q["corners"], 1e-6)
+        # A Kistler (type 3) plate whose ORIGIN was stored with az0 > 0 (the Qualisys sample):
+        # ezc3d negates a and b too, myodyn only az0 (a and b are the sensors' offsets), so the
+        # moments and the CoP differ from ezc3d's by design; the Rust test
+        # convert_opensim::qualisys_kistler_plates_are_under_the_feet checks them against the feet.
+        if p["type"] == 3 and q["stored_origin_z_positive"]:
+            continue
+        close(p["moment"], q["moment"], 1e-6)
         # the CoP: where |Fz| is tiny both are ill-conditioned; compare where |Fz| > 5 N
         fz = np.abs(q["force"][:, 2]) > 5.0
         close(p["cop"][fz], q["cop"][fz], 1e-5)
