@@ -78,9 +78,8 @@ pub fn planar_trial_padded(study: &Study, spec: &PlanarSpec, ms: &MarkerSet) -> 
         let Some(label) = study.markers.landmarks.get(n) else { continue };
         let Some(k) = ms.index_of(label) else { continue };
         let p = &ms.positions[k];
-        let is_zero = |q: &[f64; 3]| q.iter().all(|&x| x == 0.0);
-        let zeros: Vec<usize> = (0..p.len()).filter(|&f| is_zero(&p[f])).collect();
-        if zeros.is_empty() || zeros.len() == p.len() || !p.iter().any(|q| !is_zero(q) && q.iter().all(|x| x.is_finite())) {
+        let zeros = myodyn_mocap::markers::zero_filled_frames(p);
+        if zeros.is_empty() {
             continue;
         }
         zero_warnings.push(format!(

@@ -142,15 +142,21 @@ fn body12_and_body44_of_one_jump_share_mass_and_phases() {
     }
 }
 
-/// `[output] plots = false` turns the body44 jump's SVG plots off (they were written regardless).
-#[test]
-fn body44_jump_without_plots_writes_no_svg() {
-    let study = Path::new(EXAMPLES).join("body44_jump").join("study.toml");
+/// An example's study path and study, or None (said) when its data are absent.
+fn example_study(name: &str) -> Option<(std::path::PathBuf, myodyn_analysis::study::Study)> {
+    let study = Path::new(EXAMPLES).join(name).join("study.toml");
     let s = myodyn_analysis::study::Study::load(&study).unwrap();
     if let Some(p) = s.input_files().iter().find(|p| !p.exists()) {
         println!("SKIPPED (data absent): {}", p.display());
-        return;
+        return None;
     }
+    Some((study, s))
+}
+
+/// `[output] plots = false` turns the body44 jump's SVG plots off (they were written regardless).
+#[test]
+fn body44_jump_without_plots_writes_no_svg() {
+    let Some((study, _)) = example_study("body44_jump") else { return };
     let text = std::fs::read_to_string(&study).unwrap() + "\n[output]\nplots = false\n";
     let s = myodyn_analysis::study::Study::from_str(&text, &study).unwrap();
     let tmp = tempfile::tempdir().unwrap();
@@ -166,12 +172,7 @@ fn body44_jump_without_plots_writes_no_svg() {
 /// used, and said; the estimated mass raises nothing.
 #[test]
 fn jump_study_mass_against_the_plates_is_said() {
-    let study = Path::new(EXAMPLES).join("jump").join("study.toml");
-    let s = myodyn_analysis::study::Study::load(&study).unwrap();
-    if let Some(p) = s.input_files().iter().find(|p| !p.exists()) {
-        println!("SKIPPED (data absent): {}", p.display());
-        return;
-    }
+    let Some((study, s)) = example_study("jump") else { return };
     let tmp = tempfile::tempdir().unwrap();
     let r = myodyn_analysis::runner::run(&s, &study, &tmp.path().join("a"), None).unwrap();
     assert!(!r.warnings.iter().any(|w| w.starts_with("body mass")), "{:?}", r.warnings);

@@ -99,6 +99,18 @@ impl MarkerSet {
     }
 }
 
+/// Frames of a trajectory at exactly (0, 0, 0) when the trajectory has finite, non-zero data
+/// elsewhere: a gap that some writers fill with zeros, not a position (any length unit). Empty
+/// when the trajectory is zero (or missing) throughout: that is a marker without data, which
+/// the callers report as such.
+pub fn zero_filled_frames(p: &[[f64; 3]]) -> Vec<usize> {
+    let is_zero = |v: &[f64; 3]| v.iter().all(|&c| c == 0.0);
+    if !p.iter().any(|v| !is_zero(v) && v.iter().all(|c| c.is_finite())) {
+        return Vec::new();
+    }
+    (0..p.len()).filter(|&f| is_zero(&p[f])).collect()
+}
+
 /// Power of ten that converts a length written in `unit` to metres (`mm` → -3, `cm` → -2,
 /// `m` → 0), or `None` for an unknown unit. The one unit parser of the crate (C3D
 /// `POINT:UNITS`, TRC `Units`, both readers and writers). Case-insensitive, surrounding blanks

@@ -497,16 +497,19 @@ fn every_c3d_file_agrees_with_expected_json() {
     assert!(k.checked > 1000);
 }
 
+/// Every platform's data warnings of a file (default options).
+fn plate_warnings(path: &std::path::Path) -> Vec<String> {
+    let c = c3d::read(path).unwrap();
+    c.force_platforms().unwrap().iter().flat_map(|p| p.data(&c, &PlatformOptions::default()).unwrap().warnings).collect()
+}
+
 /// Kistler (type 3) plates whose ORIGIN was stored with az0 > 0: only az0 is negated (a and b
 /// are the sensors' offsets; ezc3d negates all three), and that is said. A type-3 file stored
 /// the usual way says nothing.
 #[test]
 fn kistler_origin_sign_is_said() {
     let Some(d) = dir() else { return };
-    let warn = |f: &str| -> Vec<String> {
-        let c = c3d::read(&d.join(f)).unwrap();
-        c.force_platforms().unwrap().iter().flat_map(|p| p.data(&c, &PlatformOptions::default()).unwrap().warnings).collect()
-    };
+    let warn = |f: &str| plate_warnings(&d.join(f));
     let q = warn("c3dorg_sample26_Qualisys_Capture0002.c3d");
     assert_eq!(q.iter().filter(|w| w.contains("type 3, Kistler") && w.contains("az0 is negated") && w.contains("a = 120.0 mm, b = 200.0 mm")).count(), 2, "{q:?}");
     let c = c3d::read(&d.join("c3dorg_sample26_Qualisys_Capture0002.c3d")).unwrap();
@@ -543,10 +546,7 @@ fn zero_filled_marker_samples_are_missing_in_the_marker_set() {
 #[test]
 fn plates_that_never_unload_are_said() {
     let Some(d) = dir() else { return };
-    let warn = |f: &str| -> Vec<String> {
-        let c = c3d::read(&d.join(f)).unwrap();
-        c.force_platforms().unwrap().iter().flat_map(|p| p.data(&c, &PlatformOptions::default()).unwrap().warnings).collect()
-    };
+    let warn = |f: &str| plate_warnings(&d.join(f));
     let w = warn("c3dorg_sample01_Eb015pr.c3d");
     assert_eq!(w.iter().filter(|w| w.contains("reads an offset") && w.contains("FORCE_PLATFORM:ZERO names frames 1..10")).count(), 2, "{w:?}");
     let v = warn("c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d");

@@ -875,13 +875,11 @@ impl C3d {
     /// missing; the raw `points` keep them, as ezc3d does.
     pub fn zero_filled_samples(&self) -> Vec<(usize, Vec<usize>)> {
         let outputs = self.point_is_model_output();
-        let is_zero = |v: &[f64; 3]| v.iter().all(|&c| c == 0.0);
         self.points
             .iter()
             .enumerate()
             .filter(|(i, _)| !outputs.get(*i).copied().unwrap_or(false))
-            .filter(|(_, p)| p.iter().any(|v| !is_zero(v) && v.iter().all(|c| c.is_finite())))
-            .map(|(i, p)| (i, (0..p.len()).filter(|&f| is_zero(&p[f])).collect::<Vec<usize>>()))
+            .map(|(i, p)| (i, crate::markers::zero_filled_frames(p)))
             .filter(|(_, f)| !f.is_empty())
             .collect()
     }
